@@ -1,0 +1,139 @@
+#include "integrators/path.h"
+
+#include <atomic>
+#include <cmath>
+
+#include "renderer/core/parallel.h"
+#include "renderer/core/warp.h"
+#include "renderer/render/direct.h"
+#include "renderer/render/surface.h"
+
+namespace trc {
+
+void add_path_settings(SettingsRegistry& reg) {
+  using T = SettingType;
+  reg.add({"/path/spp", T::Int, 16, "path tracer: samples per pixel", 1, 1 << 20});
+  reg.add({"/path/max_bounces", T::Int, 4,
+           "path tracer: indirect bounces (0 = direct light only); caches use the same count", 0,
+           1024});
+  reg.add({"/path/rr_start", T::Int, 3,
+           "path tracer: bounces before Russian roulette may end a path", 0, 1024});
+}
+
+PathParams path_params(const Settings& s) {
+  PathParams p;
+  p.spp = s.get_int("/path/spp");
+  p.max_bounces = s.get_int("/path/max_bounces");
+  p.rr_start = s.get_int("/path/rr_start");
+  p.seed = uint64_t(s.get_int("/seed"));
+  return p;
+}
+
+namespace {
+constexpr uint32_t kDimsPerBounce = 8;  // light pick, light uv, lobe, direction uv, roulette, spare
+constexpr int kTile = 16;
+bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
+}  // namespace
+
+PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray, Sampler& sampler,
+                                 uint64_t& rays) const {
+  PathSample out;
+  RayCount count;
+  Ray ray = camera_ray;
+  Color beta(1);
+  float prev_pdf = 0;       // BSDF pdf of the ray that led here (0: camera ray)
+  for (int bounce = 0;; ++bounce) {
+    Hit hit = ctx.accel->intersect(ray);
+    ++count.rays;
+    if (!hit.valid()) break;  // no environment light
+    SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
+    if (bounce == 0) {
+      out.albedo = sp.kd + sp.ks;
+      out.normal = sp.ns;
+      out.depth = hit.t * ray.d.length();
+    }
+    Color& sink = bounce <= 1 ? out.direct : out.indirect;
+    Color le = sp.emission();
+    if (!is_black(le)) {
+      float w = 1.f;
+      if (bounce > 0) {
+        // Emission found by BSDF sampling: the other half of direct_light()'s MIS.
+        float t = hit.t;  // ray.d is unit for BSDF rays
+        w = warp::power_heuristic(prev_pdf, emitter_pdf(ctx.lights, sp, t, ray.d));
+      }
+      sink += mul(beta, le) * w;
+    }
+    if (bounce == p_.max_bounces + 1) break;  // this hit only gathers emission
+    sampler.set_dimension(2 + kDimsPerBounce * uint32_t(bounce));
+    V3f wo = -ray.d;
+    Bsdf bsdf = sp.bsdf();
+    Color ld = direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
+    (bounce == 0 ? out.direct : out.indirect) += mul(beta, ld);
+    float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
+    BsdfSample bs = bsdf.sample(wo, u0, u1, u2);
+    if (bs.pdf <= 0.f || is_black(bs.f)) break;
+    float cos_i = std::abs(bs.wi.dot(sp.ns));
+    if (bs.wi.dot(sp.ng) <= 0.f) break;  // below the true surface
+    beta = mul(beta, bs.f) * (cos_i / bs.pdf);
+    float u_rr = sampler.next();
+    if (bounce + 1 >= p_.rr_start) {
+      float q = std::min(1.f, max_component(beta));
+      if (u_rr >= q) break;
+      beta /= q;
+    }
+    ray = spawn_ray(sp.p, sp.ng, bs.wi);
+    prev_pdf = bs.pdf;
+  }
+  rays += count.rays;
+  return out;
+}
+
+void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
+                                  const ProgressFn& progress) {
+  int tx = (film.width + kTile - 1) / kTile, ty = (film.height + kTile - 1) / kTile;
+  size_t tiles = size_t(tx) * size_t(ty);
+  std::atomic<uint64_t> rays{0}, dropped{0};
+  std::atomic<size_t> done{0};
+  parallel_for(tiles, [&](size_t tile) {
+    int x0 = int(tile % size_t(tx)) * kTile, y0 = int(tile / size_t(tx)) * kTile;
+    uint64_t local_rays = 0, local_dropped = 0;
+    for (int y = y0; y < std::min(y0 + kTile, film.height); ++y)
+      for (int x = x0; x < std::min(x0 + kTile, film.width); ++x) {
+        size_t pix = film.index(x, y);
+        Color d(0), ind(0), alb(0);
+        V3f nrm(0);
+        float depth = 0;
+        int kept = 0;
+        for (int s = 0; s < p_.spp; ++s) {
+          Sampler sampler(p_.seed, uint32_t(ctx.frame), pix, uint32_t(s));
+          float jx = sampler.next(), jy = sampler.next();
+          Ray r = ctx.camera.generate(float(x) + jx, float(y) + jy);
+          PathSample ps = trace(ctx, r, sampler, local_rays);
+          if (!finite(ps.direct) || !finite(ps.indirect)) {
+            ++local_dropped;  // never let one NaN sample poison a pixel; counted, reported
+            continue;
+          }
+          d += ps.direct;
+          ind += ps.indirect;
+          alb += ps.albedo;
+          nrm += ps.normal;
+          depth += ps.depth;
+          ++kept;
+        }
+        float inv = kept ? 1.f / float(kept) : 0.f;
+        film.direct[pix] = d * inv;
+        film.indirect[pix] = ind * inv;
+        film.beauty[pix] = (d + ind) * inv;
+        film.albedo[pix] = alb * inv;
+        film.normal[pix] = normalize_or(nrm, V3f(0));
+        film.depth[pix] = depth * inv;
+      }
+    rays += local_rays;
+    dropped += local_dropped;
+    progress(double(++done) / double(tiles));
+  });
+  stats.rays += rays;
+  stats.dropped_samples += dropped;
+}
+
+}  // namespace trc

@@ -1,0 +1,35 @@
+#include "integrators/registry.h"
+
+#include "integrators/path.h"
+#include "renderer/core/error.h"
+
+namespace trc {
+
+const std::vector<IntegratorEntry>& integrator_entries() {
+  static const std::vector<IntegratorEntry> entries = {
+      {"path", "reference path tracer (NEE + MIS, Russian roulette)", add_path_settings,
+       [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }},
+  };
+  return entries;
+}
+
+const SettingsRegistry& all_settings() {
+  static const SettingsRegistry reg = [] {
+    SettingsRegistry r;
+    std::vector<std::string> names;
+    for (const auto& e : integrator_entries()) names.push_back(e.name);
+    add_render_settings(r, names);
+    for (const auto& e : integrator_entries()) e.add_settings(r);
+    return r;
+  }();
+  return reg;
+}
+
+std::unique_ptr<Integrator> create_integrator(const Settings& settings) {
+  std::string name = settings.get_string("/integrator");
+  for (const auto& e : integrator_entries())
+    if (e.name == name) return e.create(settings);
+  throw InputError(settings.file(), "/integrator", "unknown integrator '" + name + "'");
+}
+
+}  // namespace trc

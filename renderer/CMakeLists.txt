@@ -1,0 +1,37 @@
+# trc_renderer: everything a frame needs that is not an integrator or the cache.
+
+# The built-in OCIO config is embedded so a relocated binary still has it.
+set(TRC_OCIO_SRC ${CMAKE_CURRENT_SOURCE_DIR}/film/trc.ocio)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TRC_OCIO_SRC})
+file(READ ${TRC_OCIO_SRC} TRC_OCIO_TEXT)
+file(WRITE ${CMAKE_BINARY_DIR}/generated/renderer/film/trc_ocio_config.h
+  "// Generated from renderer/film/trc.ocio by CMake.\n#pragma once\nstatic const char kTrcOcioConfig[] = R\"trcocio(${TRC_OCIO_TEXT})trcocio\";\n")
+
+add_library(trc_renderer STATIC
+  core/log.cpp
+  core/parallel.cpp
+  core/progress.cpp
+  scene/animation.cpp
+  scene/scene.cpp
+  scene/gltf_accessor.cpp
+  scene/gltf_loader.cpp
+  accel/accel.cpp
+  film/film.cpp
+  film/image_io.cpp
+  film/texture.cpp
+  film/color.cpp
+  render/settings.cpp
+  render/job.cpp
+  render/camera.cpp
+  render/surface.cpp
+  render/lights.cpp
+  render/direct.cpp
+  render/session.cpp
+)
+target_include_directories(trc_renderer PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(trc_renderer
+  PUBLIC Imath::Imath nlohmann_json::nlohmann_json
+  PRIVATE embree OpenImageIO::OpenImageIO PkgConfig::OCIO TBB::tbb TinyGLTF::TinyGLTF)
+
+add_executable(trc cli/main.cpp cli/cli.cpp)
+target_link_libraries(trc PRIVATE trc_integrators trc_renderer)

@@ -1,0 +1,140 @@
+#include "renderer/accel/accel.h"
+
+#include <embree3/rtcore.h>
+
+#include <chrono>
+#include <mutex>
+
+#include "renderer/core/error.h"
+#include "renderer/core/log.h"
+
+namespace trc {
+namespace {
+
+RTCDevice dev(void* p) { return static_cast<RTCDevice>(p); }
+RTCScene scn(void* p) { return static_cast<RTCScene>(p); }
+
+void embree_error(void*, RTCError code, const char* str) {
+  log::error(std::string("Embree error ") + std::to_string(int(code)) + ": " + (str ? str : ""));
+}
+
+std::mutex g_record_mutex;
+
+RTCRay to_rtc(const Ray& r) {
+  RTCRay x;
+  x.org_x = r.o.x, x.org_y = r.o.y, x.org_z = r.o.z;
+  x.dir_x = r.d.x, x.dir_y = r.d.y, x.dir_z = r.d.z;
+  x.tnear = r.tnear;
+  x.tfar = r.tfar;
+  x.time = 0;
+  x.mask = 0xffffffffu;
+  x.id = 0;
+  x.flags = 0;
+  return x;
+}
+
+void transform_vertices(const Mesh& mesh, const M44f& m, std::vector<V3f>& out) {
+  out.resize(mesh.positions.size() + 1);  // one spare: Embree reads 16 bytes at the last vertex
+  for (size_t i = 0; i < mesh.positions.size(); ++i) out[i] = transform_point(m, mesh.positions[i]);
+  out.back() = V3f(0);
+}
+
+}  // namespace
+
+Accel::Accel(const Scene& scene) : scene_(scene) {
+  RTCDevice d = rtcNewDevice(nullptr);
+  if (!d) throw RenderError("cannot create the Embree device");
+  rtcSetDeviceErrorFunction(d, embree_error, nullptr);
+  device_ = d;
+  RTCScene s = rtcNewScene(d);
+  bool any_animated = false;
+  for (size_t i = 0; i < scene.instances.size(); ++i) any_animated |= scene.instance_animated(i);
+  rtcSetSceneFlags(s, any_animated ? RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_MEDIUM);
+  scene_handle_ = s;
+
+  SceneState rest = scene.at(0.f);
+  geoms_.resize(scene.instances.size());
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    const Mesh& mesh = scene.meshes[size_t(inst.mesh)];
+    Geom& g = geoms_[i];
+    g.animated = scene.instance_animated(i);
+    g.xform = rest.world[size_t(inst.node)];
+    g.inverse = g.xform.inverse();
+    transform_vertices(mesh, g.xform, g.world);
+    RTCGeometry geom = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(), 0,
+                               sizeof(V3f), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(),
+                               0, 3 * sizeof(uint32_t), mesh.triangle_count());
+    rtcSetGeometryBuildQuality(geom, g.animated ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
+    rtcCommitGeometry(geom);
+    g.id = rtcAttachGeometry(s, geom);
+    TRC_CHECK(g.id == i, "Embree geometry ids must equal instance indices");
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(s);
+}
+
+Accel::~Accel() {
+  rtcReleaseScene(scn(scene_handle_));
+  rtcReleaseDevice(dev(device_));
+}
+
+void Accel::update(const SceneState& state) {
+  auto start = std::chrono::steady_clock::now();
+  bool changed = false;
+  for (size_t i = 0; i < geoms_.size(); ++i) {
+    Geom& g = geoms_[i];
+    const M44f& m = state.world[size_t(scene_.instances[i].node)];
+    if (!g.animated || m == g.xform) continue;
+    g.xform = m;
+    g.inverse = m.inverse();
+    const Mesh& mesh = scene_.meshes[size_t(scene_.instances[i].mesh)];
+    transform_vertices(mesh, m, g.world);  // same size: the shared buffer stays valid
+    RTCGeometry geom = rtcGetGeometry(scn(scene_handle_), g.id);
+    rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(geom);
+    changed = true;
+  }
+  if (changed) rtcCommitScene(scn(scene_handle_));
+  update_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void Accel::record_rays(std::vector<RecordedRay>* sink) { sink_ = sink; }
+
+void Accel::record(const Ray& r, bool shadow) const {
+  std::lock_guard<std::mutex> lock(g_record_mutex);
+  sink_->push_back({r, shadow});
+}
+
+Hit Accel::intersect(const Ray& ray) const {
+  if (sink_) record(ray, false);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray = to_rtc(ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scn(scene_handle_), &ctx, &rh);
+  Hit h;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  h.t = rh.ray.tfar;
+  h.instance = int(rh.hit.geomID);
+  h.prim = int(rh.hit.primID);
+  h.u = rh.hit.u;
+  h.v = rh.hit.v;  // Embree's Ng is left-handed; surfaces compute their own normal
+  return h;
+}
+
+bool Accel::occluded(const Ray& ray) const {
+  if (sink_) record(ray, true);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r = to_rtc(ray);
+  rtcOccluded1(scn(scene_handle_), &ctx, &r);
+  return r.tfar < 0.f;  // Embree sets tfar to -inf on a hit
+}
+
+}  // namespace trc

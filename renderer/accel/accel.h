@@ -1,0 +1,70 @@
+// The one Embree wrapper. One Embree geometry per instance (glTF node x
+// primitive) in a single scene, so every hit names its node.
+//
+// Per-frame update policy (measured with Embree 3.13 on the project machine):
+// a scene commit without RTC_SCENE_FLAG_DYNAMIC rebuilds everything (25 ms at
+// 200K triangles); with RTC_SCENE_FLAG_DYNAMIC only changed geometries are
+// rebuilt (0.3-2 ms). Two-level instancing commits in microseconds but traces
+// 17-23 % slower, and frames here take seconds of tracing: a 20 % slower trace
+// costs far more than 2 ms of rebuild. So: flat world-space geometry,
+// static meshes built once at high quality, animated meshes transformed on the
+// CPU each frame and refit (RTC_BUILD_QUALITY_REFIT: rigid motion keeps the
+// topology, so the refit tree stays tight).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "renderer/accel/ray.h"
+#include "renderer/scene/scene.h"
+
+namespace trc {
+
+struct RecordedRay {  // for the raw-throughput benchmark
+  Ray ray;
+  bool shadow;
+};
+
+class Accel {
+ public:
+  explicit Accel(const Scene& scene);
+  ~Accel();
+  Accel(const Accel&) = delete;
+  Accel& operator=(const Accel&) = delete;
+
+  // Moves the animated instances to `state` and commits. Static ones never change.
+  void update(const SceneState& state);
+
+  Hit intersect(const Ray& ray) const;
+  bool occluded(const Ray& ray) const;
+
+  // World-space vertices of an instance at the last update, and its normal matrix.
+  const std::vector<V3f>& vertices(int instance) const { return geoms_[size_t(instance)].world; }
+  const M44f& world_inverse(int instance) const { return geoms_[size_t(instance)].inverse; }
+  const M44f& world(int instance) const { return geoms_[size_t(instance)].xform; }
+
+  // When set, every traced ray is appended (from any thread) for benchmarks.
+  void record_rays(std::vector<RecordedRay>* sink);
+
+  double last_update_seconds() const { return update_seconds_; }
+
+ private:
+  struct Geom {
+    unsigned id;
+    std::vector<V3f> world;  // world-space vertices (padded for Embree's 16-byte reads)
+    M44f xform, inverse;
+    bool animated;
+  };
+  void record(const Ray& r, bool shadow) const;
+
+  const Scene& scene_;
+  void* device_;
+  void* scene_handle_;
+  std::vector<Geom> geoms_;
+  std::vector<RecordedRay>* sink_ = nullptr;
+  double update_seconds_ = 0;
+};
+
+}  // namespace trc

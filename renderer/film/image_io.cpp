@@ -1,0 +1,128 @@
+#include "renderer/film/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "renderer/core/error.h"
+
+namespace trc {
+
+namespace fs = std::filesystem;
+
+std::string temporary_name(const std::string& path) {
+  fs::path p(path);
+  return (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid())))
+      .string();
+}
+
+void publish_file(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw RenderError("cannot rename " + tmp + " to " + path);
+  }
+}
+
+namespace {
+
+void ensure_folder(const std::string& path) {
+  fs::path dir = fs::path(path).parent_path();
+  std::error_code ec;
+  if (!dir.empty()) fs::create_directories(dir, ec);
+  if (ec) throw RenderError("cannot create folder " + dir.string() + ": " + ec.message());
+}
+
+void write_with(const char* format, const std::string& path, const OIIO::ImageSpec& spec,
+                const float* data) {
+  ensure_folder(path);
+  std::string tmp = temporary_name(path);
+  auto out = OIIO::ImageOutput::create(format);
+  if (!out) throw RenderError(std::string("OIIO has no ") + format + " writer");
+  bool ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::FLOAT, data);
+  ok = out->close() && ok;
+  if (!ok) {
+    std::string err = out->geterror();
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw RenderError("cannot write " + path + ": " + err);
+  }
+  publish_file(tmp, path);
+}
+
+}  // namespace
+
+void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
+  std::string bad = film.find_non_finite();
+  if (!bad.empty()) throw RenderError(path + ": non-finite pixel value in " + bad + "; not written");
+  std::vector<std::string> names = {"R", "G", "B"};
+  std::vector<const std::vector<Color>*> colors = {&film.direct, &film.indirect, &film.albedo};
+  const char* layer_names[] = {"direct", "indirect", "albedo"};
+  for (const char* l : layer_names)
+    for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(l) + c);
+  for (const char* c : {"normal.X", "normal.Y", "normal.Z"}) names.push_back(c);
+  for (const auto& e : film.extra)
+    for (const char* c : {".R", ".G", ".B"}) names.push_back(e.first + c);
+  names.push_back("depth.Z");
+  size_t nc = names.size(), np = film.pixel_count();
+  std::vector<float> data(nc * np);
+  for (size_t i = 0; i < np; ++i) {
+    float* d = &data[i * nc];
+    size_t k = 0;
+    auto put = [&](const Color& c) {
+      d[k++] = c.x;
+      d[k++] = c.y;
+      d[k++] = c.z;
+    };
+    put(film.beauty[i]);
+    for (auto* layer : colors) put((*layer)[i]);
+    d[k++] = film.normal[i].x;
+    d[k++] = film.normal[i].y;
+    d[k++] = film.normal[i].z;
+    for (const auto& e : film.extra) put(e.second[i]);
+    d[k++] = film.depth[i];
+  }
+  OIIO::ImageSpec spec(film.width, film.height, int(nc), half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.channelnames = names;
+  spec.channelformats.assign(nc, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.channelformats.back() = OIIO::TypeDesc::FLOAT;  // depth keeps full precision
+  spec.attribute("compression", "zip");
+  for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
+  for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
+  if (meta.has_camera) {
+    spec.attribute("worldtocamera", OIIO::TypeMatrix, &meta.world_to_camera);
+    spec.attribute("worldtoscreen", OIIO::TypeMatrix, &meta.world_to_ndc);
+  }
+  write_with("openexr", path, spec, data.data());
+}
+
+void write_png(const std::string& path, const std::vector<float>& rgb, int width, int height) {
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  write_with("png", path, spec, rgb.data());
+}
+
+int ImageData::channel(const std::string& name) const {
+  for (size_t i = 0; i < channels.size(); ++i)
+    if (channels[i] == name) return int(i);
+  return -1;
+}
+
+ImageData read_image(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(path, "", "cannot read image: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  ImageData img;
+  img.width = spec.width;
+  img.height = spec.height;
+  img.channels = spec.channelnames;
+  img.pixels.resize(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+    throw InputError(path, "", "cannot read pixels: " + in->geterror());
+  for (const auto& p : spec.extra_attribs) img.attributes[p.name().string()] = p.get_string(64);
+  return img;
+}
+
+}  // namespace trc

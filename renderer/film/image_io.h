@@ -1,0 +1,46 @@
+// EXR and PNG files through OIIO (with texture.cpp, the only OIIO users).
+// Writes go to a temporary name in the same folder, then rename: a killed job
+// never leaves a half-written frame under the final name.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "renderer/core/math.h"
+#include "renderer/film/film.h"
+
+namespace trc {
+
+struct ImageMetadata {
+  std::vector<std::pair<std::string, std::string>> strings;  // "trc/scene" -> ...
+  std::vector<std::pair<std::string, float>> floats;
+  bool has_camera = false;
+  M44f world_to_camera, world_to_ndc;
+};
+
+// Beauty as R,G,B; AOV layers as direct.R, indirect.R, albedo.R, normal.X, depth.Z, ...
+// Throws RenderError when a value is not finite or the file cannot be written.
+void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half);
+
+// 8-bit sRGB-encoded RGB (already display-transformed), row-major, top row first.
+void write_png(const std::string& path, const std::vector<float>& rgb, int width, int height);
+
+struct ImageData {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  std::vector<float> pixels;  // interleaved, channels.size() per pixel
+  std::map<std::string, std::string> attributes;  // string and numeric metadata as text
+  int channel(const std::string& name) const;     // -1 when absent
+  float at(int x, int y, int c) const {
+    return pixels[(size_t(y) * size_t(width) + size_t(x)) * channels.size() + size_t(c)];
+  }
+};
+// Reads any image OIIO can (EXR with all its channels); throws InputError naming the file.
+ImageData read_image(const std::string& path);
+
+// Renames `tmp` to `path` (same folder), creating the folder first when needed.
+void publish_file(const std::string& tmp, const std::string& path);
+std::string temporary_name(const std::string& path);
+
+}  // namespace trc

@@ -1,0 +1,42 @@
+// Base color textures through OIIO's TextureSystem (filtered, mip-mapped,
+// cached, thread-safe). The only texture user of OIIO.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/core/math.h"
+
+namespace trc {
+
+enum class TextureWrap { Repeat, Clamp, Mirror };
+
+class TextureSet {
+ public:
+  TextureSet();
+  ~TextureSet();
+  TextureSet(TextureSet&&) noexcept;
+  TextureSet& operator=(TextureSet&&) noexcept;
+
+  // Registers an image file; throws InputError (naming `origin`) when it cannot be opened.
+  int add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t,
+          const std::string& gltf_file, const std::string& origin);
+  // Linear RGB at texture coordinates (s, t); glTF's uv origin is the image's top left, as OIIO's.
+  Color lookup(int id, float s, float t) const;
+  size_t size() const { return entries_.size(); }
+  const std::string& path(int id) const { return entries_[size_t(id)].path; }
+
+ private:
+  struct Entry {
+    std::string path;
+    TextureWrap wrap_s, wrap_t;
+    void* handle;
+    bool srgb;
+  };
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace trc

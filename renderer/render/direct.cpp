@@ -1,0 +1,77 @@
+#include "renderer/render/direct.h"
+
+#include "renderer/core/warp.h"
+
+namespace trc {
+
+Color direct_light(const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
+                   const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count, bool mis) {
+  Color L(0);
+  if (bsdf.is_black()) {
+    sampler.set_dimension(sampler.dimension() + 3);
+    return L;
+  }
+  for (const WorldLight& l : lights.punctual()) {
+    V3f wi;
+    Color arriving;
+    Ray shadow;
+    if (l.type == LightType::Directional) {
+      wi = -l.direction;
+      arriving = l.intensity;
+      shadow = spawn_ray(sp.p, sp.ng, wi);
+    } else {
+      V3f d = l.position - sp.p;
+      float dist2 = d.length2();
+      if (dist2 <= 0.f) continue;
+      wi = d / std::sqrt(dist2);
+      arriving = l.intensity / dist2;
+      if (l.type == LightType::Spot) arriving *= spot_falloff((-wi).dot(l.direction), l.cos_inner, l.cos_outer);
+      shadow = spawn_ray(sp.p, sp.ng, wi);
+      shadow.tfar = (l.position - shadow.o).length();
+    }
+    if (wi.dot(sp.ng) <= 0.f || is_black(arriving)) continue;
+    Color f = bsdf.eval(wo, wi);
+    if (is_black(f)) continue;
+    ++count.rays;
+    if (accel.occluded(shadow)) continue;
+    L += mul(f, arriving) * wi.dot(bsdf.normal());
+  }
+
+  float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
+  float pmf;
+  int e = lights.pick(u0, pmf);
+  if (e < 0 || pmf <= 0.f) return L;
+  const Emitter& em = lights.emitters()[size_t(e)];
+  V2f b = warp::uniform_triangle(u1, u2);
+  V3f q = em.p0 + b.x * em.e1 + b.y * em.e2;
+  V3f d = q - sp.p;
+  float dist2 = d.length2();
+  if (dist2 <= 0.f) return L;
+  float dist = std::sqrt(dist2);
+  V3f wi = d / dist;
+  float cos_l = -wi.dot(em.n);
+  if (em.two_sided) cos_l = std::abs(cos_l);
+  if (cos_l <= 0.f || wi.dot(sp.ng) <= 0.f) return L;
+  Color f = bsdf.eval(wo, wi);
+  if (is_black(f)) return L;
+  float pdf = pmf / em.area * dist2 / cos_l;
+  // The emitter's side of the shadow ray: offset along its normal toward p.
+  V3f nq = em.n.dot(-wi) >= 0.f ? em.n : -em.n;
+  ++count.rays;
+  Ray shadow = spawn_shadow_ray(sp.p, sp.ng, q + surface_epsilon(q) * nq);
+  if (accel.occluded(shadow)) return L;
+  float w = mis ? warp::power_heuristic(pdf, bsdf.pdf(wo, wi)) : 1.f;
+  L += mul(f, em.radiance) * (wi.dot(bsdf.normal()) * w / pdf);
+  return L;
+}
+
+float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi) {
+  int e = lights.emitter_of(hit.instance, hit.prim);
+  if (e < 0) return 0.f;
+  const Emitter& em = lights.emitters()[size_t(e)];
+  float cos_l = std::abs(wi.dot(em.n));
+  if (cos_l <= 0.f || em.area <= 0.f) return 0.f;
+  return lights.pmf(e) / em.area * t * t / cos_l;
+}
+
+}  // namespace trc

@@ -1,0 +1,86 @@
+#include "renderer/render/job.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "renderer/core/error.h"
+
+namespace trc {
+
+void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& integrators) {
+  using T = SettingType;
+  reg.add({"/scene", T::String, nullptr,
+           "glTF 2.0 file (.gltf or .glb), relative to the settings file's folder"});
+  reg.add({"/resolution", T::IntPair, Json::array({320, 240}), "image width and height in pixels",
+           1, 16384});
+  reg.add({"/frames/start", T::Int, 0, "first frame to render (inclusive)", 0, 1e7});
+  reg.add({"/frames/end", T::Int, 0, "last frame to render (inclusive, >= start)", 0, 1e7});
+  reg.add({"/fps", T::Number, 24, "frames per second: frame f shows the scene at time f / fps", 1e-3,
+           1e4});
+  reg.add({"/camera", T::IntOrString, 0,
+           "camera: index among the scene's camera nodes (glTF order) or camera/node name"});
+  reg.add({"/integrator", T::String, "path", "light transport algorithm", -INFINITY, INFINITY,
+           integrators});
+  reg.add({"/seed", T::Int, 0, "random seed of every sample stream", 0, 2147483647});
+  reg.add({"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0,
+           1024});
+  reg.add({"/output/path", T::String, "out/frame.####.exr",
+           "EXR path pattern, relative to the working directory; a run of '#' is the zero-padded "
+           "frame number"});
+  reg.add({"/output/pixel", T::String, "half", "EXR pixel type", -INFINITY, INFINITY,
+           {"half", "float"}});
+  reg.add({"/output/preview", T::Bool, true,
+           "also write a PNG preview per frame (display transform through OCIO)"});
+  reg.add({"/output/resume", T::Bool, false,
+           "skip frames whose EXR already exists (a finished frame is never rewritten)"});
+}
+
+Job Job::from(const Settings& s) {
+  s.require_complete();
+  Job j;
+  j.settings_file = s.file();
+  std::filesystem::path scene = s.get_string("/scene");
+  j.scene = scene.is_absolute() ? scene.string() : (std::filesystem::path(s.directory()) / scene).string();
+  auto res = s.get_int_pair("/resolution");
+  j.width = res[0];
+  j.height = res[1];
+  j.frame_start = s.get_int("/frames/start");
+  j.frame_end = s.get_int("/frames/end");
+  if (j.frame_end < j.frame_start)
+    throw InputError(s.file(), "/frames",
+                     "empty frame range " + std::to_string(j.frame_start) + "-" +
+                         std::to_string(j.frame_end));
+  j.fps = s.get_number("/fps");
+  j.camera = s.at("/camera");
+  j.integrator = s.get_string("/integrator");
+  j.seed = uint64_t(s.get_int("/seed"));
+  j.threads = s.get_int("/threads");
+  j.output = s.get_string("/output/path");
+  size_t hashes = j.output.find('#');
+  if (hashes == std::string::npos && j.frame_count() > 1)
+    throw InputError(s.file(), "/output/path",
+                     "needs a run of '#' for the frame number when rendering several frames");
+  if (j.output.size() < 4 || j.output.substr(j.output.size() - 4) != ".exr")
+    throw InputError(s.file(), "/output/path", "must end in .exr");
+  j.half = s.get_string("/output/pixel") == "half";
+  j.preview = s.get_bool("/output/preview");
+  j.resume = s.get_bool("/output/resume");
+  return j;
+}
+
+std::string Job::frame_path(int frame) const {
+  size_t a = output.find('#');
+  if (a == std::string::npos) return output;
+  size_t b = output.find_first_not_of('#', a);
+  if (b == std::string::npos) b = output.size();
+  std::string num = std::to_string(frame);
+  if (num.size() < b - a) num = std::string(b - a - num.size(), '0') + num;
+  return output.substr(0, a) + num + output.substr(b);
+}
+
+std::string Job::preview_path(int frame) const {
+  std::string p = frame_path(frame);
+  return p.substr(0, p.size() - 4) + ".png";
+}
+
+}  // namespace trc

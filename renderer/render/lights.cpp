@@ -1,0 +1,69 @@
+#include "renderer/render/lights.h"
+
+#include <algorithm>
+
+namespace trc {
+
+FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel) {
+  for (const PunctualLight& l : scene.lights) {
+    const M44f& m = state.world[size_t(l.node)];
+    WorldLight w;
+    w.type = l.type;
+    w.position = m.translation();
+    w.direction = normalize_or(transform_dir(m, V3f(0, 0, -1)), V3f(0, 0, -1));
+    w.intensity = l.intensity;
+    w.cos_inner = l.cos_inner;
+    w.cos_outer = l.cos_outer;
+    punctual_.push_back(w);
+  }
+  first_.assign(scene.instances.size(), -1);
+  double total = 0;
+  std::vector<double> power;
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Mesh& mesh = scene.meshes[size_t(scene.instances[i].mesh)];
+    const Material& mat = scene.materials[size_t(mesh.material)];
+    if (!mat.is_emissive()) continue;
+    first_[i] = int(emitters_.size());
+    const std::vector<V3f>& v = accel.vertices(int(i));
+    for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+      Emitter e;
+      e.p0 = v[mesh.indices[3 * t]];
+      e.e1 = v[mesh.indices[3 * t + 1]] - e.p0;
+      e.e2 = v[mesh.indices[3 * t + 2]] - e.p0;
+      V3f c = e.e1.cross(e.e2);
+      e.area = 0.5f * c.length();
+      e.n = normalize_or(c, V3f(0, 0, 1));
+      e.radiance = mat.emission;
+      e.two_sided = mat.double_sided;
+      emitters_.push_back(e);
+      double p = double(e.area) * luminance(e.radiance) * (e.two_sided ? 2 : 1);
+      power.push_back(std::max(p, 0.0));
+      total += power.back();
+    }
+  }
+  cdf_.resize(power.size());
+  double acc = 0;
+  for (size_t i = 0; i < power.size(); ++i) {
+    acc += total > 0 ? power[i] / total : 1.0 / double(power.size());
+    cdf_[i] = float(acc);
+  }
+  if (!cdf_.empty()) cdf_.back() = 1.f;
+}
+
+int FrameLights::pick(float u, float& pmf_out) const {
+  if (cdf_.empty()) {
+    pmf_out = 0;
+    return -1;
+  }
+  size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
+  i = std::min(i, cdf_.size() - 1);
+  pmf_out = pmf(int(i));
+  return int(i);
+}
+
+float FrameLights::pmf(int e) const {
+  size_t i = size_t(e);
+  return cdf_[i] - (i ? cdf_[i - 1] : 0.f);
+}
+
+}  // namespace trc

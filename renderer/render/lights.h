@@ -1,0 +1,58 @@
+// The lights of one frame in world space: punctual lights placed by their
+// nodes, and every emissive triangle with a power-proportional pick table.
+#pragma once
+
+#include <vector>
+
+#include "renderer/accel/accel.h"
+#include "renderer/scene/scene.h"
+
+namespace trc {
+
+struct WorldLight {
+  LightType type;
+  V3f position;   // point, spot
+  V3f direction;  // spot, directional: where the light travels (node's -Z)
+  Color intensity;
+  float cos_inner, cos_outer;
+};
+
+struct Emitter {  // one emissive triangle
+  V3f p0, e1, e2;
+  V3f n;  // unit front normal
+  float area;
+  Color radiance;
+  bool two_sided;
+};
+
+class FrameLights {
+ public:
+  FrameLights() = default;
+  FrameLights(const Scene& scene, const SceneState& state, const Accel& accel);
+
+  const std::vector<WorldLight>& punctual() const { return punctual_; }
+  const std::vector<Emitter>& emitters() const { return emitters_; }
+  // Picks an emitter with probability proportional to its power.
+  int pick(float u, float& pmf) const;
+  float pmf(int emitter) const;
+  // Emitter index of triangle `prim` of `instance`, or -1.
+  int emitter_of(int instance, int prim) const {
+    int f = first_[size_t(instance)];
+    return f < 0 ? -1 : f + prim;
+  }
+
+ private:
+  std::vector<WorldLight> punctual_;
+  std::vector<Emitter> emitters_;
+  std::vector<float> cdf_;  // normalized, cdf_.back() == 1
+  std::vector<int> first_;  // per instance
+};
+
+// Spot attenuation as glTF's KHR_lights_punctual recommends (smooth, squared).
+inline float spot_falloff(float cos_angle, float cos_inner, float cos_outer) {
+  float t = (cos_angle - cos_outer) / std::max(1e-4f, cos_inner - cos_outer);
+  t = std::clamp(t, 0.f, 1.f);
+  return t * t;
+}
+
+}  // namespace trc

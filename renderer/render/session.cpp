@@ -1,0 +1,123 @@
+#include "renderer/render/session.h"
+
+#include <chrono>
+#include <filesystem>
+#include <sstream>
+
+#include "renderer/core/error.h"
+#include "renderer/core/log.h"
+#include "renderer/core/parallel.h"
+#include "renderer/film/color.h"
+#include "renderer/film/image_io.h"
+
+namespace trc {
+
+const CameraDesc& select_camera(const Scene& scene, const Job& job) {
+  if (job.camera.is_number_integer()) {
+    int i = job.camera.get<int>();
+    if (i < 0 || size_t(i) >= scene.cameras.size())
+      throw InputError(job.settings_file, "/camera",
+                       "camera " + std::to_string(i) + " out of range (" + scene.file + " has " +
+                           std::to_string(scene.cameras.size()) + " camera nodes)");
+    return scene.cameras[size_t(i)];
+  }
+  std::string name = job.camera.get<std::string>();
+  for (const CameraDesc& c : scene.cameras)
+    if (c.name == name || scene.nodes[size_t(c.node)].name == name) return c;
+  throw InputError(job.settings_file, "/camera", "no camera named '" + name + "' in " + scene.file);
+}
+
+Session::Session(const Scene& scene, const Job& job, const Settings& settings)
+    : scene_(scene), job_(job), settings_(settings), camera_(&select_camera(scene, job)) {
+  accel_ = std::make_unique<Accel>(scene);
+}
+
+Session::~Session() = default;
+
+FrameContext Session::frame(int frame) {
+  FrameContext ctx;
+  ctx.frame = frame;
+  ctx.time = job_.time_of(frame);
+  ctx.scene = &scene_;
+  ctx.accel = accel_.get();
+  ctx.job = &job_;
+  ctx.state = scene_.at(ctx.time);
+  accel_->update(ctx.state);
+  ctx.camera = Camera(*camera_, ctx.state.world[size_t(camera_->node)], job_.width, job_.height);
+  ctx.lights = FrameLights(scene_, ctx.state, *accel_);
+  return ctx;
+}
+
+Film Session::render(Integrator& integrator, const FrameContext& ctx, FrameStats& stats,
+                     const ProgressFn& progress) {
+  Film film(job_.width, job_.height);
+  integrator.prepare_frame(ctx);
+  integrator.render_frame(ctx, film, stats, progress ? progress : [](double) {});
+  integrator.end_frame(ctx, stats);
+  return film;
+}
+
+void Session::write(const FrameContext& ctx, const Film& film, const FrameStats& stats,
+                    double seconds, const Integrator& integrator) {
+  ImageMetadata meta;
+  meta.strings = {{"trc/scene", scene_.file},
+                  {"trc/settings_file", job_.settings_file},
+                  {"trc/integrator", integrator.name()},
+                  {"trc/settings", settings_.to_json().dump()},
+                  {"Software", "trc"}};
+  meta.floats = {{"trc/frame", float(ctx.frame)},
+                 {"trc/time", ctx.time},
+                 {"trc/spp", float(integrator.spp())},
+                 {"trc/render_seconds", float(seconds)},
+                 {"trc/rays", float(stats.rays)},
+                 {"trc/dropped_samples", float(stats.dropped_samples)}};
+  for (const auto& [k, v] : stats.numbers) meta.floats.emplace_back("trc/" + k, float(v));
+  meta.has_camera = true;
+  meta.world_to_camera = ctx.camera.world_to_camera();
+  meta.world_to_ndc = ctx.camera.world_to_ndc();
+  write_exr(job_.frame_path(ctx.frame), film, meta, job_.half);
+  if (job_.preview) {
+    static const DisplayTransform display;
+    std::vector<float> rgb(film.pixel_count() * 3);
+    for (size_t i = 0; i < film.pixel_count(); ++i) {
+      rgb[3 * i] = film.beauty[i].x;
+      rgb[3 * i + 1] = film.beauty[i].y;
+      rgb[3 * i + 2] = film.beauty[i].z;
+    }
+    display.apply(rgb, film.width, film.height);
+    write_png(job_.preview_path(ctx.frame), rgb, film.width, film.height);
+  }
+}
+
+int Session::run(Integrator& integrator, bool plain_progress) {
+  ThreadLimit limit(job_.threads);
+  std::vector<int> frames;
+  for (int f = job_.frame_start; f <= job_.frame_end; ++f) frames.push_back(f);
+  integrator.begin_sequence(frames);
+  Progress progress(int(frames.size()), plain_progress);
+  int rendered = 0;
+  for (int f : frames) {
+    std::string path = job_.frame_path(f);
+    if (job_.resume && std::filesystem::exists(path)) {
+      progress.frame_skipped(f, path + " exists (--resume)");
+      continue;
+    }
+    auto start = std::chrono::steady_clock::now();
+    FrameContext ctx = frame(f);
+    FrameStats stats;
+    Film film = render(integrator, ctx, stats, [&](double x) { progress.frame_progress(f, x); });
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (stats.dropped_samples)
+      log::warn("frame " + std::to_string(f) + ": " + std::to_string(stats.dropped_samples) +
+                " non-finite samples dropped");
+    write(ctx, film, stats, seconds, integrator);
+    std::ostringstream extra;
+    for (const auto& [k, v] : stats.numbers) extra << ", " << k << " " << v;
+    progress.frame_done(f, seconds, stats.rays, extra.str());
+    ++rendered;
+  }
+  progress.finish();
+  return rendered;
+}
+
+}  // namespace trc

@@ -1,0 +1,42 @@
+// The frame loop: for each frame, the scene's state at that time, the Embree
+// update, the integrator's hooks, the EXR (+ PNG) written atomically.
+#pragma once
+
+#include <memory>
+
+#include "renderer/core/progress.h"
+#include "renderer/render/integrator.h"
+#include "renderer/render/settings.h"
+
+namespace trc {
+
+// Picks the camera a job names (index or name); InputError naming /camera otherwise.
+const CameraDesc& select_camera(const Scene& scene, const Job& job);
+
+class Session {
+ public:
+  Session(const Scene& scene, const Job& job, const Settings& settings);
+  ~Session();
+
+  // State of the scene, camera and lights at `frame`, with the accel updated to it.
+  FrameContext frame(int frame);
+  // Renders one frame (prepare + render + end) into a film.
+  Film render(Integrator& integrator, const FrameContext& ctx, FrameStats& stats,
+              const ProgressFn& progress = {});
+  // The whole job: every frame in the range, skipping existing ones under resume.
+  // Returns the number of frames rendered.
+  int run(Integrator& integrator, bool plain_progress = false);
+
+  Accel& accel() { return *accel_; }
+
+ private:
+  void write(const FrameContext& ctx, const Film& film, const FrameStats& stats, double seconds,
+             const Integrator& integrator);
+  const Scene& scene_;
+  const Job& job_;
+  const Settings& settings_;
+  std::unique_ptr<Accel> accel_;
+  const CameraDesc* camera_;
+};
+
+}  // namespace trc

@@ -1,0 +1,32 @@
+// What a shading routine needs at a ray hit, in world space at the frame the
+// accel was last updated to. Normals face the side the ray came from:
+// reflection is two-sided; emission is one-sided unless the material says so.
+#pragma once
+
+#include "renderer/accel/accel.h"
+#include "renderer/scene/bsdf.h"
+#include "renderer/scene/scene.h"
+
+namespace trc {
+
+struct SurfacePoint {
+  V3f p;
+  V3f ng;  // unit geometric normal, on the incoming ray's side
+  V3f ns;  // unit shading normal, same side as ng
+  V2f uv{0, 0};
+  int instance = -1, prim = -1;
+  bool front = true;  // the ray hit the side the winding calls front
+  const Material* material = nullptr;
+  Color kd, ks;
+  float exponent = 0;
+
+  // Emitted radiance toward the ray's origin.
+  Color emission() const {
+    return material && (front || material->double_sided) ? material->emission : Color(0);
+  }
+  Bsdf bsdf() const { return Bsdf(kd, ks, exponent, ns); }
+};
+
+SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray, const Hit& hit);
+
+}  // namespace trc

@@ -1,0 +1,575 @@
+#include "renderer/scene/gltf_loader.h"
+
+#include <tiny_gltf.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "renderer/core/error.h"
+#include "renderer/core/log.h"
+#include "renderer/scene/gltf_accessor.h"
+
+namespace trc {
+namespace {
+
+namespace fs = std::filesystem;
+using tinygltf::Value;
+
+std::string str(size_t i) { return std::to_string(i); }
+std::string str(int i) { return std::to_string(i); }
+
+void unsupported(const std::string& file, const std::string& feature) {
+  log::warn_once("gltf:" + feature, file + ": " + feature + " not supported; ignored");
+}
+
+// Images are read by OIIO's TextureSystem, not decoded by tinygltf.
+bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                          const unsigned char*, int, void*) {
+  return true;
+}
+
+bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+std::string uri_decode(const std::string& s) {
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size()) {
+      out += char(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+// Before tinygltf sees a .gltf: a JSON syntax error with its line and column,
+// and a missing .bin or image named by its pointer (tinygltf reports neither).
+void precheck_json(const std::string& path, const fs::path& dir) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i < std::min(e.byte ? e.byte - 1 : 0, text.size()); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    throw InputError(path, "line " + str(line) + ", column " + str(col), "malformed JSON");
+  }
+  if (!j.is_object()) throw InputError(path, "", "not a glTF document (top level is not an object)");
+  for (const char* section : {"buffers", "images"}) {
+    if (!j.contains(section) || !j[section].is_array()) continue;
+    for (size_t i = 0; i < j[section].size(); ++i) {
+      const auto& e = j[section][i];
+      if (!e.is_object() || !e.contains("uri") || !e["uri"].is_string()) continue;
+      std::string uri = e["uri"];
+      if (is_data_uri(uri)) continue;
+      fs::path p = dir / uri_decode(uri);
+      if (!fs::is_regular_file(p))
+        throw InputError(path, "/" + std::string(section) + "/" + str(i) + "/uri",
+                         "cannot read '" + p.string() + "'");
+    }
+  }
+}
+
+bool all_finite(const std::vector<double>& v) {
+  for (double d : v)
+    if (!std::isfinite(d)) return false;
+  return true;
+}
+
+Color rgb(const std::vector<double>& v, Color fallback) {
+  return v.size() >= 3 ? Color(float(v[0]), float(v[1]), float(v[2])) : fallback;
+}
+
+class Loader {
+ public:
+  Loader(const std::string& path) : path_(path), dir_(fs::path(path).parent_path()) {}
+
+  Scene load() {
+    tinygltf::TinyGLTF gltf;
+    gltf.SetImageLoader(keep_image_undecoded, nullptr);
+    std::string err, warn;
+    std::string ext = fs::path(path_).extension().string();
+    bool ok;
+    if (ext == ".glb") {
+      ok = gltf.LoadBinaryFromFile(&m_, &err, &warn, path_);
+    } else {
+      precheck_json(path_, dir_);
+      ok = gltf.LoadASCIIFromFile(&m_, &err, &warn, path_);
+    }
+    if (!warn.empty()) log::warn(path_ + ": " + warn);
+    if (!ok) throw InputError(path_, "", err.empty() ? "cannot load glTF" : trim(err));
+
+    scene_.file = path_;
+    check_extensions();
+    load_materials();
+    load_meshes();
+    load_cameras_and_lights();
+    load_nodes();
+    load_animations();
+    finish();
+    return std::move(scene_);
+  }
+
+ private:
+  static std::string trim(std::string s) {
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    return s;
+  }
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw InputError(path_, where, what);
+  }
+
+  void check_extensions() {
+    static const std::set<std::string> supported = {"KHR_lights_punctual",
+                                                    "KHR_materials_emissive_strength"};
+    for (size_t i = 0; i < m_.extensionsRequired.size(); ++i)
+      if (!supported.count(m_.extensionsRequired[i]))
+        fail("/extensionsRequired/" + str(i),
+             "required extension " + m_.extensionsRequired[i] + " is not supported");
+    for (const std::string& e : m_.extensionsUsed)
+      if (!supported.count(e)) unsupported(path_, "extension " + e);
+    if (!m_.skins.empty()) unsupported(path_, "skins");
+  }
+
+  TextureWrap wrap(int mode) {
+    if (mode == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return TextureWrap::Clamp;
+    if (mode == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return TextureWrap::Mirror;
+    return TextureWrap::Repeat;
+  }
+
+  // Texture index -> TextureSet id, or -1 (embedded images are not supported).
+  int texture(int index, const std::string& where) {
+    if (index < 0 || size_t(index) >= m_.textures.size())
+      fail(where, "texture " + str(index) + " out of range (" + str(m_.textures.size()) +
+                      " textures)");
+    auto it = texture_ids_.find(index);
+    if (it != texture_ids_.end()) return it->second;
+    const tinygltf::Texture& t = m_.textures[size_t(index)];
+    std::string tw = "/textures/" + str(index);
+    if (t.source < 0 || size_t(t.source) >= m_.images.size())
+      fail(tw + "/source", "image " + str(t.source) + " out of range");
+    const tinygltf::Image& img = m_.images[size_t(t.source)];
+    int id = -1;
+    if (img.uri.empty() || is_data_uri(img.uri)) {
+      unsupported(path_, "embedded images (bufferView or data URI)");
+    } else {
+      TextureWrap ws = TextureWrap::Repeat, wt = TextureWrap::Repeat;
+      if (t.sampler >= 0) {
+        if (size_t(t.sampler) >= m_.samplers.size())
+          fail(tw + "/sampler", "sampler " + str(t.sampler) + " out of range");
+        ws = wrap(m_.samplers[size_t(t.sampler)].wrapS);
+        wt = wrap(m_.samplers[size_t(t.sampler)].wrapT);
+      }
+      std::string file = (dir_ / uri_decode(img.uri)).string();
+      id = scene_.textures.add(file, ws, wt, path_, "/images/" + str(t.source) + "/uri");
+    }
+    texture_ids_[index] = id;
+    return id;
+  }
+
+  static bool number(const Value& v, double& out) {
+    if (!v.IsNumber()) return false;
+    out = v.GetNumberAsDouble();
+    return true;
+  }
+
+  Color extras_color(const Value& trc, const char* key, const std::string& where, Color c) {
+    if (!trc.Has(key)) return c;
+    const Value& v = trc.Get(key);
+    double x[3];
+    if (!v.IsArray() || v.ArrayLen() != 3 || !number(v.Get(0), x[0]) || !number(v.Get(1), x[1]) ||
+        !number(v.Get(2), x[2]))
+      fail(where + "/" + key, "expected an array of 3 numbers");
+    for (double d : x)
+      if (!(d >= 0) || !std::isfinite(d)) fail(where + "/" + key, "must be finite and >= 0");
+    return Color(float(x[0]), float(x[1]), float(x[2]));
+  }
+
+  void load_materials() {
+    for (size_t i = 0; i < m_.materials.size(); ++i) {
+      const tinygltf::Material& g = m_.materials[i];
+      std::string w = "/materials/" + str(i);
+      const auto& pbr = g.pbrMetallicRoughness;
+      Material mat;
+      mat.name = g.name;
+      if (!all_finite(pbr.baseColorFactor) || !all_finite(g.emissiveFactor))
+        fail(w, "non-finite color factor");
+      Color base = rgb(pbr.baseColorFactor, Color(1, 1, 1));
+      float metallic = float(std::clamp(pbr.metallicFactor, 0.0, 1.0));
+      float roughness = float(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
+      Color f0 = Color(0.04f) * (1 - metallic) + base * metallic;
+      mat.kd = mul(Color(1) - f0, base) * (1 - metallic);
+      mat.ks = f0;
+      mat.exponent = phong_exponent_from_roughness(roughness);
+      if (mat.exponent < 1.f) {
+        mat.kd += mat.ks;
+        mat.ks = Color(0);
+        mat.exponent = 0;
+      }
+      if (pbr.baseColorTexture.index >= 0) {
+        if (pbr.baseColorTexture.texCoord != 0) unsupported(path_, "texture coordinate sets other than 0");
+        mat.base_color_texture =
+            texture(pbr.baseColorTexture.index, w + "/pbrMetallicRoughness/baseColorTexture/index");
+      }
+      if (pbr.metallicRoughnessTexture.index >= 0) unsupported(path_, "metallicRoughnessTexture");
+      if (g.normalTexture.index >= 0) unsupported(path_, "normalTexture");
+      if (g.occlusionTexture.index >= 0) unsupported(path_, "occlusionTexture");
+      if (g.emissiveTexture.index >= 0) unsupported(path_, "emissiveTexture");
+      if (g.alphaMode != "OPAQUE") unsupported(path_, "alphaMode " + g.alphaMode);
+      for (const auto& e : g.extensions)
+        if (e.first != "KHR_materials_emissive_strength")
+          unsupported(path_, "material extension " + e.first);
+      float strength = 1;
+      auto es = g.extensions.find("KHR_materials_emissive_strength");
+      if (es != g.extensions.end() && es->second.Has("emissiveStrength")) {
+        double s;
+        if (!number(es->second.Get("emissiveStrength"), s) || !(s >= 0) || !std::isfinite(s))
+          fail(w + "/extensions/KHR_materials_emissive_strength/emissiveStrength",
+               "must be a finite number >= 0");
+        strength = float(s);
+      }
+      mat.emission = rgb(g.emissiveFactor, Color(0)) * strength;
+      mat.double_sided = g.doubleSided;
+      if (g.extras.Has("trc")) {
+        const Value& t = g.extras.Get("trc");
+        std::string tw = w + "/extras/trc";
+        if (!t.IsObject()) fail(tw, "expected an object");
+        for (const std::string& key : t.Keys())
+          if (key != "kd" && key != "ks" && key != "exponent")
+            fail(tw + "/" + key, "unknown material override (known: kd, ks, exponent)");
+        if (t.Has("kd")) mat.kd_from_base_color = false;
+        mat.kd = extras_color(t, "kd", tw, mat.kd);
+        mat.ks = extras_color(t, "ks", tw, mat.ks);
+        if (t.Has("exponent")) {
+          double e;
+          if (!number(t.Get("exponent"), e) || !(e >= 0) || !std::isfinite(e))
+            fail(tw + "/exponent", "must be a finite number >= 0");
+          mat.exponent = float(e);
+        }
+      }
+      if (max_component(mat.kd + mat.ks) > 1.f)
+        log::warn(path_ + ": " + w + ": kd + ks exceeds 1: the material reflects more than it receives");
+      scene_.materials.push_back(mat);
+    }
+    default_material_ = int(scene_.materials.size());
+    Material def;
+    def.name = "(default)";
+    scene_.materials.push_back(def);  // glTF's default material: white, rough
+  }
+
+  void load_meshes() {
+    AccessorReader acc(m_, path_);
+    mesh_prims_.resize(m_.meshes.size());
+    size_t degenerate = 0;
+    for (size_t mi = 0; mi < m_.meshes.size(); ++mi) {
+      const tinygltf::Mesh& gm = m_.meshes[mi];
+      for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
+        const tinygltf::Primitive& p = gm.primitives[pi];
+        std::string w = "/meshes/" + str(mi) + "/primitives/" + str(pi);
+        if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            p.mode != TINYGLTF_MODE_TRIANGLE_FAN && p.mode != -1) {
+          unsupported(path_, "point and line primitives");
+          continue;
+        }
+        if (!p.targets.empty()) unsupported(path_, "morph targets");
+        auto pos = p.attributes.find("POSITION");
+        if (pos == p.attributes.end()) fail(w + "/attributes", "primitive has no POSITION");
+        Mesh mesh;
+        mesh.name = gm.name.empty() ? "mesh" + str(mi) : gm.name;
+        std::vector<float> v = acc.floats(pos->second, 3, w + "/attributes/POSITION");
+        size_t nv = v.size() / 3;
+        for (size_t i = 0; i < nv; ++i) mesh.positions.emplace_back(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+        auto nrm = p.attributes.find("NORMAL");
+        if (nrm != p.attributes.end()) {
+          std::vector<float> n = acc.floats(nrm->second, 3, w + "/attributes/NORMAL");
+          if (n.size() != v.size()) fail(w + "/attributes/NORMAL", "count differs from POSITION's");
+          for (size_t i = 0; i < nv; ++i)
+            mesh.normals.push_back(normalize_or(V3f(n[3 * i], n[3 * i + 1], n[3 * i + 2]), V3f(0, 0, 1)));
+        }
+        auto uv = p.attributes.find("TEXCOORD_0");
+        if (uv != p.attributes.end()) {
+          std::vector<float> t = acc.floats(uv->second, 2, w + "/attributes/TEXCOORD_0");
+          if (t.size() / 2 != nv) fail(w + "/attributes/TEXCOORD_0", "count differs from POSITION's");
+          for (size_t i = 0; i < nv; ++i) mesh.uvs.emplace_back(t[2 * i], t[2 * i + 1]);
+        }
+        std::vector<uint32_t> idx;
+        if (p.indices >= 0) {
+          idx = acc.indices(p.indices, w + "/indices");
+          for (size_t i = 0; i < idx.size(); ++i)
+            if (idx[i] >= nv)
+              fail(w + "/indices", "index " + str(size_t(idx[i])) + " at position " + str(i) +
+                                       " out of range (" + str(nv) + " vertices)");
+        } else {
+          for (size_t i = 0; i < nv; ++i) idx.push_back(uint32_t(i));
+        }
+        std::vector<uint32_t> tris;
+        if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+          for (size_t i = 2; i < idx.size(); ++i) {
+            bool even = (i % 2) == 0;
+            tris.insert(tris.end(), {idx[i - 2], even ? idx[i - 1] : idx[i], even ? idx[i] : idx[i - 1]});
+          }
+        } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+          for (size_t i = 2; i < idx.size(); ++i) tris.insert(tris.end(), {idx[0], idx[i - 1], idx[i]});
+        } else {
+          if (idx.size() % 3) fail(w + "/indices", "count " + str(idx.size()) + " is not a multiple of 3");
+          tris = idx;
+        }
+        for (size_t t = 0; t < tris.size(); t += 3) {
+          const V3f &a = mesh.positions[tris[t]], &b = mesh.positions[tris[t + 1]],
+                    &c = mesh.positions[tris[t + 2]];
+          if ((b - a).cross(c - a).length2() <= 0.f) {
+            ++degenerate;
+            continue;
+          }
+          mesh.indices.insert(mesh.indices.end(), {tris[t], tris[t + 1], tris[t + 2]});
+        }
+        if (p.material >= 0 && size_t(p.material) >= m_.materials.size())
+          fail(w + "/material", "material " + str(p.material) + " out of range (" +
+                                    str(m_.materials.size()) + " materials)");
+        mesh.material = p.material >= 0 ? p.material : default_material_;
+        if (mesh.indices.empty()) continue;
+        mesh_prims_[mi].push_back(int(scene_.meshes.size()));
+        scene_.meshes.push_back(std::move(mesh));
+      }
+    }
+    if (degenerate) log::warn(path_ + ": dropped " + str(degenerate) + " degenerate triangles");
+  }
+
+  void load_cameras_and_lights() {
+    for (size_t i = 0; i < m_.cameras.size(); ++i) {
+      const tinygltf::Camera& c = m_.cameras[i];
+      if (c.type != "perspective") {
+        unsupported(path_, "orthographic cameras");
+        continue;
+      }
+      if (!(c.perspective.yfov > 0 && c.perspective.yfov < M_PI))
+        fail("/cameras/" + str(i) + "/perspective/yfov", "must be in (0, pi)");
+    }
+    for (size_t i = 0; i < m_.lights.size(); ++i) {
+      const tinygltf::Light& l = m_.lights[i];
+      std::string w = "/extensions/KHR_lights_punctual/lights/" + str(i);
+      PunctualLight pl;
+      pl.name = l.name.empty() ? "light" + str(i) : l.name;
+      if (!all_finite(l.color) || !std::isfinite(l.intensity) || l.intensity < 0)
+        fail(w, "color and intensity must be finite, intensity >= 0");
+      // Photometric to radiometric at 683 lm/W, as Blender's glTF I/O and Cycles agree.
+      Color c = rgb(l.color, Color(1)) * float(l.intensity / 683.0);
+      pl.intensity = c;
+      if (l.type == "point") {
+        pl.type = LightType::Point;
+      } else if (l.type == "spot") {
+        pl.type = LightType::Spot;
+        double inner = l.spot.innerConeAngle, outer = l.spot.outerConeAngle;
+        if (!(inner >= 0 && inner < outer && outer <= M_PI / 2))
+          fail(w + "/spot", "need 0 <= innerConeAngle < outerConeAngle <= pi/2");
+        pl.cos_inner = float(std::cos(inner));
+        pl.cos_outer = float(std::cos(outer));
+      } else if (l.type == "directional") {
+        pl.type = LightType::Directional;
+      } else {
+        fail(w + "/type", "unknown light type '" + l.type + "'");
+      }
+      if (l.range > 0) unsupported(path_, "light range (lights fall off as 1/d^2)");
+      lights_.push_back(pl);
+    }
+  }
+
+  void load_nodes() {
+    size_t n = m_.nodes.size();
+    scene_.nodes.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const tinygltf::Node& g = m_.nodes[i];
+      Node& node = scene_.nodes[i];
+      std::string w = "/nodes/" + str(i);
+      node.name = g.name.empty() ? "node" + str(i) : g.name;
+      if (!g.matrix.empty()) {
+        if (g.matrix.size() != 16) fail(w + "/matrix", "must have 16 numbers");
+        if (!all_finite(g.matrix)) fail(w + "/matrix", "matrix is not finite");
+        node.has_matrix = true;
+        node.matrix = matrix_from_gltf(g.matrix.data());
+        if (std::abs(node.matrix.determinant()) < 1e-12f) fail(w + "/matrix", "matrix is singular");
+      }
+      if (!g.translation.empty()) {
+        if (g.translation.size() != 3 || !all_finite(g.translation))
+          fail(w + "/translation", "must be 3 finite numbers");
+        node.rest.translation = V3f(float(g.translation[0]), float(g.translation[1]), float(g.translation[2]));
+      }
+      if (!g.rotation.empty()) {
+        if (g.rotation.size() != 4 || !all_finite(g.rotation))
+          fail(w + "/rotation", "must be 4 finite numbers");
+        Quatf q(float(g.rotation[3]), float(g.rotation[0]), float(g.rotation[1]), float(g.rotation[2]));
+        if (q.length() < 1e-6f) fail(w + "/rotation", "quaternion has length 0");
+        node.rest.rotation = q.normalized();
+      }
+      if (!g.scale.empty()) {
+        if (g.scale.size() != 3 || !all_finite(g.scale)) fail(w + "/scale", "must be 3 finite numbers");
+        node.rest.scale = V3f(float(g.scale[0]), float(g.scale[1]), float(g.scale[2]));
+      }
+      if (g.mesh >= 0 && size_t(g.mesh) >= m_.meshes.size())
+        fail(w + "/mesh", "mesh " + str(g.mesh) + " out of range (" + str(m_.meshes.size()) + " meshes)");
+      if (g.camera >= 0 && size_t(g.camera) >= m_.cameras.size())
+        fail(w + "/camera", "camera " + str(g.camera) + " out of range (" + str(m_.cameras.size()) + " cameras)");
+      if (g.skin >= 0) unsupported(path_, "skins");
+      if (!g.weights.empty()) unsupported(path_, "morph target weights");
+      for (size_t c = 0; c < g.children.size(); ++c) {
+        int ch = g.children[c];
+        if (ch < 0 || size_t(ch) >= n)
+          fail(w + "/children/" + str(c), "node " + str(ch) + " out of range (" + str(n) + " nodes)");
+        if (scene_.nodes[size_t(ch)].parent >= 0 || size_t(ch) == i)
+          fail(w + "/children/" + str(c), "node " + str(ch) + " has more than one parent");
+        scene_.nodes[size_t(ch)].parent = int(i);
+        node.children.push_back(ch);
+      }
+      auto le = g.extensions.find("KHR_lights_punctual");
+      if (le != g.extensions.end()) {
+        double li;
+        if (!le->second.Has("light") || !number(le->second.Get("light"), li) || li < 0 ||
+            size_t(li) >= lights_.size())
+          fail(w + "/extensions/KHR_lights_punctual/light",
+               "light index out of range (" + str(lights_.size()) + " lights)");
+        node.light = int(li);
+      }
+    }
+    // The rendered scene: its roots, walked depth first (parents before children).
+    std::vector<int> roots;
+    if (!m_.scenes.empty()) {
+      int s = m_.defaultScene >= 0 ? m_.defaultScene : 0;
+      if (size_t(s) >= m_.scenes.size()) fail("/scene", "scene " + str(s) + " out of range");
+      const auto& sn = m_.scenes[size_t(s)].nodes;
+      for (size_t j = 0; j < sn.size(); ++j) {
+        if (sn[j] < 0 || size_t(sn[j]) >= n)
+          fail("/scenes/" + str(s) + "/nodes/" + str(j), "node " + str(sn[j]) + " out of range");
+        if (scene_.nodes[size_t(sn[j])].parent >= 0)
+          fail("/scenes/" + str(s) + "/nodes/" + str(j), "node " + str(sn[j]) + " is not a root");
+        roots.push_back(sn[j]);
+      }
+    } else {
+      for (size_t i = 0; i < n; ++i)
+        if (scene_.nodes[i].parent < 0) roots.push_back(int(i));
+    }
+    std::vector<char> visited(n, 0);
+    std::function<void(int)> walk = [&](int i) {
+      if (visited[size_t(i)]) fail("/nodes/" + str(i), "node hierarchy has a cycle");
+      visited[size_t(i)] = 1;
+      scene_.node_order.push_back(i);
+      const tinygltf::Node& g = m_.nodes[size_t(i)];
+      if (g.mesh >= 0)
+        for (int prim : mesh_prims_[size_t(g.mesh)]) scene_.instances.push_back({i, prim});
+      if (g.camera >= 0 && m_.cameras[size_t(g.camera)].type == "perspective") {
+        const tinygltf::Camera& c = m_.cameras[size_t(g.camera)];
+        CameraDesc cd;
+        cd.name = c.name.empty() ? scene_.nodes[size_t(i)].name : c.name;
+        cd.node = i;
+        cd.yfov = float(c.perspective.yfov);
+        cd.znear = float(c.perspective.znear);
+        scene_.cameras.push_back(cd);
+      }
+      if (scene_.nodes[size_t(i)].light >= 0) {
+        PunctualLight pl = lights_[size_t(scene_.nodes[size_t(i)].light)];
+        pl.node = i;
+        scene_.lights.push_back(pl);
+      }
+      for (int c : scene_.nodes[size_t(i)].children) walk(c);
+    };
+    for (int r : roots) walk(r);
+  }
+
+  void load_animations() {
+    AccessorReader acc(m_, path_);
+    bool any = false;
+    for (size_t a = 0; a < m_.animations.size(); ++a) {
+      const tinygltf::Animation& ga = m_.animations[a];
+      for (size_t c = 0; c < ga.channels.size(); ++c) {
+        const tinygltf::AnimationChannel& ch = ga.channels[c];
+        std::string w = "/animations/" + str(a) + "/channels/" + str(c);
+        if (ch.target_path == "weights") {
+          unsupported(path_, "morph target weight animation");
+          continue;
+        }
+        Track t;
+        if (ch.target_path == "translation") t.path = TrsPath::Translation;
+        else if (ch.target_path == "rotation") t.path = TrsPath::Rotation;
+        else if (ch.target_path == "scale") t.path = TrsPath::Scale;
+        else fail(w + "/target/path", "unknown path '" + ch.target_path + "'");
+        if (ch.target_node < 0 || size_t(ch.target_node) >= m_.nodes.size())
+          fail(w + "/target/node", "node " + str(ch.target_node) + " out of range");
+        if (scene_.nodes[size_t(ch.target_node)].has_matrix)
+          fail(w + "/target/node", "animated node " + str(ch.target_node) + " has a matrix (glTF forbids this)");
+        t.node = ch.target_node;
+        if (ch.sampler < 0 || size_t(ch.sampler) >= ga.samplers.size())
+          fail(w + "/sampler", "sampler " + str(ch.sampler) + " out of range");
+        const tinygltf::AnimationSampler& s = ga.samplers[size_t(ch.sampler)];
+        std::string sw = "/animations/" + str(a) + "/samplers/" + str(ch.sampler);
+        if (s.interpolation == "LINEAR" || s.interpolation.empty()) t.interpolation = Interpolation::Linear;
+        else if (s.interpolation == "STEP") t.interpolation = Interpolation::Step;
+        else if (s.interpolation == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
+        else fail(sw + "/interpolation", "unknown interpolation '" + s.interpolation + "'");
+        t.times = acc.floats(s.input, 1, sw + "/input");
+        if (t.times.empty()) fail(sw + "/input", "no keys");
+        for (size_t k = 1; k < t.times.size(); ++k)
+          if (!(t.times[k] > t.times[k - 1]))
+            fail(sw + "/input", "key times must increase (key " + str(k) + ")");
+        t.values = acc.floats(s.output, t.components(), sw + "/output");
+        size_t per_key = size_t(t.components()) * (t.interpolation == Interpolation::CubicSpline ? 3 : 1);
+        if (t.values.size() != t.times.size() * per_key)
+          fail(sw + "/output", "has " + str(t.values.size() / size_t(t.components())) +
+                                   " elements, expected " + str(t.times.size() * per_key / size_t(t.components())));
+        if (t.path == TrsPath::Rotation && t.interpolation != Interpolation::CubicSpline)
+          for (size_t k = 0; k < t.times.size(); ++k) {
+            const float* q = &t.values[4 * k];
+            if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] < 1e-12f)
+              fail(sw + "/output", "rotation key " + str(k) + " has length 0");
+          }
+        scene_.anim_start = any ? std::min(scene_.anim_start, t.times.front()) : t.times.front();
+        scene_.anim_end = any ? std::max(scene_.anim_end, t.times.back()) : t.times.back();
+        any = true;
+        scene_.tracks.push_back(std::move(t));
+      }
+    }
+    // A node is animated when it or an ancestor has a track (node_order has parents first).
+    for (const Track& t : scene_.tracks) scene_.nodes[size_t(t.node)].animated = true;
+    for (int i : scene_.node_order) {
+      Node& nd = scene_.nodes[size_t(i)];
+      if (nd.parent >= 0 && scene_.nodes[size_t(nd.parent)].animated) nd.animated = true;
+    }
+  }
+
+  void finish() {
+    if (scene_.cameras.empty()) fail("/cameras", "the scene has no perspective camera on a node");
+    if (!scene_.has_light())
+      fail("/extensions/KHR_lights_punctual",
+           "the scene has no light (no KHR_lights_punctual light on a node, no emissive material)");
+  }
+
+  std::string path_;
+  fs::path dir_;
+  tinygltf::Model m_;
+  Scene scene_;
+  std::vector<std::vector<int>> mesh_prims_;  // glTF mesh -> our meshes (one per primitive)
+  std::vector<PunctualLight> lights_;         // glTF lights, placed by nodes
+  std::map<int, int> texture_ids_;
+  int default_material_ = 0;
+};
+
+}  // namespace
+
+Scene load_gltf(const std::string& path) { return Loader(path).load(); }
+
+}  // namespace trc

@@ -1,0 +1,36 @@
+// Materials as the renderer models them: Lambert diffuse plus energy-
+// normalized Phong glossy, and emission (radiance, W/(m^2 sr)).
+//
+// Mapping from glTF's metallic-roughness (documented in README, "Materials"):
+//   exponent e = 2 / r^4 - 2  (r = roughnessFactor; Beckmann-Phong equivalence with alpha = r^2)
+//   F0 = lerp(0.04, baseColor, metallic);  ks = F0;  kd = (1 - F0) * baseColor * (1 - metallic)
+//   e < 1 (r > ~0.84): the lobe is too wide to be glossy; it is folded into kd (kd += ks, ks = 0).
+// extras.trc.{kd, ks, exponent} on a glTF material override each value.
+#pragma once
+
+#include <string>
+
+#include "renderer/core/math.h"
+
+namespace trc {
+
+struct Material {
+  std::string name;
+  Color kd{0.8f, 0.8f, 0.8f};  // diffuse albedo; multiplied by the base color texture
+  Color ks{0, 0, 0};           // glossy albedo
+  float exponent = 0;          // Phong exponent of the glossy lobe
+  Color emission{0, 0, 0};     // emitted radiance
+  bool double_sided = false;   // emission from both sides (reflection is always two-sided)
+  int base_color_texture = -1; // index into the TextureSet, -1 for none
+  bool kd_from_base_color = true;  // texture modulates kd (false when extras override kd)
+
+  bool is_emissive() const { return !is_black(emission); }
+  bool is_glossy() const { return !is_black(ks) && exponent >= 1.f; }
+};
+
+inline float phong_exponent_from_roughness(float roughness) {
+  float r = std::max(roughness, 1e-3f);
+  return 2.f / (r * r * r * r) - 2.f;
+}
+
+}  // namespace trc

@@ -1,0 +1,89 @@
+// The scene as loaded: node hierarchy, meshes in object space, materials,
+// cameras, punctual lights and animation tracks. Immutable after loading;
+// time enters only through at(time), which returns the state of one instant.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "renderer/core/math.h"
+#include "renderer/film/texture.h"
+#include "renderer/scene/animation.h"
+#include "renderer/scene/material.h"
+#include "renderer/scene/transform.h"
+
+namespace trc {
+
+struct Mesh {  // one glTF primitive, triangles only
+  std::string name;
+  std::vector<V3f> positions;
+  std::vector<V3f> normals;  // empty, or one per position
+  std::vector<V2f> uvs;      // empty, or one per position
+  std::vector<uint32_t> indices;  // three per triangle, degenerate ones removed
+  int material = 0;
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+struct Node {
+  std::string name;
+  int parent = -1;
+  std::vector<int> children;
+  bool has_matrix = false;
+  M44f matrix;  // used when has_matrix (never animated, per glTF)
+  Trs rest;     // TRS when no matrix; animated channels replace components
+  int camera = -1;
+  int light = -1;
+  bool animated = false;  // this node or an ancestor has an animation channel
+};
+
+struct Instance {  // a mesh placed in the world by a node
+  int node;
+  int mesh;
+};
+
+struct CameraDesc {
+  std::string name;  // the glTF camera's name, or the node's when unnamed
+  int node = -1;
+  float yfov = 0.8f;   // radians
+  float znear = 0.01f;
+};
+
+enum class LightType { Point, Spot, Directional };
+
+struct PunctualLight {
+  std::string name;
+  LightType type = LightType::Point;
+  int node = -1;
+  // Radiometric: W/sr for point and spot, W/m^2 for directional (glTF's candela or lux / 683).
+  Color intensity{1, 1, 1};
+  float cos_inner = 1.f, cos_outer = 0.7071f;  // spot cone
+};
+
+// Everything that depends on time: each node's world matrix.
+struct SceneState {
+  float time = 0;
+  std::vector<M44f> world;  // per node
+};
+
+class Scene {
+ public:
+  std::string file;  // the glTF file, for messages
+  std::vector<Node> nodes;       // glTF node indices are kept
+  std::vector<int> node_order;   // nodes of the rendered glTF scene, parents first
+  std::vector<Mesh> meshes;
+  std::vector<Instance> instances;
+  std::vector<Material> materials;
+  std::vector<CameraDesc> cameras;
+  std::vector<PunctualLight> lights;
+  std::vector<Track> tracks;
+  TextureSet textures;
+  float anim_start = 0, anim_end = 0;  // seconds covered by animation keys
+
+  SceneState at(float time) const;
+  bool instance_animated(size_t i) const { return nodes[size_t(instances[i].node)].animated; }
+  size_t triangle_count() const;
+  size_t emissive_triangle_count() const;
+  bool has_light() const { return !lights.empty() || emissive_triangle_count() > 0; }
+};
+
+}  // namespace trc
