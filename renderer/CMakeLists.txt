@@ -15,6 +15,7 @@ add_library(trc_renderer STATIC
   scene/scene.cpp
   scene/gltf_accessor.cpp
   scene/gltf_loader.cpp
+  scene/json_syntax.cpp
   accel/accel.cpp
   film/film.cpp
   film/image_io.cpp

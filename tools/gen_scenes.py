@@ -158,8 +158,8 @@ def box_quads(x0, x1, y0, y1, z0, z1, inward):
         "left": [c(x0, y0, z0), c(x0, y0, z1), c(x0, y1, z1), c(x0, y1, z0)],
         "right": [c(x1, y0, z0), c(x1, y1, z0), c(x1, y1, z1), c(x1, y0, z1)],
     }
-    # As listed these are CCW seen from inside; reverse for outward faces.
-    if not inward:
+    # As listed these are CCW seen from outside (outward normals); reverse for inward.
+    if inward:
         faces = {k: list(reversed(v)) for k, v in faces.items()}
     return faces
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "renderer/core/error.h"
+#include "renderer/scene/json_syntax.h"
 
 namespace trc {
 
@@ -139,18 +140,8 @@ Settings Settings::load(const SettingsRegistry& reg, const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') line++, col = 1;
-      else col++;
-    }
-    throw InputError(path, "line " + std::to_string(line) + ", column " + std::to_string(col),
-                     "malformed JSON");
-  }
+  check_json_syntax(text, path);
+  Json j = Json::parse(text);
   if (!j.is_object()) throw InputError(path, "", "the top level must be a JSON object");
   Settings s(reg, path);
   std::vector<std::pair<std::string, Json>> leaves;

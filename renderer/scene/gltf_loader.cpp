@@ -12,6 +12,7 @@
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
 #include "renderer/scene/gltf_accessor.h"
+#include "renderer/scene/json_syntax.h"
 
 namespace trc {
 namespace {
@@ -55,21 +56,8 @@ void precheck_json(const std::string& path, const fs::path& dir) {
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i < std::min(e.byte ? e.byte - 1 : 0, text.size()); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    throw InputError(path, "line " + str(line) + ", column " + str(col), "malformed JSON");
-  }
+  check_json_syntax(text, path);
+  nlohmann::json j = nlohmann::json::parse(text);
   if (!j.is_object()) throw InputError(path, "", "not a glTF document (top level is not an object)");
   for (const char* section : {"buffers", "images"}) {
     if (!j.contains(section) || !j[section].is_array()) continue;

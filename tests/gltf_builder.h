@@ -1,0 +1,121 @@
+// Small glTF documents for tests, written to a temporary folder: a JSON
+// document built with nlohmann plus one external .bin buffer.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace trc::test {
+
+using Json = nlohmann::json;
+
+inline std::string temp_dir(const std::string& name) {
+  auto p = std::filesystem::temp_directory_path() / ("trc_test_" + name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+class GltfBuilder {
+ public:
+  GltfBuilder() {
+    doc["asset"] = {{"version", "2.0"}};
+    doc["scene"] = 0;
+    doc["scenes"] = Json::array({{{"nodes", Json::array()}}});
+    for (const char* k : {"nodes", "meshes", "materials", "accessors", "bufferViews", "cameras"})
+      doc[k] = Json::array();
+  }
+
+  int floats(const std::vector<float>& v, const char* type) {
+    int comps = std::string(type) == "SCALAR" ? 1 : std::string(type) == "VEC2" ? 2 : std::string(type) == "VEC3" ? 3 : 4;
+    int view = add_view(v.data(), v.size() * 4);
+    doc["accessors"].push_back({{"bufferView", view}, {"componentType", 5126},
+                                {"count", v.size() / size_t(comps)}, {"type", type}});
+    return int(doc["accessors"].size()) - 1;
+  }
+  int indices(const std::vector<uint32_t>& v) {
+    int view = add_view(v.data(), v.size() * 4);
+    doc["accessors"].push_back({{"bufferView", view}, {"componentType", 5125},
+                                {"count", v.size()}, {"type", "SCALAR"}});
+    return int(doc["accessors"].size()) - 1;
+  }
+  int material(const Json& m) {
+    doc["materials"].push_back(m);
+    return int(doc["materials"].size()) - 1;
+  }
+  // A Lambert material with exact kd (through extras) and optional emission.
+  int lambert(float kd, float emission = 0) {
+    Json m = {{"extras", {{"trc", {{"kd", {kd, kd, kd}}}}}}};
+    if (emission > 0) {
+      m["emissiveFactor"] = {1, 1, 1};
+      m["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", emission}}}};
+    }
+    return material(m);
+  }
+  int mesh(const std::vector<float>& positions, const std::vector<uint32_t>& idx, int material) {
+    Json prim = {{"attributes", {{"POSITION", floats(positions, "VEC3")}}}, {"material", material}};
+    if (!idx.empty()) prim["indices"] = indices(idx);
+    doc["meshes"].push_back({{"primitives", Json::array({prim})}});
+    return int(doc["meshes"].size()) - 1;
+  }
+  // Square of half-size h in the plane y = height, facing +y (or -y when down).
+  int quad_y(float h, float height, int material, bool down = false) {
+    std::vector<float> p = {-h, height, -h, -h, height, h, h, height, h, h, height, -h};
+    std::vector<uint32_t> i = down ? std::vector<uint32_t>{0, 2, 1, 0, 3, 2}
+                                   : std::vector<uint32_t>{0, 1, 2, 0, 2, 3};
+    return mesh(p, i, material);
+  }
+  int node(const Json& n, bool root = true) {
+    doc["nodes"].push_back(n);
+    int i = int(doc["nodes"].size()) - 1;
+    if (root) doc["scenes"][0]["nodes"].push_back(i);
+    return i;
+  }
+  int camera(const std::vector<float>& translation, float yfov = 0.8f,
+             const std::vector<float>& rotation = {0, 0, 0, 1}) {
+    doc["cameras"].push_back({{"type", "perspective"}, {"perspective", {{"yfov", yfov}, {"znear", 0.01}}}});
+    return node({{"camera", doc["cameras"].size() - 1}, {"translation", translation}, {"rotation", rotation}});
+  }
+  int light(const Json& l, const std::vector<float>& translation,
+            const std::vector<float>& rotation = {0, 0, 0, 1}) {
+    doc["extensionsUsed"] = {"KHR_lights_punctual"};
+    doc["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
+    int li = int(doc["extensions"]["KHR_lights_punctual"]["lights"].size()) - 1;
+    return node({{"translation", translation}, {"rotation", rotation},
+                 {"extensions", {{"KHR_lights_punctual", {{"light", li}}}}}});
+  }
+  // Writes name.gltf and name.bin into dir; returns the .gltf path.
+  std::string write(const std::string& dir, const std::string& name = "scene") {
+    Json d = doc;
+    d["buffers"] = Json::array({{{"uri", name + ".bin"}, {"byteLength", bin.size()}}});
+    std::ofstream(dir + "/" + name + ".bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
+    std::ofstream(dir + "/" + name + ".gltf") << d.dump(1);
+    return dir + "/" + name + ".gltf";
+  }
+
+  Json doc;
+  std::vector<uint8_t> bin;
+
+ private:
+  int add_view(const void* data, size_t bytes) {
+    size_t off = bin.size();
+    bin.resize(off + bytes);
+    std::memcpy(bin.data() + off, data, bytes);
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", off}, {"byteLength", bytes}});
+    return int(doc["bufferViews"].size()) - 1;
+  }
+};
+
+// A settings file next to a scene.
+inline std::string write_settings(const std::string& dir, const Json& s, const std::string& name = "job.json") {
+  std::ofstream(dir + "/" + name) << s.dump(1);
+  return dir + "/" + name;
+}
+
+}  // namespace trc::test

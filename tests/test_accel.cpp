@@ -1,0 +1,103 @@
+// Embree wrapper: self-intersection in corners and at grazing angles, and
+// per-frame updates of animated instances (static ones untouched).
+#include <gtest/gtest.h>
+
+#include "gltf_builder.h"
+#include "renderer/accel/accel.h"
+#include "renderer/render/surface.h"
+#include "renderer/scene/gltf_loader.h"
+
+using namespace trc;
+using namespace trc::test;
+
+namespace {
+// A floor (y = 0) and a wall (x = 0) meeting in a corner, far from the origin
+// so that float steps are large.
+Scene corner_scene(float offset) {
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  float o = offset, L = 10;
+  b.node({{"mesh", b.mesh({o, 0, -L + o, o, 0, L + o, o + L, 0, L + o, o + L, 0, -L + o}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.node({{"mesh", b.mesh({o, 0, -L + o, o, L, -L + o, o, L, L + o, o, 0, L + o}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.camera({0, 1, 3});
+  b.light({{"type", "point"}}, {0, 2, 0});
+  return load_gltf(b.write(temp_dir("corner" + std::to_string(int(offset)))));
+}
+}  // namespace
+
+TEST(Accel, GrazingRaysDoNotHitTheirOwnSurface) {
+  for (float offset : {0.f, 1000.f}) {
+    Scene s = corner_scene(offset);
+    Accel accel(s);
+    int self_hits = 0;
+    for (int i = 0; i < 2000; ++i) {
+      // Points on the floor, rays leaving at grazing angles (1e-4 .. 1e-2 rad).
+      V3f p(offset + 1 + 0.004f * float(i), 0, offset + 0.37f * float(i % 17) - 3);
+      float elev = 1e-4f * float(1 + i % 100);
+      V3f d = V3f(std::cos(elev) * 0.6f, std::sin(elev), std::cos(elev) * 0.8f).normalized();
+      Hit h = accel.intersect(spawn_ray(p, V3f(0, 1, 0), d));
+      if (h.valid() && h.instance == 0) ++self_hits;
+    }
+    EXPECT_EQ(self_hits, 0) << "offset " << offset;
+  }
+}
+
+TEST(Accel, RaysFromACornerDoNotHitTheAdjacentWallAtZero) {
+  for (float offset : {0.f, 1000.f}) {
+    Scene s = corner_scene(offset);
+    Accel accel(s);
+    int bad = 0;
+    for (int i = 0; i < 1000; ++i) {
+      // On the floor, exactly on the wall's plane (the corner edge), leaving up and away.
+      V3f p(offset, 0, offset - 5 + 0.01f * float(i));
+      V3f d = V3f(0.01f + 0.001f * float(i % 50), 1, 0.1f).normalized();
+      Hit h = accel.intersect(spawn_ray(p, V3f(0, 1, 0), d));
+      if (h.valid()) ++bad;  // nothing is above the floor on the open side
+    }
+    EXPECT_EQ(bad, 0) << "offset " << offset;
+    // Shadow rays between the two surfaces near the corner are not blocked by either.
+    int blocked = 0;
+    for (int i = 0; i < 1000; ++i) {
+      V3f p(offset + 1e-3f * float(1 + i), 0, offset);    // floor, near the wall
+      V3f q(offset, 1e-3f * float(1 + i), offset + 0.5f);  // wall, near the floor
+      if (accel.occluded(spawn_shadow_ray(p, V3f(0, 1, 0), q + surface_epsilon(q) * V3f(1, 0, 0)))) ++blocked;
+    }
+    EXPECT_EQ(blocked, 0) << "offset " << offset;
+  }
+}
+
+TEST(Accel, AnimatedInstanceMovesStaticStays) {
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  int quad = b.quad_y(0.5f, 0, m);
+  b.node({{"mesh", quad}, {"translation", {0, 0, 0}}});   // static, at y = 0
+  int moving = b.node({{"mesh", quad}, {"translation", {5, 1, 0}}});  // animated
+  b.camera({0, 1, 3});
+  b.light({{"type", "point"}}, {0, 2, 0});
+  int times = b.floats({0, 1}, "SCALAR");
+  int values = b.floats({5, 1, 0, 5, 3, 0}, "VEC3");
+  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
+                                      {"channels", {{{"sampler", 0}, {"target", {{"node", moving}, {"path", "translation"}}}}}}}});
+  Scene s = load_gltf(b.write(temp_dir("accel_anim")));
+  Accel accel(s);
+  auto down = [&](float x) {
+    Ray r;
+    r.o = V3f(x, 10, 0);
+    r.d = V3f(0, -1, 0);
+    return accel.intersect(r);
+  };
+  EXPECT_NEAR(down(5).t, 9.f, 1e-4f);
+  accel.update(s.at(0.5f));
+  Hit h = down(5);
+  EXPECT_EQ(h.instance, 1);     // the hit names the moving instance...
+  EXPECT_NEAR(h.t, 8.f, 1e-4f); // ...at its new height, y = 2
+  EXPECT_NEAR(down(0).t, 10.f, 1e-4f);
+  EXPECT_EQ(down(0).instance, 0);
+  // Surface points use the updated vertices and transform.
+  Ray r;
+  r.o = V3f(5, 10, 0);
+  r.d = V3f(0, -1, 0);
+  SurfacePoint sp = make_surface(s, accel, r, h);
+  EXPECT_NEAR(sp.p.y, 2.f, 1e-5f);
+  EXPECT_NEAR(accel.world(1).translation().y, 2.f, 1e-5f);
+}

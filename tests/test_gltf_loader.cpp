@@ -1,0 +1,142 @@
+// What the glTF loader builds: light units, materials, meshes, animation.
+#include <gtest/gtest.h>
+
+#include "gltf_builder.h"
+#include "renderer/core/log.h"
+#include "renderer/scene/gltf_loader.h"
+
+using namespace trc;
+using namespace trc::test;
+
+namespace {
+GltfBuilder basic() {
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(1, 0, m)}});
+  b.camera({0, 1, 3});
+  return b;
+}
+}  // namespace
+
+TEST(GltfLoader, PunctualLightUnitsAreRadiometric) {
+  GltfBuilder b = basic();
+  b.light({{"type", "point"}, {"intensity", 683.0}, {"color", {1, 0.5, 0.25}}}, {0, 2, 0});
+  b.light({{"type", "directional"}, {"intensity", 1366.0}}, {0, 0, 0});
+  b.light({{"type", "spot"}, {"intensity", 68.3}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
+          {0, 3, 0});
+  Scene s = load_gltf(b.write(temp_dir("lights")));
+  ASSERT_EQ(s.lights.size(), 3u);
+  // 683 cd -> 1 W/sr; 1366 lux -> 2 W/m^2; color multiplies.
+  EXPECT_NEAR(s.lights[0].intensity.x, 1.0f, 1e-6f);
+  EXPECT_NEAR(s.lights[0].intensity.y, 0.5f, 1e-6f);
+  EXPECT_NEAR(s.lights[0].intensity.z, 0.25f, 1e-6f);
+  EXPECT_EQ(s.lights[1].type, LightType::Directional);
+  EXPECT_NEAR(s.lights[1].intensity.x, 2.0f, 1e-6f);
+  EXPECT_EQ(s.lights[2].type, LightType::Spot);
+  EXPECT_NEAR(s.lights[2].intensity.x, 0.1f, 1e-6f);
+  EXPECT_NEAR(s.lights[2].cos_inner, std::cos(0.2f), 1e-6f);
+  EXPECT_NEAR(s.lights[2].cos_outer, std::cos(0.5f), 1e-6f);
+}
+
+TEST(GltfLoader, EmissionIsRadianceTimesStrength) {
+  GltfBuilder b = basic();
+  int lamp = b.material({{"emissiveFactor", {1.0, 0.5, 0.0}},
+                         {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 20.0}}}}}});
+  b.node({{"mesh", b.quad_y(0.2f, 2, lamp, true)}});
+  Scene s = load_gltf(b.write(temp_dir("emissive")));
+  EXPECT_TRUE(s.lights.empty());
+  EXPECT_EQ(s.emissive_triangle_count(), 2u);
+  const Material& m = s.materials[size_t(lamp)];
+  EXPECT_FLOAT_EQ(m.emission.x, 20.f);  // no 683 factor
+  EXPECT_FLOAT_EQ(m.emission.y, 10.f);
+  EXPECT_FLOAT_EQ(m.emission.z, 0.f);
+}
+
+TEST(GltfLoader, MetallicRoughnessMapping) {
+  GltfBuilder b = basic();
+  b.light({{"type", "point"}}, {0, 2, 0});
+  int rough = b.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1}}}}});
+  int glossy = b.material({{"pbrMetallicRoughness",
+                            {{"baseColorFactor", {1, 0, 0, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}});
+  int over = b.material({{"extras", {{"trc", {{"kd", {0.1, 0.2, 0.3}}, {"ks", {0.4, 0.4, 0.4}}, {"exponent", 42}}}}}});
+  Scene s = load_gltf(b.write(temp_dir("materials")));
+  // Default roughness 1 (and metallic 1 per glTF) : fully diffuse, F0 = base color folded in.
+  const Material& r = s.materials[size_t(rough)];
+  EXPECT_EQ(r.exponent, 0.f);
+  EXPECT_TRUE(is_black(r.ks));
+  EXPECT_NEAR(r.kd.x, 0.5f, 1e-6f);
+  // roughness 0.5: e = 2 / 0.5^4 - 2 = 30; F0 = 0.04; kd = 0.96 * base.
+  const Material& g = s.materials[size_t(glossy)];
+  EXPECT_NEAR(g.exponent, 30.f, 1e-4f);
+  EXPECT_NEAR(g.ks.x, 0.04f, 1e-6f);
+  EXPECT_NEAR(g.kd.x, 0.96f, 1e-6f);
+  EXPECT_NEAR(g.kd.y, 0.f, 1e-6f);
+  const Material& o = s.materials[size_t(over)];
+  EXPECT_NEAR(o.kd.z, 0.3f, 1e-6f);
+  EXPECT_NEAR(o.ks.x, 0.4f, 1e-6f);
+  EXPECT_EQ(o.exponent, 42.f);
+}
+
+TEST(GltfLoader, DropsDegenerateTrianglesWithAWarning) {
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  // Two triangles, the second with a repeated vertex.
+  b.node({{"mesh", b.mesh({0, 0, 0, 1, 0, 0, 0, 0, 1}, {0, 2, 1, 0, 1, 1}, m)}});
+  b.camera({0, 1, 3});
+  b.light({{"type", "point"}}, {0, 2, 0});
+  int before = log::warning_count();
+  Scene s = load_gltf(b.write(temp_dir("degenerate")));
+  EXPECT_EQ(s.triangle_count(), 1u);
+  EXPECT_EQ(log::warning_count(), before + 1);
+}
+
+TEST(GltfLoader, TriangleStripsAndNonIndexedMeshes) {
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  int strip = b.mesh({0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 1}, {}, m);
+  b.doc["meshes"][size_t(strip)]["primitives"][0]["mode"] = 5;  // strip of 4 vertices: 2 triangles
+  b.node({{"mesh", strip}});
+  b.node({{"mesh", b.mesh({0, 1, 0, 1, 1, 0, 0, 1, 1}, {}, m)}});  // one non-indexed triangle
+  b.camera({0, 1, 3});
+  b.light({{"type", "point"}}, {0, 2, 0});
+  Scene s = load_gltf(b.write(temp_dir("strip")));
+  EXPECT_EQ(s.triangle_count(), 3u);
+}
+
+TEST(GltfLoader, UnsupportedFeaturesWarnOnceEach) {
+  GltfBuilder b = basic();
+  b.light({{"type", "point"}}, {0, 2, 0});
+  b.doc["extensionsUsed"].push_back("KHR_materials_clearcoat_test_only");
+  // Two materials with a normal texture: one warning for the feature.
+  b.doc["images"] = Json::array({{{"uri", "n.png"}}});
+  b.doc["textures"] = Json::array({{{"source", 0}}});
+  std::ofstream(temp_dir("unsupported") + "/n.png") << "x";  // never decoded: normal maps are ignored
+  b.material({{"normalTexture", {{"index", 0}}}});
+  b.material({{"normalTexture", {{"index", 0}}}});
+  int before = log::warning_count();
+  std::string dir = std::filesystem::temp_directory_path() / "trc_test_unsupported";
+  load_gltf(b.write(dir));
+  int after = log::warning_count();
+  load_gltf(b.write(dir));
+  EXPECT_EQ(after - before, 2);               // the extension, normalTexture
+  EXPECT_EQ(log::warning_count(), after);     // once per process, by name
+}
+
+TEST(GltfLoader, AnimatedNodesAndRange) {
+  GltfBuilder b = basic();
+  b.light({{"type", "point"}}, {0, 2, 0});
+  int parent = b.node({{"children", {int(b.doc["nodes"].size()) + 1}}});
+  int child = b.node({{"mesh", 0}}, false);
+  int times = b.floats({0.5f, 2.5f}, "SCALAR");
+  int values = b.floats({0, 0, 0, 1, 0, 0}, "VEC3");
+  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
+                                      {"channels", {{{"sampler", 0}, {"target", {{"node", parent}, {"path", "translation"}}}}}}}});
+  Scene s = load_gltf(b.write(temp_dir("anim")));
+  EXPECT_TRUE(s.nodes[size_t(parent)].animated);
+  EXPECT_TRUE(s.nodes[size_t(child)].animated);  // through its parent
+  EXPECT_FALSE(s.nodes[0].animated);
+  EXPECT_FLOAT_EQ(s.anim_start, 0.5f);
+  EXPECT_FLOAT_EQ(s.anim_end, 2.5f);
+  SceneState st = s.at(1.5f);
+  EXPECT_NEAR(transform_point(st.world[size_t(child)], V3f(0)).x, 0.5f, 1e-6f);
+}

@@ -1,0 +1,113 @@
+// Output files: EXR layers and metadata, atomic writes, NaN refusal, resume,
+// and the built-in OCIO display transform.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "gltf_builder.h"
+#include "renderer/core/error.h"
+#include "renderer/film/color.h"
+#include "renderer/film/image_io.h"
+
+using namespace trc;
+using namespace trc::test;
+namespace fs = std::filesystem;
+
+namespace {
+int run_trc(const std::string& args) {
+  int rc = std::system((std::string(TRC_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+std::string cube() { return std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json"; }
+}  // namespace
+
+TEST(Output, NonFiniteFilmIsRefusedAndNothingIsWritten) {
+  std::string dir = temp_dir("out_nan");
+  Film film(4, 4);
+  film.indirect[5] = Color(0, std::nanf(""), 0);
+  try {
+    write_exr(dir + "/f.exr", film, {}, true);
+    ADD_FAILURE() << "no error";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("indirect (1, 1)"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(dir));  // neither the frame nor a temporary
+}
+
+TEST(Output, ExrRoundTripWithLayersAndMetadata) {
+  std::string dir = temp_dir("out_exr");
+  Film film(3, 2);
+  film.beauty[4] = Color(1, 2, 3);
+  film.direct[4] = Color(0.5f, 1, 1.5f);
+  film.depth[4] = 12345.678f;
+  ImageMetadata meta;
+  meta.strings = {{"trc/scene", "x.gltf"}};
+  meta.floats = {{"trc/frame", 7}};
+  write_exr(dir + "/f.exr", film, meta, true);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
+  ImageData img = read_image(dir + "/f.exr");
+  EXPECT_EQ(img.width, 3);
+  for (const char* c : {"R", "G", "B", "direct.R", "indirect.G", "albedo.B", "normal.X", "depth.Z"})
+    EXPECT_GE(img.channel(c), 0) << c;
+  EXPECT_EQ(img.at(1, 1, img.channel("B")), 3.f);
+  EXPECT_EQ(img.at(1, 1, img.channel("direct.R")), 0.5f);
+  EXPECT_EQ(img.at(1, 1, img.channel("depth.Z")), 12345.678f);  // depth stays float in a half file
+  EXPECT_EQ(img.attributes["trc/scene"], "x.gltf");
+  EXPECT_EQ(img.attributes["trc/frame"], "7");
+}
+
+TEST(Output, BuiltinDisplayTransformIsSrgb) {
+  DisplayTransform t;
+  std::vector<float> rgb = {0.18f, 1.0f, 4.0f, 0.0f, 0.0031308f, 0.5f};
+  t.apply(rgb, 2, 1);
+  EXPECT_NEAR(rgb[0], 0.4614f, 2e-3f);  // sRGB encoding of 18% grey
+  EXPECT_NEAR(rgb[1], 1.0f, 1e-4f);
+  EXPECT_NEAR(rgb[2], 1.0f, 1e-4f);     // clipped
+  EXPECT_NEAR(rgb[3], 0.0f, 1e-6f);
+  EXPECT_NEAR(rgb[4], 0.04045f, 2e-3f); // the linear segment's end
+  EXPECT_NEAR(rgb[5], 0.7354f, 2e-3f);
+}
+
+TEST(Output, TinyCubeRenderThroughCli) {
+  std::string dir = temp_dir("out_cube");
+  ASSERT_EQ(run_trc("render " + cube() + " --frames 3-4 --resolution 32x24 --spp 2 --output " + dir +
+                    "/c.####.exr"),
+            0);
+  for (int f : {3, 4}) {
+    std::string p = dir + "/c.000" + std::to_string(f) + ".exr";
+    ASSERT_TRUE(fs::exists(p)) << p;
+    EXPECT_TRUE(fs::exists(dir + "/c.000" + std::to_string(f) + ".png"));
+    ImageData img = read_image(p);
+    EXPECT_EQ(img.width, 32);
+    EXPECT_EQ(img.height, 24);
+    std::vector<std::string> want = {"R", "G", "B", "direct.R", "direct.G", "direct.B", "indirect.R", "indirect.G",
+                                     "indirect.B", "albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y",
+                                     "normal.Z", "depth.Z"};
+    for (const std::string& c : want) EXPECT_GE(img.channel(c), 0) << c;
+    double sum = 0, ind = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        for (size_t c = 0; c < img.channels.size(); ++c) ASSERT_TRUE(std::isfinite(img.at(x, y, int(c))));
+        sum += img.at(x, y, img.channel("R"));
+        ind += img.at(x, y, img.channel("indirect.G"));
+      }
+    EXPECT_GT(sum / (32 * 24), 0.05);  // lit, not black
+    EXPECT_GT(ind, 0.0);               // light bounces
+    EXPECT_EQ(img.attributes["trc/frame"], std::to_string(f));
+    EXPECT_EQ(img.attributes["trc/integrator"], "path");
+  }
+}
+
+TEST(Output, ResumeSkipsFinishedFramesWithoutRewriting) {
+  std::string dir = temp_dir("out_resume");
+  std::string out = " --resolution 16x12 --spp 1 --no-preview --output " + dir + "/r.####.exr";
+  ASSERT_EQ(run_trc("render " + cube() + " --frames 0-0" + out), 0);
+  auto t0 = fs::last_write_time(dir + "/r.0000.exr");
+  auto size0 = fs::file_size(dir + "/r.0000.exr");
+  ASSERT_EQ(run_trc("render " + cube() + " --frames 0-2 --resume --seed 9" + out), 0);
+  EXPECT_EQ(fs::last_write_time(dir + "/r.0000.exr"), t0);
+  EXPECT_EQ(fs::file_size(dir + "/r.0000.exr"), size0);
+  EXPECT_TRUE(fs::exists(dir + "/r.0001.exr"));
+  EXPECT_TRUE(fs::exists(dir + "/r.0002.exr"));
+}
