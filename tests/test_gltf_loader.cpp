@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
+#include "integrators/path.h"
+#include "integrators/registry.h"
 #include "renderer/core/log.h"
+#include "renderer/film/image_io.h"
+#include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
 using namespace trc;
@@ -139,4 +143,41 @@ TEST(GltfLoader, AnimatedNodesAndRange) {
   EXPECT_FLOAT_EQ(s.anim_end, 2.5f);
   SceneState st = s.at(1.5f);
   EXPECT_NEAR(transform_point(st.world[size_t(child)], V3f(0)).x, 0.5f, 1e-6f);
+}
+
+TEST(GltfLoader, BaseColorTextureThroughOiio) {
+  // A 2x1 texture, left texel sRGB 255/0/0, right 0/128/0, clamped; the
+  // camera looks straight down at a unit quad with uv (0,0)-(1,1).
+  std::string dir = temp_dir("texture");
+  write_png(dir + "/tex.png", {1, 0, 0, 0, 128.f / 255, 0}, 2, 1);
+  GltfBuilder b;
+  int pos = b.floats({-1, 0, -1, -1, 0, 1, 1, 0, 1, 1, 0, -1}, "VEC3");
+  int uv = b.floats({0, 0, 0, 1, 1, 1, 1, 0}, "VEC2");
+  int idx = b.indices({0, 1, 2, 0, 2, 3});
+  b.doc["images"] = Json::array({{{"uri", "tex.png"}}});
+  b.doc["samplers"] = Json::array({{{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33071}}});
+  b.doc["textures"] = Json::array({{{"source", 0}, {"sampler", 0}}});
+  int mat = b.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}}}});
+  Json prim = {{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"indices", idx}, {"material", mat}};
+  b.doc["meshes"].push_back({{"primitives", Json::array({prim})}});
+  b.node({{"mesh", 0}});
+  b.camera({0, 2, 0}, 1.2f, {-0.70710678f, 0, 0, 0.70710678f});
+  b.light({{"type", "point"}}, {0, 2, 0});
+  b.write(dir);
+  std::string settings = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 16}}, {"path", {{"spp", 1}}}});
+  Settings st = Settings::load(all_settings(), settings);
+  Job job = Job::from(st);
+  Scene scene = load_gltf(job.scene);
+  ASSERT_EQ(scene.textures.size(), 1u);
+  PathIntegrator pt(path_params(st));
+  Session session(scene, job, st);
+  FrameStats stats;
+  Film film = session.render(pt, session.frame(0), stats);
+  // Image left is world -x, which is u = 0 (the red texel); right is green.
+  // kd = (1 - 0.04) * base for a dielectric.
+  Color left = film.albedo[film.index(2, 8)], right = film.albedo[film.index(13, 8)];
+  EXPECT_NEAR(left.x, 1.0f, 0.01f);
+  EXPECT_NEAR(left.y, 0.0f, 0.01f);
+  EXPECT_NEAR(right.x, 0.0f, 0.01f);
+  EXPECT_NEAR(right.y, 0.2158f, 0.01f);  // sRGB 128 decoded to linear
 }

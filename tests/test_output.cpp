@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "gltf_builder.h"
 #include "renderer/core/error.h"
@@ -110,4 +111,35 @@ TEST(Output, ResumeSkipsFinishedFramesWithoutRewriting) {
   EXPECT_EQ(fs::file_size(dir + "/r.0000.exr"), size0);
   EXPECT_TRUE(fs::exists(dir + "/r.0001.exr"));
   EXPECT_TRUE(fs::exists(dir + "/r.0002.exr"));
+}
+
+TEST(Output, OcioEnvironmentOverridesTheBuiltinConfig) {
+  // A config whose default view is Raw: values pass through unchanged.
+  std::string dir = temp_dir("ocio_env");
+  std::string cfg = builtin_ocio_config();
+  size_t at = cfg.find("    - !<View> {name: Standard, colorspace: sRGB}\n");
+  ASSERT_NE(at, std::string::npos);
+  cfg.erase(at, std::string("    - !<View> {name: Standard, colorspace: sRGB}\n").size());
+  cfg.replace(cfg.find("active_views: [Standard, Raw]"), 29, "active_views: [Raw]");
+  std::ofstream(dir + "/raw.ocio") << cfg;
+  setenv("OCIO", (dir + "/raw.ocio").c_str(), 1);
+  DisplayTransform t;
+  unsetenv("OCIO");
+  std::vector<float> rgb = {0.18f, 0.5f, 2.0f};
+  t.apply(rgb, 1, 1);
+  EXPECT_FLOAT_EQ(rgb[0], 0.18f);
+  EXPECT_FLOAT_EQ(rgb[2], 2.0f);
+  EXPECT_NE(t.description().find("raw.ocio"), std::string::npos);
+}
+
+TEST(Output, InfoDescribesTheScene) {
+  std::string dir = temp_dir("info");
+  int rc = std::system((std::string(TRC_BINARY) + " info " + cube() + " > " + dir + "/info.txt").c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0);
+  std::ifstream in(dir + "/info.txt");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (const char* want : {"triangles   24 (2 emissive)", "materials   5", "lights      0 punctual",
+                           "cameras     1", "animated    1 nodes cube", "frames 0-400 at 25 fps",
+                           "job         frames 0-399, 320x240, integrator path"})
+    EXPECT_NE(text.find(want), std::string::npos) << want << "\n" << text;
 }

@@ -8,12 +8,14 @@
 namespace trc {
 
 struct TextureSet::Impl {
+  // The process-wide TextureSystem: one texture cache for every scene a process
+  // loads. It is never destroyed (OIIO 2.4's destroy() of a private one also
+  // trips ASan's new/delete size check inside OIIO).
   OIIO::TextureSystem* ts = nullptr;
   Impl() {
-    ts = OIIO::TextureSystem::create(/*shared=*/false);
+    ts = OIIO::TextureSystem::create(/*shared=*/true);
     ts->attribute("automip", 1);  // textures need not be pre-converted with maketx
   }
-  ~Impl() { OIIO::TextureSystem::destroy(ts); }
 };
 
 TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {}
@@ -21,7 +23,7 @@ TextureSet::~TextureSet() = default;
 TextureSet::TextureSet(TextureSet&&) noexcept = default;
 TextureSet& TextureSet::operator=(TextureSet&&) noexcept = default;
 
-int TextureSet::add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t,
+int TextureSet::add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
                     const std::string& gltf_file, const std::string& origin) {
   OIIO::ustring name(path);
   const OIIO::ImageSpec* spec = impl_->ts->imagespec(name);
@@ -33,7 +35,7 @@ int TextureSet::add(const std::string& path, TextureWrap wrap_s, TextureWrap wra
   // 8-bit images in glTF are sRGB-encoded; float images (EXR, HDR) are linear.
   bool srgb = spec->format.basetype == OIIO::TypeDesc::UINT8 ||
               spec->format.basetype == OIIO::TypeDesc::UINT16;
-  entries_.push_back({path, wrap_s, wrap_t, impl_->ts->get_texture_handle(name), srgb});
+  entries_.push_back({path, wrap_s, wrap_t, nearest, impl_->ts->get_texture_handle(name), srgb});
   return int(entries_.size()) - 1;
 }
 
@@ -56,6 +58,7 @@ Color TextureSet::lookup(int id, float s, float t) const {
   opt.swrap = to_oiio(e.wrap_s);
   opt.twrap = to_oiio(e.wrap_t);
   opt.fill = 1.f;
+  if (e.nearest) opt.interpmode = OIIO::TextureOpt::InterpClosest;
   float rgb[3] = {1, 1, 1};
   // No ray differentials: the finest level, bilinear; pixel supersampling filters.
   impl_->ts->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(e.handle), nullptr, opt, s,

@@ -20,7 +20,8 @@ class TextureSet {
   TextureSet& operator=(TextureSet&&) noexcept;
 
   // Registers an image file; throws InputError (naming `origin`) when it cannot be opened.
-  int add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t,
+  // `nearest`: glTF's NEAREST magnification filter (no interpolation between texels).
+  int add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
           const std::string& gltf_file, const std::string& origin);
   // Linear RGB at texture coordinates (s, t); glTF's uv origin is the image's top left, as OIIO's.
   Color lookup(int id, float s, float t) const;
@@ -31,6 +32,7 @@ class TextureSet {
   struct Entry {
     std::string path;
     TextureWrap wrap_s, wrap_t;
+    bool nearest;
     void* handle;
     bool srgb;
   };

@@ -159,14 +159,16 @@ class Loader {
       unsupported(path_, "embedded images (bufferView or data URI)");
     } else {
       TextureWrap ws = TextureWrap::Repeat, wt = TextureWrap::Repeat;
+      bool nearest = false;
       if (t.sampler >= 0) {
         if (size_t(t.sampler) >= m_.samplers.size())
           fail(tw + "/sampler", "sampler " + str(t.sampler) + " out of range");
         ws = wrap(m_.samplers[size_t(t.sampler)].wrapS);
         wt = wrap(m_.samplers[size_t(t.sampler)].wrapT);
+        nearest = m_.samplers[size_t(t.sampler)].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
       }
       std::string file = (dir_ / uri_decode(img.uri)).string();
-      id = scene_.textures.add(file, ws, wt, path_, "/images/" + str(t.source) + "/uri");
+      id = scene_.textures.add(file, ws, wt, nearest, path_, "/images/" + str(t.source) + "/uri");
     }
     texture_ids_[index] = id;
     return id;
