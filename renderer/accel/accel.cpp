@@ -33,10 +33,14 @@ RTCRay to_rtc(const Ray& r) {
   return x;
 }
 
-void transform_vertices(const Mesh& mesh, const M44f& m, std::vector<V3f>& out) {
+void transform_mesh(const Mesh& mesh, const M44f& m, const M44f& inverse, std::vector<V3f>& out,
+                    std::vector<V3f>& normals) {
   out.resize(mesh.positions.size() + 1);  // one spare: Embree reads 16 bytes at the last vertex
   for (size_t i = 0; i < mesh.positions.size(); ++i) out[i] = transform_point(m, mesh.positions[i]);
   out.back() = V3f(0);
+  normals.resize(mesh.normals.size());
+  for (size_t i = 0; i < mesh.normals.size(); ++i)
+    normals[i] = normalize_or(transform_normal(inverse, mesh.normals[i]), V3f(0, 0, 1));
 }
 
 }  // namespace
@@ -62,7 +66,7 @@ Accel::Accel(const Scene& scene) : scene_(scene) {
     g.animated = scene.instance_animated(i);
     g.xform = rest.world[size_t(inst.node)];
     g.inverse = g.xform.inverse();
-    transform_vertices(mesh, g.xform, g.world);
+    transform_mesh(mesh, g.xform, g.inverse, g.world, g.normals);
     RTCGeometry geom = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(), 0,
                                sizeof(V3f), mesh.positions.size());
@@ -92,7 +96,7 @@ void Accel::update(const SceneState& state) {
     g.xform = m;
     g.inverse = m.inverse();
     const Mesh& mesh = scene_.meshes[size_t(scene_.instances[i].mesh)];
-    transform_vertices(mesh, m, g.world);  // same size: the shared buffer stays valid
+    transform_mesh(mesh, m, g.inverse, g.world, g.normals);  // same size: the shared buffer stays valid
     RTCGeometry geom = rtcGetGeometry(scn(scene_handle_), g.id);
     rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(geom);

@@ -42,6 +42,8 @@ class Accel {
 
   // World-space vertices of an instance at the last update, and its normal matrix.
   const std::vector<V3f>& vertices(int instance) const { return geoms_[size_t(instance)].world; }
+  // World-space unit vertex normals (empty when the mesh has none).
+  const std::vector<V3f>& normals(int instance) const { return geoms_[size_t(instance)].normals; }
   const M44f& world_inverse(int instance) const { return geoms_[size_t(instance)].inverse; }
   const M44f& world(int instance) const { return geoms_[size_t(instance)].xform; }
 
@@ -53,7 +55,8 @@ class Accel {
  private:
   struct Geom {
     unsigned id;
-    std::vector<V3f> world;  // world-space vertices (padded for Embree's 16-byte reads)
+    std::vector<V3f> world;    // world-space vertices (padded for Embree's 16-byte reads)
+    std::vector<V3f> normals;  // world-space vertex normals, transformed once per update
     M44f xform, inverse;
     bool animated;
   };

@@ -28,7 +28,8 @@ class Sampler {
   uint32_t dimension() const { return dim_; }
 
   float next() {
-    uint64_t h = hash_key(base_, dim_++);
+    // splitmix64 over the dimension: one avalanche per value.
+    uint64_t h = mix64(base_ + 0x632be59bd9b4e019ull * ++dim_);
     return float(h >> 40) * 0x1p-24f;  // 24 bits: uniform in [0, 1), never 1
   }
 

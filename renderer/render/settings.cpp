@@ -35,6 +35,7 @@ bool in_range(const SettingSpec& s, double v) { return v >= s.min && v <= s.max;
 
 std::string range_text(const SettingSpec& s) {
   std::ostringstream o;
+  o.precision(12);
   if (std::isfinite(s.min) && std::isfinite(s.max)) o << "in [" << s.min << ", " << s.max << "]";
   else if (std::isfinite(s.min)) o << ">= " << s.min;
   else if (std::isfinite(s.max)) o << "<= " << s.max;
@@ -125,6 +126,10 @@ std::string SettingsRegistry::help_text() const {
     else o << ", required";
     std::string r = range_text(s);
     if (!r.empty()) o << ", " << r;
+    if (!s.choices.empty()) {
+      o << ", one of:";
+      for (const std::string& c : s.choices) o << " " << c;
+    }
     o << ")\n      " << s.doc << "\n";
   }
   return o.str();

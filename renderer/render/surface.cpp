@@ -18,9 +18,9 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
   s.ng = normalize_or(n, V3f(0, 0, 1));
   s.front = s.ng.dot(ray.d) < 0.f;
   if (!s.front) s.ng = -s.ng;
-  if (!mesh.normals.empty()) {
-    V3f on = b0 * mesh.normals[i0] + hit.u * mesh.normals[i1] + hit.v * mesh.normals[i2];
-    s.ns = normalize_or(transform_normal(accel.world_inverse(hit.instance), on), s.ng);
+  const std::vector<V3f>& wn = accel.normals(hit.instance);
+  if (!wn.empty()) {
+    s.ns = normalize_or(b0 * wn[i0] + hit.u * wn[i1] + hit.v * wn[i2], s.ng);
     if (!s.front) s.ns = -s.ns;
     if (s.ns.dot(s.ng) <= 0.f) s.ns = s.ng;  // interpolated normal on the far side: use the true one
   } else {
