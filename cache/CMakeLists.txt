@@ -1,5 +1,13 @@
-# trc_cache: records, octree, weights, gradients, temporal policy (issues 3-5).
-# Nothing here yet: the foundation has no cache; the target exists so the
-# integrators can link it from the start.
-add_library(trc_cache INTERFACE)
-target_link_libraries(trc_cache INTERFACE trc_renderer)
+# trc_cache: records, octree, weights, gradients, radius policy, placement,
+# splatting, the hemisphere gather. Pure math apart from state (octree, store)
+# and policy (placement).
+add_library(trc_cache STATIC
+  hemisphere.cpp
+  hemisphere_gather.cpp
+  octree.cpp
+  record_store.cpp
+  interpolation.cpp
+  splat.cpp
+  placement.cpp
+)
+target_link_libraries(trc_cache PUBLIC trc_renderer)

@@ -1,6 +1,7 @@
 # trc_integrators: the path tracer (reference) and, later, the caches; the registry.
 add_library(trc_integrators STATIC
   path.cpp
+  irradiance_cache.cpp
   registry.cpp
 )
 target_link_libraries(trc_integrators PUBLIC trc_renderer trc_cache)

@@ -35,46 +35,47 @@ constexpr int kTile = 16;
 bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
 }  // namespace
 
-PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray, Sampler& sampler,
-                                 uint64_t& rays) const {
-  PathSample out;
+PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_ray, int first_bounce,
+                                      float prev_pdf, Sampler& sampler, uint64_t& rays,
+                                      const Hit* first_hit) const {
+  PathRadiance out;
   RayCount count;
-  Ray ray = camera_ray;
+  Ray ray = first_ray;
   Color beta(1);
-  float prev_pdf = 0;       // BSDF pdf of the ray that led here (0: camera ray)
-  for (int bounce = 0;; ++bounce) {
-    Hit hit = ctx.accel->intersect(ray);
-    ++count.rays;
+  for (int bounce = first_bounce;; ++bounce) {
+    Hit hit;
+    if (bounce == first_bounce && first_hit) {
+      hit = *first_hit;  // already traced by the caller (a packet)
+    } else {
+      hit = ctx.accel->intersect(ray);
+      ++count.rays;
+    }
     if (!hit.valid()) break;  // no environment light
     SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
-    if (bounce == 0) {
-      out.albedo = sp.kd + sp.ks;
-      out.normal = sp.ns;
-      out.depth = hit.t * ray.d.length();
+    if (bounce == first_bounce) {
+      out.hit = hit;
+      out.first = sp;
     }
-    Color& sink = bounce <= 1 ? out.direct : out.indirect;
     Color le = sp.emission();
     if (!is_black(le)) {
       float w = 1.f;
-      if (bounce > 0) {
-        // Emission found by BSDF sampling: the other half of direct_light()'s MIS.
-        float t = hit.t;  // ray.d is unit for BSDF rays
-        w = warp::power_heuristic(prev_pdf, emitter_pdf(ctx.lights, sp, t, ray.d));
-      }
+      if (prev_pdf > 0.f)  // found by BSDF sampling: the other half of direct_light()'s MIS
+        w = warp::power_heuristic(prev_pdf, emitter_pdf(ctx.lights, sp, hit.t, ray.d));
+      Color& sink = bounce == first_bounce ? out.emitted
+                    : bounce == first_bounce + 1 ? out.one_bounce : out.multi;
       sink += mul(beta, le) * w;
     }
-    if (bounce == p_.max_bounces + 1) break;  // this hit only gathers emission
+    if (bounce >= p_.max_bounces + 1) break;  // this hit only gathers emission
     sampler.set_dimension(2 + kDimsPerBounce * uint32_t(bounce));
     V3f wo = -ray.d;
     Bsdf bsdf = sp.bsdf();
     Color ld = direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
-    (bounce == 0 ? out.direct : out.indirect) += mul(beta, ld);
+    (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
     float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
     BsdfSample bs = bsdf.sample(wo, u0, u1, u2);
     if (bs.pdf <= 0.f || is_black(bs.f)) break;
-    float cos_i = std::abs(bs.wi.dot(sp.ns));
     if (bs.wi.dot(sp.ng) <= 0.f) break;  // below the true surface
-    beta = mul(beta, bs.f) * (cos_i / bs.pdf);
+    beta = mul(beta, bs.f) * (std::abs(bs.wi.dot(sp.ns)) / bs.pdf);
     float u_rr = sampler.next();
     if (bounce + 1 >= p_.rr_start) {
       float q = std::min(1.f, max_component(beta));
@@ -85,6 +86,19 @@ PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray,
     prev_pdf = bs.pdf;
   }
   rays += count.rays;
+  return out;
+}
+
+PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray, Sampler& sampler,
+                                 uint64_t& rays) const {
+  PathRadiance r = radiance(ctx, camera_ray, 0, 0.f, sampler, rays);
+  PathSample out;
+  if (!r.hit.valid()) return out;
+  out.direct = r.emitted + r.one_bounce;
+  out.indirect = r.multi;
+  out.albedo = r.first.kd + r.first.ks;
+  out.normal = r.first.ns;
+  out.depth = r.hit.t * camera_ray.d.length();
   return out;
 }
 

@@ -6,6 +6,7 @@
 
 #include "renderer/core/sampler.h"
 #include "renderer/render/integrator.h"
+#include "renderer/render/surface.h"
 #include "renderer/render/settings.h"
 
 namespace trc {
@@ -28,16 +29,35 @@ struct PathSample {
   float depth = 0;
 };
 
+// Radiance along a ray, split by how many times it was reflected after
+// leaving its first hit: what the AOVs and the caches need.
+struct PathRadiance {
+  Color emitted{0};     // emission at the first hit (MIS-weighted when prev_pdf > 0)
+  Color one_bounce{0};  // emitters' light reflected once at the first hit
+  Color multi{0};       // light reflected more than once
+  Hit hit;              // the first hit (invalid: the ray escaped)
+  SurfacePoint first;   // valid when hit is
+  Color reflected() const { return one_bounce + multi; }
+};
+
 class PathIntegrator : public Integrator {
  public:
   explicit PathIntegrator(const PathParams& p) : p_(p) {}
   std::string name() const override { return "path"; }
   int spp() const override { return p_.spp; }
+  const PathParams& params() const { return p_; }
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
   // Traces one path from the camera ray; exposed for tests.
   PathSample trace(const FrameContext& ctx, const Ray& ray, Sampler& sampler,
                    uint64_t& rays) const;
+  // Radiance arriving along `ray`, whose first hit is scattering event number
+  // `bounce` of the path (0: a camera ray's hit). `prev_pdf` is the solid-angle
+  // pdf of the BSDF sample that made the ray (0: not a BSDF sample, emission
+  // unweighted). Bounce limits and roulette follow max_bounces and rr_start,
+  // counted from the camera; sampler dimensions are 2 + 8 per bounce.
+  PathRadiance radiance(const FrameContext& ctx, const Ray& ray, int bounce, float prev_pdf,
+                        Sampler& sampler, uint64_t& rays, const Hit* first_hit = nullptr) const;
 
  private:
   PathParams p_;

@@ -1,5 +1,6 @@
 #include "integrators/registry.h"
 
+#include "integrators/irradiance_cache.h"
 #include "integrators/path.h"
 #include "renderer/core/error.h"
 
@@ -9,6 +10,8 @@ const std::vector<IntegratorEntry>& integrator_entries() {
   static const std::vector<IntegratorEntry> entries = {
       {"path", "reference path tracer (NEE + MIS, Russian roulette)", add_path_settings,
        [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }},
+      {"ic", "irradiance caching, per frame (Ward; octree or splat gather)", add_ic_settings,
+       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }},
   };
   return entries;
 }

@@ -132,6 +132,44 @@ Hit Accel::intersect(const Ray& ray) const {
   return h;
 }
 
+void Accel::intersect16(const Ray* rays, int count, Hit* hits) const {
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  for (int i = 0; i < 16; ++i) {
+    valid[i] = i < count ? -1 : 0;
+    const Ray& r = rays[i < count ? i : 0];
+    if (sink_ && i < count) record(r, false);
+    rh.ray.org_x[i] = r.o.x;
+    rh.ray.org_y[i] = r.o.y;
+    rh.ray.org_z[i] = r.o.z;
+    rh.ray.dir_x[i] = r.d.x;
+    rh.ray.dir_y[i] = r.d.y;
+    rh.ray.dir_z[i] = r.d.z;
+    rh.ray.tnear[i] = r.tnear;
+    rh.ray.tfar[i] = r.tfar;
+    rh.ray.time[i] = 0;
+    rh.ray.mask[i] = 0xffffffffu;
+    rh.ray.id[i] = unsigned(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(valid, scn(scene_handle_), &ctx, &rh);
+  for (int i = 0; i < count; ++i) {
+    Hit& h = hits[i];
+    h = Hit();
+    if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    h.t = rh.ray.tfar[i];
+    h.instance = int(rh.hit.geomID[i]);
+    h.prim = int(rh.hit.primID[i]);
+    h.u = rh.hit.u[i];
+    h.v = rh.hit.v[i];
+  }
+}
+
 bool Accel::occluded(const Ray& ray) const {
   if (sink_) record(ray, true);
   RTCIntersectContext ctx;

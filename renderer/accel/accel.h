@@ -39,6 +39,9 @@ class Accel {
 
   Hit intersect(const Ray& ray) const;
   bool occluded(const Ray& ray) const;
+  // Up to 16 rays as one Embree packet (rays[i] for i < count); for coherent
+  // rays such as a record's hemisphere, which share their origin.
+  void intersect16(const Ray* rays, int count, Hit* hits) const;
 
   // World-space vertices of an instance at the last update, and its normal matrix.
   const std::vector<V3f>& vertices(int instance) const { return geoms_[size_t(instance)].world; }

@@ -28,6 +28,7 @@ render flags (each overrides the settings file):
   --frames A-B | A          frame range (/frames/start, /frames/end)
   --integrator NAME         /integrator
   --spp N                   /<integrator>/spp
+  --gather octree|splat     /ic/gather (how the irradiance cache gathers records)
   --resolution WxH          /resolution
   --output PATTERN          /output/path ('#' run = frame number)
   --threads N               /threads (0 = all cores)
@@ -74,6 +75,8 @@ Args parse_render_args(const std::vector<std::string>& a, size_t start) {
       }
     } else if (f == "--integrator") {
       out.sets.push_back({"/integrator", value(i)});
+    } else if (f == "--gather") {
+      out.sets.push_back({"/ic/gather", value(i)});
     } else if (f == "--spp") {
       out.sets.push_back({"@spp", value(i)});  // resolved against the final integrator
     } else if (f == "--resolution") {

@@ -15,6 +15,7 @@ Camera::Camera(const CameraDesc& desc, const M44f& m, int width, int height)
   V3f z = normalize_or(x.cross(y), V3f(0, 0, 1));
   y = z.cross(x);
   to_world_ = M44f(x.x, x.y, x.z, 0, y.x, y.y, y.z, 0, z.x, z.y, z.z, 0, m[3][0], m[3][1], m[3][2], 1);
+  from_world_ = to_world_.inverse();
 }
 
 Ray Camera::generate(float x, float y) const {
@@ -25,6 +26,15 @@ Ray Camera::generate(float x, float y) const {
   r.d = transform_dir(to_world_, V3f(sx, sy, -1.f)).normalized();
   r.tnear = 0;  // glTF's znear clips rasterizers; a path tracer starts at the pinhole
   return r;
+}
+
+bool Camera::project(const V3f& p, float& x, float& y) const {
+  V3f c = transform_point(from_world_, p);  // camera space, looking down -z
+  if (c.z >= -1e-6f) return false;
+  float sx = c.x / (-c.z * tan_half_ * aspect_), sy = c.y / (-c.z * tan_half_);
+  x = 0.5f * (sx + 1.f) * float(w_);
+  y = 0.5f * (1.f - sy) * float(h_);
+  return true;
 }
 
 M44f Camera::world_to_ndc() const {

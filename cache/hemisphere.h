@@ -1,0 +1,50 @@
+// The stratified cosine-weighted hemisphere of M x N cells (M in elevation,
+// N in azimuth) that records are gathered over, and its integration into
+// irradiance, gradients and the harmonic-mean distance (pure math).
+//   sin^2(theta) = (j + u) / M,  phi = 2 pi (k + v) / N,   E = pi / (M N) sum L
+// Gradients: rotation by Ward & Heckbert 1992 (from the sample directions),
+// translation by Krivanek et al. 2005 (from the cell boundaries, with the
+// distances). See design/formulas.md.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "renderer/core/math.h"
+
+namespace trc {
+
+struct HemisphereSamples {
+  int M = 0, N = 0;
+  std::vector<V3f> dir;     // local (z = normal), per cell j * N + k
+  std::vector<Color> L;     // radiance arriving along the cell's sample
+  std::vector<float> dist;  // hit distance, INFINITY for a miss
+
+  void resize(int m, int n) {
+    M = m;
+    N = n;
+    dir.resize(size_t(m) * size_t(n));
+    L.assign(dir.size(), Color(0));
+    dist.assign(dir.size(), INFINITY);
+  }
+  size_t cell(int j, int k) const { return size_t(j) * size_t(N) + size_t(k); }
+};
+
+// Direction of cell (j, k) with jitter (u, v) in [0, 1)^2, local frame.
+inline V3f hemisphere_direction(int j, int k, int M, int N, float u, float v) {
+  float s2 = (float(j) + u) / float(M);
+  float sin_t = std::sqrt(s2), cos_t = std::sqrt(std::max(0.f, 1.f - s2));
+  float phi = 2.f * kPi * (float(k) + v) / float(N);
+  return V3f(sin_t * std::cos(phi), sin_t * std::sin(phi), cos_t);
+}
+
+struct HemisphereIntegral {
+  Color E{0};
+  float harmonic_distance = INFINITY;  // N M / sum(1/d); INFINITY when nothing was hit
+  V3f grad_r[3];  // local frame
+  V3f grad_p[3];  // local frame, z = 0
+};
+
+HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s);
+
+}  // namespace trc

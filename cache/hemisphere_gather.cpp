@@ -1,0 +1,45 @@
+#include "cache/hemisphere_gather.h"
+
+namespace trc {
+
+void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f& ng,
+                       const GatherParams& params, uint64_t key, const GatherShader& shade,
+                       HemisphereSamples& out, uint64_t& rays) {
+  out.resize(params.M, params.N);
+  Frame frame(n);
+  const size_t cells = out.dir.size();
+  // Directions first: jitter from the record's own stream, one slot per cell.
+  Sampler jitter(key);
+  for (int j = 0; j < params.M; ++j)
+    for (int k = 0; k < params.N; ++k) {
+      float u = jitter.next(), v = jitter.next();
+      out.dir[out.cell(j, k)] = hemisphere_direction(j, k, params.M, params.N, u, v);
+    }
+  Ray batch[16];
+  Hit hits[16];
+  size_t index[16];
+  for (size_t start = 0; start < cells; start += 16) {
+    int count = 0;
+    for (size_t i = start; i < std::min(cells, start + 16); ++i) {
+      V3f d = frame.to_world(out.dir[i]);
+      if (d.dot(ng) <= 0.f) continue;  // below the true surface (shading normal tilt)
+      batch[count] = spawn_ray(p, ng, d);
+      index[count++] = i;
+    }
+    if (count == 0) continue;
+    if (params.packets) {
+      accel.intersect16(batch, count, hits);
+    } else {
+      for (int i = 0; i < count; ++i) hits[i] = accel.intersect(batch[i]);
+    }
+    rays += uint64_t(count);
+    for (int i = 0; i < count; ++i) {
+      if (!hits[i].valid()) continue;
+      out.dist[index[i]] = hits[i].t;
+      Sampler s(hash_key(key, index[i] + 1));
+      out.L[index[i]] = shade(batch[i], hits[i], s);
+    }
+  }
+}
+
+}  // namespace trc

@@ -1,0 +1,31 @@
+// Samples a record's hemisphere with Embree: M x N stratified cosine-weighted
+// rays from one origin, traced as 16-wide packets (or one by one), each hit
+// shaded by a callback of the integrator. The only place the cache calls
+// back into an integrator.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+#include "cache/hemisphere.h"
+#include "renderer/accel/accel.h"
+#include "renderer/core/sampler.h"
+
+namespace trc {
+
+// Radiance arriving at the record along `ray` whose first hit is `hit`
+// (valid), with a sampler private to the cell.
+using GatherShader = std::function<Color(const Ray& ray, const Hit& hit, Sampler& sampler)>;
+
+struct GatherParams {
+  int M = 64, N = 64;
+  bool packets = true;
+};
+
+// Fills `out` (local directions, radiance, distances). `key` seeds every
+// sample of the record, so its value depends on nothing but the key.
+void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f& ng,
+                       const GatherParams& params, uint64_t key, const GatherShader& shade,
+                       HemisphereSamples& out, uint64_t& rays);
+
+}  // namespace trc

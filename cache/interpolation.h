@@ -1,0 +1,26 @@
+// Irradiance at a point from the records in S(p) (paper eq. 1), through the
+// octree. Contributions are summed in ascending record id, the order the
+// splat rasterizer uses, so both gathers give the same bits.
+#pragma once
+
+#include <vector>
+
+#include "cache/record_store.h"
+
+namespace trc {
+
+struct Interpolated {
+  Color E{0};
+  float weight = 0;       // sum of weights; 0 when S(p) is empty
+  int count = 0;          // records in S(p)
+  uint32_t strongest = 0; // id of the record with the largest weight (debug views)
+};
+
+// `scratch` is reused between calls to avoid allocation.
+Interpolated interpolate(const RecordStore& store, const V3f& p, const V3f& n,
+                         std::vector<std::pair<uint32_t, float>>& scratch);
+
+// True when S(p) is not empty (placement's coverage test).
+bool covered(const RecordStore& store, const V3f& p, const V3f& n);
+
+}  // namespace trc

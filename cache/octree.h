@@ -1,0 +1,82 @@
+// A loose octree of spheres (records' spheres of influence), keyed by radius:
+// an item lives in the deepest node whose half-size is at least its radius,
+// so it lies inside the node's loose bounds (twice the cell). Removal and
+// update are O(1) through a back reference per id.
+//
+// Concurrency: query() and query_sphere() are const and may run on many
+// threads at once; insert/remove/update must not overlap them. Callers add
+// records in deterministic batches between query phases.
+#pragma once
+
+#include <Imath/ImathBox.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "renderer/core/math.h"
+
+namespace trc {
+
+class SphereOctree {
+ public:
+  explicit SphereOctree(const Imath::Box3f& bounds, int max_depth = 20);
+
+  void insert(uint32_t id, const V3f& center, float radius);
+  void remove(uint32_t id);
+  void update(uint32_t id, const V3f& center, float radius) {
+    remove(id);
+    insert(id, center, radius);
+  }
+  bool contains(uint32_t id) const { return id < where_.size() && where_[id].node != kNone; }
+  void clear();
+
+  // fn(id) for every item whose loose node contains p (a superset of the spheres containing p).
+  template <class F>
+  void query(const V3f& p, F&& fn) const {
+    for (uint32_t id : overflow_) fn(id);
+    query_node(0, p, 0.f, fn);
+  }
+  // fn(id) for every item whose loose node intersects the sphere (c, r).
+  template <class F>
+  void query_sphere(const V3f& c, float r, F&& fn) const {
+    for (uint32_t id : overflow_) fn(id);
+    query_node(0, c, r, fn);
+  }
+
+  size_t size() const { return count_; }
+  size_t memory_bytes() const;
+
+ private:
+  static constexpr int32_t kNone = -1;
+  static constexpr int32_t kOverflow = -2;
+  struct Node {
+    V3f center;
+    float half;
+    int32_t child[8];
+    std::vector<uint32_t> items;
+  };
+  struct Slot {
+    int32_t node = kNone;
+    uint32_t index = 0;
+  };
+
+  template <class F>
+  void query_node(int32_t ni, const V3f& p, float r, F& fn) const {
+    const Node& n = nodes_[size_t(ni)];
+    float reach = 2.f * n.half + r;  // loose bounds, grown by the query radius
+    if (std::abs(p.x - n.center.x) > reach || std::abs(p.y - n.center.y) > reach ||
+        std::abs(p.z - n.center.z) > reach)
+      return;
+    for (uint32_t id : n.items) fn(id);
+    for (int32_t c : n.child)
+      if (c != kNone) query_node(c, p, r, fn);
+  }
+
+  std::vector<Node> nodes_;
+  std::vector<Slot> where_;        // per id
+  std::vector<uint32_t> overflow_; // items outside the root cell
+  int max_depth_;
+  size_t count_ = 0;
+};
+
+}  // namespace trc
