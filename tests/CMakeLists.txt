@@ -11,6 +11,10 @@ add_executable(trc_tests
   test_render.cpp
   test_output.cpp
   test_scenes.cpp
+  test_cache_math.cpp
+  test_octree.cpp
+  test_cache_gradients.cpp
+  test_ic.cpp
 )
 target_link_libraries(trc_tests PRIVATE trc_integrators trc_renderer GTest::gtest_main)
 target_compile_definitions(trc_tests PRIVATE

@@ -1,0 +1,85 @@
+// The loose sphere octree against brute force on random spheres, through
+// inserts, removals and updates.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "cache/octree.h"
+#include "renderer/core/sampler.h"
+
+using namespace trc;
+
+namespace {
+struct Sphere {
+  V3f c;
+  float r;
+  bool alive;
+};
+std::set<uint32_t> octree_hits(const SphereOctree& o, const std::vector<Sphere>& s, const V3f& p, float qr) {
+  std::set<uint32_t> out;
+  auto f = [&](uint32_t id) {
+    if ((s[id].c - p).length() < s[id].r + qr) out.insert(id);
+  };
+  if (qr == 0) o.query(p, f);
+  else o.query_sphere(p, qr, f);
+  return out;
+}
+std::set<uint32_t> brute(const std::vector<Sphere>& s, const V3f& p, float qr) {
+  std::set<uint32_t> out;
+  for (uint32_t i = 0; i < s.size(); ++i)
+    if (s[i].alive && (s[i].c - p).length() < s[i].r + qr) out.insert(i);
+  return out;
+}
+}  // namespace
+
+TEST(Octree, MatchesBruteForceThroughInsertRemoveUpdate) {
+  Sampler rng(42);
+  auto u = [&] { return rng.next(); };
+  SphereOctree tree(Imath::Box3f(V3f(-10), V3f(10)));
+  std::vector<Sphere> s;
+  for (uint32_t i = 0; i < 3000; ++i) {
+    // Radii over four orders of magnitude; some centres outside the root (overflow).
+    Sphere sp{V3f(u() * 24 - 12, u() * 24 - 12, u() * 24 - 12), 0.001f * std::pow(10.f, 4 * u()), true};
+    tree.insert(i, sp.c, sp.r);
+    s.push_back(sp);
+  }
+  for (int k = 0; k < 800; ++k) {
+    uint32_t id = uint32_t(u() * float(s.size())) % uint32_t(s.size());
+    if (!s[id].alive) continue;
+    tree.remove(id);
+    s[id].alive = false;
+  }
+  for (int k = 0; k < 400; ++k) {
+    uint32_t id = uint32_t(u() * float(s.size())) % uint32_t(s.size());
+    if (!s[id].alive) continue;
+    s[id].c = V3f(u() * 20 - 10, u() * 20 - 10, u() * 20 - 10);
+    s[id].r = 0.01f + u();
+    tree.update(id, s[id].c, s[id].r);
+  }
+  size_t alive = size_t(std::count_if(s.begin(), s.end(), [](const Sphere& x) { return x.alive; }));
+  EXPECT_EQ(tree.size(), alive);
+  size_t total = 0;
+  for (int q = 0; q < 3000; ++q) {
+    V3f p(u() * 24 - 12, u() * 24 - 12, u() * 24 - 12);
+    float qr = q % 2 ? 0.f : u() * 2;
+    auto a = octree_hits(tree, s, p, qr), b = brute(s, p, qr);
+    ASSERT_EQ(a, b) << "query " << q;
+    total += b.size();
+  }
+  EXPECT_GT(total, 1000u);  // the queries actually found spheres
+  EXPECT_GT(tree.memory_bytes(), 0u);
+}
+
+TEST(Octree, ClearEmpties) {
+  SphereOctree tree(Imath::Box3f(V3f(-1), V3f(1)));
+  tree.insert(0, V3f(0), 0.1f);
+  tree.insert(5, V3f(0.5f), 0.01f);
+  tree.clear();
+  EXPECT_EQ(tree.size(), 0u);
+  int n = 0;
+  tree.query(V3f(0), [&](uint32_t) { ++n; });
+  EXPECT_EQ(n, 0);
+  tree.insert(0, V3f(0), 0.1f);  // ids can be reused after clear
+  EXPECT_TRUE(tree.contains(0));
+}
