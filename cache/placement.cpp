@@ -3,13 +3,33 @@
 #include <algorithm>
 
 #include "cache/interpolation.h"
+#include "cache/weighting.h"
 #include "renderer/core/parallel.h"
 #include "renderer/core/sampler.h"
 
 namespace trc {
+
+CoverageFn octree_coverage(const GBuffer& gb) {
+  return [&gb](const RecordStore& store, const std::vector<size_t>& pixels) {
+    std::vector<char> out(pixels.size(), 0);
+    parallel_for((pixels.size() + 255) / 256, [&](size_t b) {
+      for (size_t i = b * 256; i < std::min(pixels.size(), (b + 1) * 256); ++i)
+        out[i] = covered(store, gb.p[pixels[i]], gb.n[pixels[i]]);
+    });
+    return out;
+  };
+}
+
 namespace {
 
-// Records for `candidates` (uncovered when listed), batch by batch.
+bool covered_by(const RecordStore& store, const std::vector<uint32_t>& ids, const GBuffer& gb, size_t px) {
+  float w;
+  for (uint32_t id : ids)
+    if (record_weight(store[id], gb.p[px], gb.n[px], store.accuracy(), w)) return true;
+  return false;
+}
+
+// Records for the uncovered `cand`, batch by batch.
 void fill(RecordStore& store, const GBuffer& gb, const MakeRecord& make, std::vector<size_t>& cand,
           int batch, bool shrink_neighbours, PlacementStats& stats) {
   // A fixed pseudo-random order spreads each batch over the image, so few of
@@ -18,26 +38,28 @@ void fill(RecordStore& store, const GBuffer& gb, const MakeRecord& make, std::ve
     uint64_t ha = mix64(a), hb = mix64(b);
     return ha != hb ? ha < hb : a < b;
   });
+  std::vector<uint32_t> added;  // this pass's records: the only ones that can cover a candidate now
   for (size_t start = 0; start < cand.size(); start += size_t(batch)) {
     std::vector<size_t> todo;
     for (size_t i = start; i < std::min(cand.size(), start + size_t(batch)); ++i)
-      if (!covered(store, gb.p[cand[i]], gb.n[cand[i]])) todo.push_back(cand[i]);
+      if (!covered_by(store, added, gb, cand[i])) todo.push_back(cand[i]);
     std::vector<IrradianceRecord> recs(todo.size());
     std::vector<char> ok(todo.size(), 0);
     parallel_for(todo.size(), [&](size_t i) { ok[i] = make(todo[i], recs[i]); });
     for (size_t i = 0; i < todo.size(); ++i) {
       if (!ok[i]) continue;
-      if (covered(store, gb.p[todo[i]], gb.n[todo[i]])) {
+      if (covered_by(store, added, gb, todo[i])) {
         ++stats.discarded;
         continue;
       }
-      store.add(recs[i], shrink_neighbours);
+      added.push_back(store.add(recs[i], shrink_neighbours));
       ++stats.created;
     }
   }
 }
 
-std::vector<size_t> uncovered(const RecordStore& store, const GBuffer& gb, int step) {
+std::vector<size_t> uncovered(const RecordStore& store, const GBuffer& gb, const CoverageFn& coverage,
+                              int step) {
   // Every grid pixel, coarser ones included: those are covered unless
   // neighbour clamping shrank their records since.
   std::vector<size_t> grid;
@@ -46,34 +68,30 @@ std::vector<size_t> uncovered(const RecordStore& store, const GBuffer& gb, int s
       size_t i = size_t(y) * size_t(gb.width) + size_t(x);
       if (gb.diffuse[i]) grid.push_back(i);
     }
-  std::vector<char> need(grid.size(), 0);
-  parallel_for((grid.size() + 255) / 256, [&](size_t b) {
-    for (size_t i = b * 256; i < std::min(grid.size(), (b + 1) * 256); ++i)
-      need[i] = !covered(store, gb.p[grid[i]], gb.n[grid[i]]);
-  });
+  std::vector<char> cov = coverage(store, grid);
   std::vector<size_t> out;
   for (size_t i = 0; i < grid.size(); ++i)
-    if (need[i]) out.push_back(grid[i]);
+    if (!cov[i]) out.push_back(grid[i]);
   return out;
 }
 
 }  // namespace
 
 PlacementStats place_records(RecordStore& store, const GBuffer& gb, const MakeRecord& make,
-                             int coarsest_step, int batch) {
+                             const CoverageFn& coverage, int coarsest_step, int batch) {
   PlacementStats stats;
   for (int step = coarsest_step; step >= 1; step /= 2) {
-    std::vector<size_t> cand = uncovered(store, gb, step);
+    std::vector<size_t> cand = uncovered(store, gb, coverage, step);
     fill(store, gb, make, cand, batch, true, stats);
   }
   // Holes that shrinking neighbours opened; the last pass shrinks no one, so
   // it cannot open new ones: every pixel it visits ends covered.
   for (int pass = 0; pass < 3; ++pass) {
-    std::vector<size_t> cand = uncovered(store, gb, 1);
+    std::vector<size_t> cand = uncovered(store, gb, coverage, 1);
     if (cand.empty()) break;
     fill(store, gb, make, cand, batch, pass < 2, stats);
   }
-  stats.holes = int(uncovered(store, gb, 1).size());
+  stats.holes = int(uncovered(store, gb, coverage, 1).size());
   return stats;
 }
 

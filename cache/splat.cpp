@@ -27,7 +27,11 @@ bool splat_bounds(const Camera& cam, const V3f& c, float r, int& x0, int& y0, in
   return x0 < x1 && y0 < y1;
 }
 
-SplatResult splat_records(RecordStore& store, const Camera& cam, const GBuffer& gb) {
+namespace {
+
+// The rasterizer: bins, then tiles in parallel. `coverage` may be null (weights only).
+SplatResult splat(const RecordStore& store, const Camera& cam, const GBuffer& gb, bool shade,
+                  std::vector<uint32_t>* coverage_out) {
   const int tile = 16;
   int tx = (gb.width + tile - 1) / tile, ty = (gb.height + tile - 1) / tile;
   struct Rect {
@@ -39,18 +43,19 @@ SplatResult splat_records(RecordStore& store, const Camera& cam, const GBuffer& 
   float a = store.accuracy();
   for (uint32_t id = 0; id < store.id_bound(); ++id) {
     if (!store.alive(id)) continue;
-    store.at(id).coverage = 0;
     Rect r{id, 0, 0, 0, 0};
     if (!splat_bounds(cam, store[id].p, a * store[id].R, r.x0, r.y0, r.x1, r.y1)) continue;
     for (int by = r.y0 / tile; by <= (r.y1 - 1) / tile; ++by)
       for (int bx = r.x0 / tile; bx <= (r.x1 - 1) / tile; ++bx) bins[size_t(by * tx + bx)].push_back(r);
   }
   SplatResult out;
-  out.E.assign(gb.size(), Color(0));
   out.weight.assign(gb.size(), 0.f);
-  out.strongest.assign(gb.size(), 0);
-  std::vector<Color> sum(gb.size(), Color(0));
-  std::vector<float> best(gb.size(), 0.f);
+  if (shade) {
+    out.E.assign(gb.size(), Color(0));
+    out.strongest.assign(gb.size(), 0);
+  }
+  std::vector<Color> sum(shade ? gb.size() : 0, Color(0));
+  std::vector<float> best(shade ? gb.size() : 0, 0.f);
   std::vector<std::atomic<uint32_t>> coverage(store.id_bound());
   parallel_for(bins.size(), [&](size_t b) {
     int bx = int(b % size_t(tx)) * tile, by = int(b / size_t(tx)) * tile;
@@ -63,19 +68,37 @@ SplatResult splat_records(RecordStore& store, const Camera& cam, const GBuffer& 
           if (!gb.diffuse[i]) continue;
           float w;
           if (!record_weight(rec, gb.p[i], gb.n[i], a, w)) continue;
-          sum[i] += extrapolate(rec, gb.p[i], gb.n[i]) * w;
           out.weight[i] += w;
-          if (w > best[i]) best[i] = w, out.strongest[i] = r.id;
           ++touched;
+          if (!shade) continue;
+          sum[i] += extrapolate(rec, gb.p[i], gb.n[i]) * w;
+          if (w > best[i]) best[i] = w, out.strongest[i] = r.id;
         }
       coverage[r.id] += touched;
     }
   });
-  for (size_t i = 0; i < gb.size(); ++i)
-    if (out.weight[i] > 0) out.E[i] = sum[i] / out.weight[i];
+  if (shade)
+    for (size_t i = 0; i < gb.size(); ++i)
+      if (out.weight[i] > 0) out.E[i] = sum[i] / out.weight[i];
+  if (coverage_out) {
+    coverage_out->resize(store.id_bound());
+    for (uint32_t id = 0; id < store.id_bound(); ++id) (*coverage_out)[id] = coverage[id];
+  }
+  return out;
+}
+
+}  // namespace
+
+SplatResult splat_records(RecordStore& store, const Camera& cam, const GBuffer& gb) {
+  std::vector<uint32_t> coverage;
+  SplatResult out = splat(store, cam, gb, true, &coverage);
   for (uint32_t id = 0; id < store.id_bound(); ++id)
     if (store.alive(id)) store.at(id).coverage = coverage[id];
   return out;
+}
+
+std::vector<float> splat_weights(const RecordStore& store, const Camera& cam, const GBuffer& gb) {
+  return splat(store, cam, gb, false, nullptr).weight;
 }
 
 }  // namespace trc

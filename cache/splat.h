@@ -29,5 +29,7 @@ bool splat_bounds(const Camera& cam, const V3f& c, float r, int& x0, int& y0, in
 
 // Splats every live record; sets each record's coverage.
 SplatResult splat_records(RecordStore& store, const Camera& cam, const GBuffer& gb);
+// Sum of weights per pixel only (placement's zero-weight test); the store is not changed.
+std::vector<float> splat_weights(const RecordStore& store, const Camera& cam, const GBuffer& gb);
 
 }  // namespace trc

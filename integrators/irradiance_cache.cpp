@@ -140,7 +140,15 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     rays += local;
     return true;
   };
-  placement_ = place_records(*store_, gb_, make);
+  CoverageFn coverage = octree_coverage(gb_);
+  if (p_.splat)  // the paper's way: pixels the splat leaves at zero weight
+    coverage = [&](const RecordStore& store, const std::vector<size_t>& pixels) {
+      std::vector<float> w = splat_weights(store, ctx.camera, gb_);
+      std::vector<char> out(pixels.size());
+      for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
+      return out;
+    };
+  placement_ = place_records(*store_, gb_, make, coverage);
   record_seconds_ = since(t0);
   record_rays_ = rays;
 }

@@ -1,3 +1,5 @@
 # Benchmarks and helper programs around the renderer.
 add_executable(trc_bench_path bench_path.cpp)
 target_link_libraries(trc_bench_path PRIVATE trc_integrators trc_renderer embree TBB::tbb)
+add_executable(trc_bench_ic bench_ic.cpp)
+target_link_libraries(trc_bench_ic PRIVATE trc_integrators trc_renderer)
