@@ -5,9 +5,7 @@ add_library(trc_cache STATIC
   hemisphere.cpp
   hemisphere_gather.cpp
   octree.cpp
-  record_store.cpp
   interpolation.cpp
   splat.cpp
-  placement.cpp
 )
 target_link_libraries(trc_cache PUBLIC trc_renderer)

@@ -28,13 +28,4 @@ Interpolated interpolate(const RecordStore& store, const V3f& p, const V3f& n,
   return out;
 }
 
-bool covered(const RecordStore& store, const V3f& p, const V3f& n) {
-  bool any = false;
-  float a = store.accuracy(), w;
-  store.octree().query(p, [&](uint32_t id) {
-    if (!any && record_weight(store[id], p, n, a, w)) any = true;
-  });
-  return any;
-}
-
 }  // namespace trc

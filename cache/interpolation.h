@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cache/record_store.h"
+#include "cache/weighting.h"
 
 namespace trc {
 
@@ -20,7 +21,15 @@ struct Interpolated {
 Interpolated interpolate(const RecordStore& store, const V3f& p, const V3f& n,
                          std::vector<std::pair<uint32_t, float>>& scratch);
 
-// True when S(p) is not empty (placement's coverage test).
-bool covered(const RecordStore& store, const V3f& p, const V3f& n);
+// True when S(p) is not empty (placement's coverage test), for any record kind.
+template <class Store>
+bool covered(const Store& store, const V3f& p, const V3f& n) {
+  bool any = false;
+  float a = store.accuracy(), w;
+  store.octree().query(p, [&](uint32_t id) {
+    if (!any && record_weight(store[id], p, n, a, w)) any = true;
+  });
+  return any;
+}
 
 }  // namespace trc

@@ -22,5 +22,6 @@ struct IrradianceRecord {
 };
 
 static_assert(sizeof(IrradianceRecord) <= 128, "irradiance records must stay compact");
+inline size_t heap_bytes(const IrradianceRecord&) { return 0; }
 
 }  // namespace trc

@@ -1,6 +1,6 @@
-// The records alive and their octree. Ids are stable while a record lives
-// and are reused after removal (lowest free id first, so the ids a job
-// produces do not depend on thread count).
+// The records alive and their octree, for any record kind with p, n, R.
+// Ids are stable while a record lives and are reused after removal (lowest
+// free id first, so the ids a job produces do not depend on thread count).
 #pragma once
 
 #include <Imath/ImathBox.h>
@@ -13,34 +13,78 @@
 
 namespace trc {
 
-class RecordStore {
+template <class Rec>
+class BasicRecordStore {
  public:
-  RecordStore(const Imath::Box3f& bounds, float a) : octree_(bounds), a_(a) {}
+  using Record = Rec;
+  BasicRecordStore(const Imath::Box3f& bounds, float a) : octree_(bounds), a_(a) {}
 
   // Inserts with neighbour clamping (Krivanek et al. 2006): the new radius and
   // (when `shrink_neighbours`) its neighbours' obey R_i <= R_j + |p_i - p_j|.
   // Returns the id.
-  uint32_t add(IrradianceRecord r, bool shrink_neighbours = true);
-  void remove(uint32_t id);
-  void clear();
+  uint32_t add(Rec r, bool shrink_neighbours = true) {
+    std::vector<uint32_t> near;
+    octree_.query_sphere(r.p, a_ * r.R, [&](uint32_t id) { near.push_back(id); });
+    for (uint32_t id : near) {
+      const Rec& o = records_[id];
+      float d = (o.p - r.p).length();
+      if (d < a_ * (o.R + r.R)) r.R = std::min(r.R, o.R + d);
+    }
+    if (shrink_neighbours)
+      for (uint32_t id : near) {
+        Rec& o = records_[id];
+        float d = (o.p - r.p).length();
+        // Shrinking keeps the sphere inside its loose node: no re-insertion needed.
+        if (d < a_ * (o.R + r.R)) o.R = std::min(o.R, r.R + d);
+      }
+    uint32_t id;
+    if (!free_.empty()) {
+      id = *free_.begin();
+      free_.erase(free_.begin());
+      records_[id] = std::move(r);
+      alive_[id] = true;
+    } else {
+      id = uint32_t(records_.size());
+      records_.push_back(std::move(r));
+      alive_.push_back(true);
+    }
+    octree_.insert(id, records_[id].p, a_ * records_[id].R);
+    return id;
+  }
+  void remove(uint32_t id) {
+    octree_.remove(id);
+    alive_[id] = false;
+    free_.insert(id);
+  }
+  void clear() {
+    octree_.clear();
+    records_.clear();
+    alive_.clear();
+    free_.clear();
+  }
 
-  const IrradianceRecord& operator[](uint32_t id) const { return records_[id]; }
-  IrradianceRecord& at(uint32_t id) { return records_[id]; }
+  const Rec& operator[](uint32_t id) const { return records_[id]; }
+  Rec& at(uint32_t id) { return records_[id]; }
   bool alive(uint32_t id) const { return id < alive_.size() && alive_[id]; }
   size_t size() const { return octree_.size(); }
   uint32_t id_bound() const { return uint32_t(records_.size()); }  // ids are below this
   float accuracy() const { return a_; }
   const SphereOctree& octree() const { return octree_; }
+  // Records (with what they own on the heap) and the octree.
   size_t memory_bytes() const {
-    return records_.capacity() * sizeof(IrradianceRecord) + alive_.capacity() / 8 + octree_.memory_bytes();
+    size_t b = records_.capacity() * sizeof(Rec) + alive_.capacity() / 8 + octree_.memory_bytes();
+    for (const Rec& r : records_) b += heap_bytes(r);
+    return b;
   }
 
  private:
   SphereOctree octree_;
-  std::vector<IrradianceRecord> records_;
+  std::vector<Rec> records_;
   std::vector<bool> alive_;
   std::set<uint32_t> free_;
   float a_;
 };
+
+using RecordStore = BasicRecordStore<IrradianceRecord>;
 
 }  // namespace trc

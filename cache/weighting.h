@@ -10,8 +10,11 @@
 
 namespace trc {
 
+// Any record kind with p, n, R (irradiance and radiance records share the weight).
+
 // Ward's error term; 0 at the record itself.
-inline float ward_error(const IrradianceRecord& r, const V3f& p, const V3f& n) {
+template <class Rec>
+inline float ward_error(const Rec& r, const V3f& p, const V3f& n) {
   float cosn = std::min(1.f, n.dot(r.n));
   return (p - r.p).length() / r.R + std::sqrt(std::max(0.f, 1.f - cosn));
 }
@@ -21,12 +24,14 @@ inline float ward_weight(float error) { return 1.f / std::max(error, 1e-6f); }
 
 // "Behind" test (Ward): p is in front of the record's tangent plane, averaged with
 // the query normal, within a small tolerance relative to the record's radius.
-inline bool in_front(const IrradianceRecord& r, const V3f& p, const V3f& n) {
+template <class Rec>
+inline bool in_front(const Rec& r, const V3f& p, const V3f& n) {
   return (p - r.p).dot(0.5f * (n + r.n)) > -0.01f * r.R;
 }
 
 // The record's contribution at (p, n) if it is in S(p): returns false otherwise.
-inline bool record_weight(const IrradianceRecord& r, const V3f& p, const V3f& n, float a, float& w) {
+template <class Rec>
+inline bool record_weight(const Rec& r, const V3f& p, const V3f& n, float a, float& w) {
   float e = ward_error(r, p, n);
   if (!(e < a) || !in_front(r, p, n)) return false;
   w = ward_weight(e);

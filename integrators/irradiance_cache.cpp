@@ -133,14 +133,15 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
   t0 = std::chrono::steady_clock::now();
   std::atomic<uint64_t> rays{0};
   uint64_t frame_key = hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0);
-  MakeRecord make = [&](size_t pixel, IrradianceRecord& out) {
+  using P = Placement<RecordStore>;
+  P::Make make = [&](size_t pixel, IrradianceRecord& out) {
     uint64_t local = 0;
     out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel],
                          hash_key(frame_key, pixel), local);
     rays += local;
     return true;
   };
-  CoverageFn coverage = octree_coverage(gb_);
+  P::Coverage coverage = P::octree_coverage(gb_);
   if (p_.splat)  // the paper's way: pixels the splat leaves at zero weight
     coverage = [&](const RecordStore& store, const std::vector<size_t>& pixels) {
       std::vector<float> w = splat_weights(store, ctx.camera, gb_);
@@ -148,7 +149,7 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
       for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
       return out;
     };
-  placement_ = place_records(*store_, gb_, make, coverage);
+  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage);
   record_seconds_ = since(t0);
   record_rays_ = rays;
 }
