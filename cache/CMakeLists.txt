@@ -4,8 +4,10 @@
 add_library(trc_cache STATIC
   hemisphere.cpp
   hemisphere_gather.cpp
+  hsh.cpp
+  hsh_projection.cpp
+  phong_hsh.cpp
   octree.cpp
-  interpolation.cpp
   splat.cpp
 )
 target_link_libraries(trc_cache PUBLIC trc_renderer)

@@ -15,6 +15,9 @@ struct GBuffer {
   std::vector<float> footprint;  // world size of the pixel at p
   std::vector<Color> kd;         // diffuse albedo at p (textured), for shading
   std::vector<uint8_t> diffuse;  // 1 where the surface has a diffuse lobe (needs irradiance)
+  std::vector<uint8_t> glossy;   // 1 where a glossy lobe takes radiance records
+  std::vector<V3f> wo;           // unit direction toward the camera
+  std::vector<int> material;     // material index
 
   void resize(int w, int h) {
     width = w;
@@ -25,6 +28,9 @@ struct GBuffer {
     ng.assign(count, V3f(0));
     footprint.assign(count, 0.f);
     kd.assign(count, Color(0));
+    glossy.assign(count, 0);
+    wo.assign(count, V3f(0));
+    material.assign(count, -1);
     diffuse.assign(count, 0);
   }
   size_t size() const { return p.size(); }

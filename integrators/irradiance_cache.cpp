@@ -4,7 +4,9 @@
 #include <chrono>
 
 #include "cache/hemisphere.h"
+#include "cache/hsh_projection.h"
 #include "cache/interpolation.h"
+#include "cache/radiance_interpolation.h"
 #include "cache/radius.h"
 #include "cache/splat.h"
 #include "renderer/core/error.h"
@@ -33,8 +35,22 @@ void add_ic_settings(SettingsRegistry& reg) {
            "irradiance cache: add a 'records' AOV (each pixel's strongest record, centres in white)"});
 }
 
-IcParams ic_params(const Settings& s) {
+void add_rc_settings(SettingsRegistry& reg) {
+  using T = SettingType;
+  reg.add({"/rc/a", T::Number, 0.2,
+           "radiance cache: accuracy a of radiance records (glossy lobes); the rc integrator also reads /ic/*",
+           1e-6, 10});
+  reg.add({"/rc/bands", T::Int, 4,
+           "radiance cache: hemispherical-harmonics bands n (n^2 coefficients); lobes with exponent > 2 n^2 "
+           "are traced",
+           1, hsh::kMaxOrder});
+}
+
+IcParams ic_params(const Settings& s, bool radiance) {
   IcParams p;
+  p.radiance = radiance;
+  p.rc_a = float(s.get_number("/rc/a"));
+  p.rc_order = s.get_int("/rc/bands");
   p.a = float(s.get_number("/ic/a"));
   p.spp = s.get_int("/ic/spp");
   p.splat = s.get_string("/ic/gather") == "splat";
@@ -78,6 +94,47 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
   rays += shade_rays;
 }
 
+RadianceRecord IrradianceCacheIntegrator::compute_radiance_record(const FrameContext& ctx,
+                                                                 const V3f& p, const V3f& n,
+                                                                 const V3f& ng, float footprint,
+                                                                 uint64_t key, uint64_t& rays) const {
+  HemisphereSamples hs;
+  gather(ctx, p, n, ng, key, hs, rays);
+  HshProjection proj = project_hsh(hs, p_.rc_order);
+  HemisphereIntegral hi = integrate_hemisphere(hs);
+  Frame frame(n);
+  RadianceRecord r;
+  r.p = p;
+  r.n = n;
+  r.t = frame.t;
+  r.frame = ctx.frame;
+  r.order = p_.rc_order;
+  float R_min, R_max;
+  screen_radius_limits(footprint, p_.rc_a, p_.min_radius_px, p_.max_radius_px, R_min, R_max);
+  // Gradient limiting on the mean radiance (the first coefficient).
+  V3f g0[3] = {frame.to_world(proj.grad[0]), frame.to_world(proj.grad[1]), frame.to_world(proj.grad[2])};
+  RadiusResult rr = limit_radius(hi.harmonic_distance, proj.lambda[0], g0, R_min, R_max);
+  r.R = rr.R;
+  r.lambda = proj.lambda;
+  r.grad.resize(proj.grad.size());
+  for (size_t i = 0; i < proj.grad.size(); ++i) r.grad[i] = frame.to_world(proj.grad[i]) * rr.gradient_scale;
+  return r;
+}
+
+const PhongHshTable* IrradianceCacheIntegrator::table(float exponent) const {
+  for (const auto& [e, t] : tables_)
+    if (e == exponent) return t.get();
+  return nullptr;
+}
+
+void IrradianceCacheIntegrator::prepare_tables(const Scene& scene) {
+  if (!p_.radiance) return;
+  for (const Material& m : scene.materials) {
+    if (!m.is_glossy() || m.exponent > max_cached_exponent(p_.rc_order) || table(m.exponent)) continue;
+    tables_.emplace_back(m.exponent, std::make_unique<PhongHshTable>(m.exponent, p_.rc_order));
+  }
+}
+
 IrradianceRecord IrradianceCacheIntegrator::compute_record(const FrameContext& ctx, const V3f& p,
                                                            const V3f& n, const V3f& ng,
                                                            float footprint, uint64_t key,
@@ -117,11 +174,15 @@ void IrradianceCacheIntegrator::fill_gbuffer(const FrameContext& ctx) {
       gb_.footprint[i] = ctx.camera.pixel_footprint(h.t);
       gb_.kd[i] = sp.kd;
       gb_.diffuse[i] = !is_black(sp.kd);
+      gb_.wo[i] = -r.d;
+      gb_.material[i] = int(sp.material - ctx.scene->materials.data());
+      gb_.glossy[i] = p_.radiance && sp.material->is_glossy() && table(sp.exponent) != nullptr;
     }
   });
 }
 
 void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
+  prepare_tables(*ctx.scene);
   auto t0 = std::chrono::steady_clock::now();
   fill_gbuffer(ctx);
   gbuffer_seconds_ = since(t0);
@@ -144,13 +205,39 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
   P::Coverage coverage = P::octree_coverage(gb_);
   if (p_.splat)  // the paper's way: pixels the splat leaves at zero weight
     coverage = [&](const RecordStore& store, const std::vector<size_t>& pixels) {
-      std::vector<float> w = splat_weights(store, ctx.camera, gb_);
+      std::vector<float> w = splat_weights(store, ctx.camera, gb_, gb_.diffuse);
       std::vector<char> out(pixels.size());
       for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
       return out;
     };
   placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage);
   record_seconds_ = since(t0);
+
+  rstore_.reset();
+  rplacement_ = PlacementStats();
+  if (p_.radiance) {
+    t0 = std::chrono::steady_clock::now();
+    rstore_ = std::make_unique<RadianceStore>(bounds, p_.rc_a);
+    using Q = Placement<RadianceStore>;
+    uint64_t rkey = hash_key(frame_key, 0x676c6f737379ull);  // "glossy"
+    Q::Make rmake = [&](size_t pixel, RadianceRecord& out) {
+      uint64_t local = 0;
+      out = compute_radiance_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel],
+                                    hash_key(rkey, pixel), local);
+      rays += local;
+      return true;
+    };
+    Q::Coverage rcov = Q::octree_coverage(gb_);
+    if (p_.splat)
+      rcov = [&](const RadianceStore& store, const std::vector<size_t>& pixels) {
+        std::vector<float> w = splat_weights(store, ctx.camera, gb_, gb_.glossy);
+        std::vector<char> out(pixels.size());
+        for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
+        return out;
+      };
+    rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, rmake, rcov);
+    rrecord_seconds_ = since(t0);
+  }
   record_rays_ = rays;
 }
 
@@ -162,8 +249,12 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   std::vector<uint32_t> strongest(gb_.size(), 0);
   std::vector<float> weight(gb_.size(), 0.f);
   if (p_.splat) {
-    SplatResult s = splat_records(*store_, ctx.camera, gb_);
-    E = std::move(s.E);
+    auto contrib = [&](const IrradianceRecord& r, size_t i) { return extrapolate(r, gb_.p[i], gb_.n[i]); };
+    std::vector<uint32_t> coverage;
+    SplatResult s = splat(*store_, ctx.camera, gb_, gb_.diffuse, &contrib, &coverage);
+    for (uint32_t id = 0; id < store_->id_bound(); ++id)
+      if (store_->alive(id)) store_->at(id).coverage = coverage[id];
+    E = std::move(s.value);
     strongest = std::move(s.strongest);
     weight = std::move(s.weight);
   } else {
@@ -173,11 +264,46 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
         if (!gb_.diffuse[i]) continue;
         Interpolated in = interpolate(*store_, gb_.p[i], gb_.n[i], scratch);
-        E[i] = in.E;
+        E[i] = in.value;
         strongest[i] = in.strongest;
         weight[i] = in.weight;
       }
     });
+  }
+  // Cached glossy radiance per pixel (ks = 1), from radiance records.
+  std::vector<Color> glossy_cached(p_.radiance ? gb_.size() : 0, Color(0));
+  if (p_.radiance) {
+    const int K = hsh::count(p_.rc_order);
+    std::vector<float> F(gb_.size() * size_t(K), 0.f);  // BRDF coefficients of each pixel's view
+    parallel_for(gb_.size(), [&](size_t i) {
+      if (!gb_.glossy[i]) return;
+      Frame f(gb_.n[i]);
+      table(ctx.scene->materials[size_t(gb_.material[i])].exponent)->eval(f.to_local(gb_.wo[i]), &F[i * size_t(K)]);
+    });
+    auto contrib = [&](const RadianceRecord& r, size_t i) {
+      return glossy_contribution(r, gb_.p[i], Frame(gb_.n[i]), &F[i * size_t(K)]);
+    };
+    std::vector<Color> value;
+    if (p_.splat) {
+      std::vector<uint32_t> coverage;
+      SplatResult s = splat(*rstore_, ctx.camera, gb_, gb_.glossy, &contrib, &coverage);
+      for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
+        if (rstore_->alive(id)) rstore_->at(id).coverage = coverage[id];
+      value = std::move(s.value);
+    } else {
+      value.assign(gb_.size(), Color(0));
+      parallel_for(size_t(gb_.height), [&](size_t y) {
+        std::vector<std::pair<uint32_t, float>> scratch;
+        for (int x = 0; x < gb_.width; ++x) {
+          size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
+          if (!gb_.glossy[i]) continue;
+          value[i] = interpolate(*rstore_, gb_.p[i], gb_.n[i], [&](const RadianceRecord& r) { return contrib(r, i); },
+                                 scratch).value;
+        }
+      });
+    }
+    for (size_t i = 0; i < gb_.size(); ++i)
+      glossy_cached[i] = Color(std::max(value[i].x, 0.f), std::max(value[i].y, 0.f), std::max(value[i].z, 0.f));
   }
   double gather_seconds = since(t0);
 
@@ -204,7 +330,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         }
         Color d = r.emitted + r.one_bounce, g(0);
         const SurfacePoint& sp = r.first;
-        if (sp.material->is_glossy() && !is_black(sp.ks)) {
+        bool cached = p_.radiance && gb_.glossy[pix];
+        if (sp.material->is_glossy() && !is_black(sp.ks) && !cached) {
           // The glossy lobe's indirect light, by one lobe sample and path continuation.
           sampler.set_dimension(1000);
           V3f wo = -cam.d;
@@ -231,6 +358,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       float inv = kept ? 1.f / float(kept) : 0.f;
       // Irradiance is interpolated at the pixel centre, and reflected with its kd.
       Color diffuse_indirect = mul(gb_.kd[pix], E[pix]) * kInvPi;
+      if (p_.radiance && gb_.glossy[pix])  // the glossy lobe from radiance records, at the pixel centre
+        diffuse_indirect += mul(ctx.scene->materials[size_t(gb_.material[pix])].ks, glossy_cached[pix]);
       film.direct[pix] = direct * inv;
       film.indirect[pix] = diffuse_indirect + glossy * inv;
       film.beauty[pix] = film.direct[pix] + film.indirect[pix];
@@ -270,6 +399,12 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("records_alive", double(store_->size()));
   stats.add("holes", placement_.holes);
   stats.add("record_rays", double(record_rays_));
+  if (p_.radiance) {
+    stats.add("radiance_records_created", rplacement_.created);
+    stats.add("radiance_records_alive", double(rstore_->size()));
+    stats.add("radiance_record_bytes", double(rstore_->memory_bytes()));
+    stats.add("radiance_record_seconds", rrecord_seconds_);
+  }
   stats.add("record_bytes", double(store_->memory_bytes()));
   stats.add("gbuffer_seconds", gbuffer_seconds_);
   stats.add("record_seconds", record_seconds_);

@@ -2,7 +2,11 @@
 // light traced per pixel sample; indirect diffuse light interpolated from
 // sparse records (irradiance + rotation and translation gradients) placed
 // coarse-to-fine where no record covers a pixel; glossy lobes' indirect light
-// traced. The cache is emptied at every frame start (per-frame mode).
+// traced. With radiance caching on (`rc`, Krivanek et al. 2005), glossy lobes
+// of exponent <= 2 n^2 (n bands) take their indirect light from radiance
+// records (HSH coefficients with translation gradients) instead; a material
+// with both lobes uses both kinds of record; sharper lobes are traced. The
+// caches are emptied at every frame start (per-frame mode).
 //
 // Transport: a record gathers, over its M x N hemisphere, the light reflected
 // at each hit (direct light there plus further bounces by path continuation,
@@ -15,7 +19,9 @@
 
 #include "cache/gbuffer.h"
 #include "cache/hemisphere_gather.h"
+#include "cache/phong_hsh.h"
 #include "cache/placement.h"
+#include "cache/radiance_record.h"
 #include "cache/record_store.h"
 #include "integrators/path.h"
 
@@ -28,16 +34,22 @@ struct IcParams {
   GatherParams gather;
   float min_radius_px = 1.5f, max_radius_px = 20.f;  // influence radius a R, in pixels
   bool debug_records = false;
-  PathParams path;  // the transport: bounces, roulette, seed
+  bool radiance = false;  // radiance records for glossy lobes (`rc`)
+  float rc_a = 0.2f;      // their accuracy
+  int rc_order = 4;       // HSH bands n: n^2 coefficients per channel
+  PathParams path;        // the transport: bounces, roulette, seed
 };
 
+using RadianceStore = BasicRecordStore<RadianceRecord>;
+
 void add_ic_settings(SettingsRegistry& reg);
-IcParams ic_params(const Settings& s);
+void add_rc_settings(SettingsRegistry& reg);
+IcParams ic_params(const Settings& s, bool radiance = false);
 
 class IrradianceCacheIntegrator : public Integrator {
  public:
   explicit IrradianceCacheIntegrator(const IcParams& p);
-  std::string name() const override { return "ic"; }
+  std::string name() const override { return p_.radiance ? "rc" : "ic"; }
   int spp() const override { return p_.spp; }
   void prepare_frame(const FrameContext& ctx) override;
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
@@ -47,16 +59,28 @@ class IrradianceCacheIntegrator : public Integrator {
   IrradianceRecord compute_record(const FrameContext& ctx, const V3f& p, const V3f& n,
                                   const V3f& ng, float footprint, uint64_t key,
                                   uint64_t& rays) const;
+  // A radiance record at (p, n).
+  RadianceRecord compute_radiance_record(const FrameContext& ctx, const V3f& p, const V3f& n,
+                                         const V3f& ng, float footprint, uint64_t key,
+                                         uint64_t& rays) const;
   // The raw hemisphere of a record (tests, benchmarks).
   void gather(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
               HemisphereSamples& out, uint64_t& rays) const;
   const RecordStore& store() const { return *store_; }
+  const RadianceStore* radiance_store() const { return rstore_.get(); }
+  // The BRDF table of a cached exponent, or null.
+  const PhongHshTable* table(float exponent) const;
   const GBuffer& gbuffer() const { return gb_; }
   const IcParams& params() const { return p_; }
 
  private:
   void fill_gbuffer(const FrameContext& ctx);
+  void prepare_tables(const Scene& scene);
   IcParams p_;
+  std::vector<std::pair<float, std::unique_ptr<PhongHshTable>>> tables_;  // per cached exponent
+  std::unique_ptr<RadianceStore> rstore_;
+  PlacementStats rplacement_;
+  double rrecord_seconds_ = 0;
   PathIntegrator full_, direct_;  // the transport, and the same with direct light only
   GBuffer gb_;
   std::unique_ptr<RecordStore> store_;

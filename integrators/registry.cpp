@@ -12,6 +12,9 @@ const std::vector<IntegratorEntry>& integrator_entries() {
        [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }},
       {"ic", "irradiance caching, per frame (Ward; octree or splat gather)", add_ic_settings,
        [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }},
+      {"rc", "irradiance caching + radiance caching of glossy lobes (HSH records), per frame",
+       add_rc_settings,
+       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); }},
   };
   return entries;
 }

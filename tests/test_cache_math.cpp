@@ -81,7 +81,7 @@ TEST(Weighting, InterpolationIsTheWeightedMean) {
   Interpolated in = interpolate(store, V3f(0.25f, 0, 0), V3f(0, 0, 1), scratch);
   // errors 0.0625 and 0.1875: weights 16 and 16/3; E = (16*1 + 16/3*3) / (16 + 16/3) = 1.5
   EXPECT_EQ(in.count, 2);
-  EXPECT_NEAR(in.E.x, 1.5f, 1e-5f);
+  EXPECT_NEAR(in.value.x, 1.5f, 1e-5f);
   EXPECT_NEAR(in.weight, 16.f + 16.f / 3.f, 1e-3f);
   EXPECT_EQ(in.strongest, 0u);
   EXPECT_FALSE(covered(store, V3f(3.5f, 0, 0), V3f(0, 0, 1)));  // errors 0.875, 0.625, 0.5

@@ -23,7 +23,7 @@ TEST(Scenes, GeneratorIsDeterministicAndMatchesCommittedFiles) {
   std::string dir = temp_dir("gen");
   std::string cmd = "/usr/bin/python3 " + kSrc + "/tools/gen_scenes.py --out " + dir;
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  for (const char* name : {"cube_in_a_box", "furnace"})
+  for (const char* name : {"cube_in_a_box", "furnace", "glossy_box"})
     for (const char* ext : {".gltf", ".bin", ".trc.json"}) {
       std::string rel = std::string(name) + "/" + name + ext;
       std::string made = slurp(dir + "/" + rel);

@@ -168,15 +168,23 @@ def quat_y(angle):
     return [0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)]
 
 
-def cube_in_a_box(out):
-    b = Builder("cube_in_a_box")
+def cube_in_a_box(out, name="cube_in_a_box", glossy_back=False):
+    b = Builder(name)
     white = b.material("white", kd=[0.725, 0.71, 0.68])
+    back = white
+    if glossy_back:
+        # A glossy back wall (normalized Phong, e = 20) over a dark diffuse base.
+        back = b.material("glossy_back", kd=[0.05, 0.05, 0.05], ks=[0.6, 0.6, 0.6], exponent=20.0)
     red = b.material("red", kd=[0.63, 0.065, 0.05])
     green = b.material("green", kd=[0.14, 0.45, 0.091])
     block = b.material("block", kd=[0.75, 0.6, 0.25])
     lamp = b.material("lamp", kd=[0.0, 0.0, 0.0], emission=[17.0, 12.0, 4.0])
     room = box_quads(-1, 1, 0, 2, -1, 1, inward=True)
-    b.node("room_white", mesh=b.mesh("room_white", [room["floor"], room["ceiling"], room["back"]], white))
+    if glossy_back:
+        b.node("room_white", mesh=b.mesh("room_white", [room["floor"], room["ceiling"]], white))
+        b.node("room_back", mesh=b.mesh("room_back", [room["back"]], back))
+    else:
+        b.node("room_white", mesh=b.mesh("room_white", [room["floor"], room["ceiling"], room["back"]], white))
     b.node("room_left", mesh=b.mesh("room_left", [room["left"]], red))
     b.node("room_right", mesh=b.mesh("room_right", [room["right"]], green))
     # Ceiling lamp: a 0.5 m square facing down, just below the ceiling.
@@ -193,11 +201,16 @@ def cube_in_a_box(out):
     b.animate(cube_node, "translation", times, path)
     b.animate(cube_node, "rotation", times, [quat_y(k * math.pi / 2) for k in range(5)])
     b.camera("camera", 0.8, [0.0, 1.0, 3.4])
-    b.write(os.path.join(out, "cube_in_a_box"), {
+    b.write(os.path.join(out, name), {
         "resolution": [320, 240], "frames": {"start": 0, "end": 399}, "fps": 25,
-        "integrator": "path", "path": {"spp": 16, "max_bounces": 4},
-        "output": {"path": "out/cube_in_a_box/path.####.exr"},
+        "integrator": "rc" if glossy_back else "path", "path": {"spp": 16, "max_bounces": 4},
+        "output": {"path": "out/%s/frame.####.exr" % name},
     })
+
+
+def glossy_box(out):
+    """Cube in a Box with a glossy back wall: the radiance cache's test bed."""
+    cube_in_a_box(out, "glossy_box", glossy_back=True)
 
 
 def furnace(out):
@@ -215,7 +228,7 @@ def furnace(out):
     })
 
 
-SCENES = {"cube_in_a_box": cube_in_a_box, "furnace": furnace}
+SCENES = {"cube_in_a_box": cube_in_a_box, "furnace": furnace, "glossy_box": glossy_box}
 
 
 def main():
