@@ -198,7 +198,9 @@ TEST(RadianceCache, TiltErrorIsSmallAndMeasured) {
     Color approx = glossy_contribution(rec, p, f, F), truth = glossy_contribution(exact, p, f, F);
     double rel = std::abs(luminance(approx) - luminance(truth)) / luminance(truth);
     std::printf("tilt %4.1f deg: glossy radiance error %.2f %%\n", deg, 100 * rel);
-    if (deg == 5.f) EXPECT_LT(rel, 0.08);
+    if (deg == 5.f) {
+      EXPECT_LT(rel, 0.08);
+    }
     last = rel;
   }
   EXPECT_LT(last, 0.15);
