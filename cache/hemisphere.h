@@ -19,6 +19,13 @@ struct HemisphereSamples {
   std::vector<V3f> dir;     // local (z = normal), per cell j * N + k
   std::vector<Color> L;     // radiance arriving along the cell's sample
   std::vector<float> dist;  // hit distance, INFINITY for a miss
+  // Kept for the E(t+1) reprojection only (GatherParams::keep_hits): where
+  // each cell's ray hit, which instance, and the direct part of L. Transient.
+  std::vector<V3f> hit_point;
+  std::vector<int> hit_instance;  // -1 for a miss
+  std::vector<int> hit_prim;
+  std::vector<V2f> hit_uv;        // barycentrics: the same surface point on the moved object
+  std::vector<Color> direct;
 
   void resize(int m, int n) {
     M = m;
@@ -28,6 +35,18 @@ struct HemisphereSamples {
     dist.assign(dir.size(), INFINITY);
   }
   size_t cell(int j, int k) const { return size_t(j) * size_t(N) + size_t(k); }
+  size_t hit_bytes() const {
+    return hit_point.capacity() * sizeof(V3f) + hit_instance.capacity() * sizeof(int) +
+           hit_prim.capacity() * sizeof(int) + hit_uv.capacity() * sizeof(V2f) +
+           direct.capacity() * sizeof(Color);
+  }
+  void free_hits() {
+    hit_point = {};
+    hit_instance = {};
+    hit_prim = {};
+    hit_uv = {};
+    direct = {};
+  }
 };
 
 // Direction of cell (j, k) with jitter (u, v) in [0, 1)^2, local frame.

@@ -6,6 +6,13 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
                        const GatherParams& params, uint64_t key, const GatherShader& shade,
                        HemisphereSamples& out, uint64_t& rays) {
   out.resize(params.M, params.N);
+  if (params.keep_hits) {
+    out.hit_point.assign(out.dir.size(), V3f(0));
+    out.hit_instance.assign(out.dir.size(), -1);
+    out.hit_prim.assign(out.dir.size(), -1);
+    out.hit_uv.assign(out.dir.size(), V2f(0));
+    out.direct.assign(out.dir.size(), Color(0));
+  }
   Frame frame(n);
   const size_t cells = out.dir.size();
   // Directions first: jitter from the record's own stream, one slot per cell.
@@ -35,9 +42,18 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     rays += uint64_t(count);
     for (int i = 0; i < count; ++i) {
       if (!hits[i].valid()) continue;
-      out.dist[index[i]] = hits[i].t;
-      Sampler s(hash_key(key, index[i] + 1));
-      out.L[index[i]] = shade(batch[i], hits[i], s);
+      size_t c = index[i];
+      out.dist[c] = hits[i].t;
+      Sampler s(hash_key(key, c + 1));
+      GatherSample g = shade(batch[i], hits[i], s);
+      out.L[c] = g.L;
+      if (params.keep_hits) {
+        out.hit_point[c] = batch[i].o + batch[i].d * hits[i].t;
+        out.hit_instance[c] = hits[i].instance;
+        out.hit_prim[c] = hits[i].prim;
+        out.hit_uv[c] = V2f(hits[i].u, hits[i].v);
+        out.direct[c] = g.direct;
+      }
     }
   }
 }

@@ -14,12 +14,18 @@
 namespace trc {
 
 // Radiance arriving at the record along `ray` whose first hit is `hit`
-// (valid), with a sampler private to the cell.
-using GatherShader = std::function<Color(const Ray& ray, const Hit& hit, Sampler& sampler)>;
+// (valid), with a sampler private to the cell: the total, and its part that
+// is the hit's direct light (reprojection re-estimates that part).
+struct GatherSample {
+  Color L{0};
+  Color direct{0};
+};
+using GatherShader = std::function<GatherSample(const Ray& ray, const Hit& hit, Sampler& sampler)>;
 
 struct GatherParams {
   int M = 64, N = 64;
   bool packets = true;
+  bool keep_hits = false;  // fill the samples' hit points for the E(t+1) reprojection
 };
 
 // Fills `out` (local directions, radiance, distances). `key` seeds every

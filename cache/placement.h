@@ -50,20 +50,23 @@ struct Placement {
     };
   }
 
+  // Told which id each inserted record got, by pixel.
+  using Inserted = std::function<void(size_t pixel, uint32_t id)>;
+
   static PlacementStats place(Store& store, const GBuffer& gb, const std::vector<uint8_t>& mask,
-                              const Make& make, const Coverage& coverage, int coarsest_step = 32,
-                              int batch = 32) {
+                              const Make& make, const Coverage& coverage, const Inserted& inserted = {},
+                              int coarsest_step = 32, int batch = 32) {
     PlacementStats stats;
     for (int step = coarsest_step; step >= 1; step /= 2) {
       std::vector<size_t> cand = uncovered(store, gb, mask, coverage, step);
-      fill(store, gb, make, cand, batch, true, stats);
+      fill(store, gb, make, cand, batch, true, inserted, stats);
     }
     // Holes that shrinking neighbours opened; the last pass shrinks no one, so
     // it cannot open new ones: every pixel it visits ends covered.
     for (int pass = 0; pass < 3; ++pass) {
       std::vector<size_t> cand = uncovered(store, gb, mask, coverage, 1);
       if (cand.empty()) break;
-      fill(store, gb, make, cand, batch, pass < 2, stats);
+      fill(store, gb, make, cand, batch, pass < 2, inserted, stats);
     }
     stats.holes = int(uncovered(store, gb, mask, coverage, 1).size());
     return stats;
@@ -79,7 +82,7 @@ struct Placement {
   }
 
   static void fill(Store& store, const GBuffer& gb, const Make& make, std::vector<size_t>& cand,
-                   int batch, bool shrink_neighbours, PlacementStats& stats) {
+                   int batch, bool shrink_neighbours, const Inserted& inserted, PlacementStats& stats) {
     // A fixed pseudo-random order spreads each batch over the image, so few of
     // its records end up covering each other.
     std::sort(cand.begin(), cand.end(), [](size_t a, size_t b) {
@@ -101,6 +104,7 @@ struct Placement {
           continue;
         }
         added.push_back(store.add(std::move(recs[i]), shrink_neighbours));
+        if (inserted) inserted(todo[i], added.back());
         ++stats.created;
       }
     }

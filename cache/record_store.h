@@ -5,6 +5,7 @@
 
 #include <Imath/ImathBox.h>
 
+#include <algorithm>
 #include <set>
 #include <vector>
 
@@ -25,6 +26,9 @@ class BasicRecordStore {
   uint32_t add(Rec r, bool shrink_neighbours = true) {
     std::vector<uint32_t> near;
     octree_.query_sphere(r.p, a_ * r.R, [&](uint32_t id) { near.push_back(id); });
+    // In id order: the radius shrinks as it goes, so the result must not depend
+    // on how the octree happens to be laid out.
+    std::sort(near.begin(), near.end());
     for (uint32_t id : near) {
       const Rec& o = records_[id];
       float d = (o.p - r.p).length();
@@ -50,6 +54,12 @@ class BasicRecordStore {
     }
     octree_.insert(id, records_[id].p, a_ * records_[id].R);
     return id;
+  }
+  // A new record in the place of `id` (same id; the paper's replacement at
+  // the same location). No neighbour clamping: the neighbourhood was settled.
+  void replace(uint32_t id, Rec r) {
+    records_[id] = std::move(r);
+    octree_.update(id, records_[id].p, a_ * records_[id].R);
   }
   void remove(uint32_t id) {
     octree_.remove(id);

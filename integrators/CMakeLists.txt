@@ -2,6 +2,7 @@
 add_library(trc_integrators STATIC
   path.cpp
   irradiance_cache.cpp
+  temporal_cache.cpp
   registry.cpp
 )
 target_link_libraries(trc_integrators PUBLIC trc_renderer trc_cache)

@@ -82,15 +82,22 @@ constexpr uint64_t kRecordStream = 0x7265636f7264ull;  // "record"
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const IcParams& p)
     : p_(p), full_(p.path), direct_(direct_only(p.path)) {}
 
+uint64_t IrradianceCacheIntegrator::record_key(const FrameContext& ctx, size_t pixel) const {
+  return hash_key(hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0), pixel);
+}
+
 void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, const V3f& n,
                                        const V3f& ng, uint64_t key, HemisphereSamples& out,
-                                       uint64_t& rays) const {
+                                       uint64_t& rays, bool keep_hits) const {
   uint64_t shade_rays = 0;
   GatherShader shade = [&](const Ray& ray, const Hit& hit, Sampler& s) {
     // The hit is the path's first bounce; its emission belongs to the pixel's direct light.
-    return full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit).reflected();
+    PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit);
+    return GatherSample{r.reflected(), r.one_bounce};
   };
-  gather_hemisphere(*ctx.accel, p, n, ng, p_.gather, key, shade, out, rays);
+  GatherParams gp = p_.gather;
+  gp.keep_hits = keep_hits;
+  gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, out, rays);
   rays += shade_rays;
 }
 
@@ -138,9 +145,9 @@ void IrradianceCacheIntegrator::prepare_tables(const Scene& scene) {
 IrradianceRecord IrradianceCacheIntegrator::compute_record(const FrameContext& ctx, const V3f& p,
                                                            const V3f& n, const V3f& ng,
                                                            float footprint, uint64_t key,
-                                                           uint64_t& rays) const {
+                                                           uint64_t& rays, HemisphereSamples* keep) const {
   HemisphereSamples hs;
-  gather(ctx, p, n, ng, key, hs, rays);
+  gather(ctx, p, n, ng, key, hs, rays, keep != nullptr);
   HemisphereIntegral hi = integrate_hemisphere(hs);
   Frame frame(n);
   IrradianceRecord r;
@@ -156,6 +163,7 @@ IrradianceRecord IrradianceCacheIntegrator::compute_record(const FrameContext& c
     r.grad_r[c] = frame.to_world(hi.grad_r[c]);
     r.grad_p[c] = frame.to_world(hi.grad_p[c]) * rr.gradient_scale;
   }
+  if (keep) *keep = std::move(hs);
   return r;
 }
 
@@ -198,7 +206,7 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
   P::Make make = [&](size_t pixel, IrradianceRecord& out) {
     uint64_t local = 0;
     out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel],
-                         hash_key(frame_key, pixel), local);
+                         record_key(ctx, pixel), local);
     rays += local;
     return true;
   };
@@ -258,6 +266,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     strongest = std::move(s.strongest);
     weight = std::move(s.weight);
   } else {
+    // Coverage (pixels each record reached), as the splat counts it.
+    std::vector<std::atomic<uint32_t>> coverage(store_->id_bound());
     parallel_for(size_t(gb_.height), [&](size_t y) {
       std::vector<std::pair<uint32_t, float>> scratch;
       for (int x = 0; x < gb_.width; ++x) {
@@ -267,8 +277,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         E[i] = in.value;
         strongest[i] = in.strongest;
         weight[i] = in.weight;
+        for (const auto& [id, w] : scratch) ++coverage[id];
       }
     });
+    for (uint32_t id = 0; id < store_->id_bound(); ++id)
+      if (store_->alive(id)) store_->at(id).coverage = coverage[id];
   }
   // Cached glossy radiance per pixel (ks = 1), from radiance records.
   std::vector<Color> glossy_cached(p_.radiance ? gb_.size() : 0, Color(0));
@@ -372,6 +385,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     progress(double(++rows) / double(film.height));
   });
   double shade_seconds = since(t0);
+  strongest_ = strongest;
 
   if (p_.debug_records) {
     std::vector<Color> view(gb_.size(), Color(0));

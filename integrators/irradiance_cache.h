@@ -56,16 +56,17 @@ class IrradianceCacheIntegrator : public Integrator {
                     const ProgressFn& progress) override;
 
   // A record at (p, n), gathered with the sample stream `key`; exposed for tests.
+  // With `keep`, the gathered hemisphere (with its hits) is returned there.
   IrradianceRecord compute_record(const FrameContext& ctx, const V3f& p, const V3f& n,
-                                  const V3f& ng, float footprint, uint64_t key,
-                                  uint64_t& rays) const;
+                                  const V3f& ng, float footprint, uint64_t key, uint64_t& rays,
+                                  HemisphereSamples* keep = nullptr) const;
   // A radiance record at (p, n).
   RadianceRecord compute_radiance_record(const FrameContext& ctx, const V3f& p, const V3f& n,
                                          const V3f& ng, float footprint, uint64_t key,
                                          uint64_t& rays) const;
   // The raw hemisphere of a record (tests, benchmarks).
   void gather(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
-              HemisphereSamples& out, uint64_t& rays) const;
+              HemisphereSamples& out, uint64_t& rays, bool keep_hits = false) const;
   const RecordStore& store() const { return *store_; }
   const RadianceStore* radiance_store() const { return rstore_.get(); }
   // The BRDF table of a cached exponent, or null.
@@ -73,8 +74,10 @@ class IrradianceCacheIntegrator : public Integrator {
   const GBuffer& gbuffer() const { return gb_; }
   const IcParams& params() const { return p_; }
 
- private:
+ protected:
   void fill_gbuffer(const FrameContext& ctx);
+  // The sample stream of the record a frame places at a pixel (the same for ic and trc).
+  uint64_t record_key(const FrameContext& ctx, size_t pixel) const;
   void prepare_tables(const Scene& scene);
   IcParams p_;
   std::vector<std::pair<float, std::unique_ptr<PhongHshTable>>> tables_;  // per cached exponent
@@ -87,6 +90,7 @@ class IrradianceCacheIntegrator : public Integrator {
   PlacementStats placement_;
   double gbuffer_seconds_ = 0, record_seconds_ = 0;
   uint64_t record_rays_ = 0;
+  std::vector<uint32_t> strongest_;  // per pixel, the heaviest irradiance record (debug views)
 };
 
 }  // namespace trc

@@ -2,6 +2,7 @@
 
 #include "integrators/irradiance_cache.h"
 #include "integrators/path.h"
+#include "integrators/temporal_cache.h"
 #include "renderer/core/error.h"
 
 namespace trc {
@@ -15,6 +16,9 @@ const std::vector<IntegratorEntry>& integrator_entries() {
       {"rc", "irradiance caching + radiance caching of glossy lobes (HSH records), per frame",
        add_rc_settings,
        [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); }},
+      {"trc", "temporal irradiance caching: records live across frames (E(t+1) by reprojection)",
+       add_trc_settings,
+       [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s), trc_params(s)); }},
   };
   return entries;
 }

@@ -1,0 +1,29 @@
+// E(t_K + 1) by reprojection (paper 4.7 and 5): each hit point of a record's
+// gather moves with its object from t_K to t_K + 1 (the same surface point,
+// by its triangle and barycentrics, on the moved object), its direct light is
+// re-estimated there (next frame's lights and objects; the rest of its
+// radiance is kept), and it is written into the record's M x N grid at the
+// cell of its new direction, nearest first (a z-buffer on distance). Empty
+// cells take the farthest of their neighbours (the local background, as in
+// the Render Cache), repeatedly until none is left next to a filled one.
+// Integrating the grid gives E(t_K + 1) and its gradients.
+#pragma once
+
+#include <functional>
+
+#include "cache/hemisphere.h"
+
+namespace trc {
+
+struct MovedHit {
+  bool valid = false;
+  V3f x;         // the cell's hit point, next frame; equal to the kept one when it did not move
+  Color direct;  // its direct light toward the record, next frame
+};
+// For a cell of the t_K grid with a hit: where that point is next frame.
+using NextHit = std::function<MovedHit(size_t cell)>;
+
+HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& at_tk,
+                            const NextHit& next);
+
+}  // namespace trc

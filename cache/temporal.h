@@ -1,0 +1,60 @@
+// Temporal weighting of records (paper section 4.4), pure functions.
+//   tau_K = E(t_K + 1) / E(t_K)                         (eq. 7, on luminance)
+//   w^t_K(t) = 1 / (|tau_K - 1| (t - t_K))              (eq. 9)
+//   K is used at frame t iff w^t_K(t) > 1 / a_t  and  t - t_K < delta_max   (eqs. 10, 11)
+// so a record lives min(delta_max, ceil(a_t / |tau - 1|)) frames, its creation
+// frame included. Hard cases: E0 = E1 = 0 (dark, static) and tau = 1 exactly
+// give tau = 1 (delta_max decides); E0 = 0 < E1 (a light switched on), or an
+// estimate that is NaN, infinite or negative, give tau = infinity (one frame).
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "renderer/core/math.h"
+
+namespace trc {
+
+inline float temporal_ratio(float E0, float E1) {
+  if (!std::isfinite(E1) || E1 < 0.f || !std::isfinite(E0) || E0 < 0.f)
+    return std::numeric_limits<float>::infinity();  // no usable estimate: assume change
+  if (E0 == 0.f) return E1 == 0.f ? 1.f : std::numeric_limits<float>::infinity();
+  return E1 / E0;
+}
+
+// Temporal weight at `age` = t - t_K frames (infinite at age 0 or when tau = 1).
+inline float temporal_weight(float tau, int age) {
+  float d = std::abs(tau - 1.f) * float(age);
+  return d > 0.f ? 1.f / d : std::numeric_limits<float>::infinity();
+}
+
+// Frames a record is used, counting its creation frame: the ages i >= 0 with
+// w^t(i) > 1 / a_t and i < delta_max.
+inline int lifespan(float tau, float a_t, int delta_max) {
+  float change = std::abs(tau - 1.f);
+  if (!(change > 0.f)) return delta_max;  // tau = 1 exactly (or NaN guarded above)
+  if (!std::isfinite(change)) return 1;
+  double x = double(a_t) / double(change);  // ages below x qualify
+  double n = std::ceil(x);
+  if (n > double(delta_max)) return delta_max;
+  return std::max(1, int(n));
+}
+
+// Radiance records (a bounded variant of paper eq. 21): the largest change of
+// any coefficient relative to the coefficient vector's norm, so coefficients
+// near zero or changing sign cannot blow the ratio up:
+//   tau = 1 + max_k |lambda_k(t+1) - lambda_k(t)| / |lambda(t)|
+inline float radiance_temporal_ratio(const std::vector<float>& l0, const std::vector<float>& l1) {
+  double norm = 0, change = 0;
+  for (size_t k = 0; k < l0.size(); ++k) {
+    if (!std::isfinite(l1[k])) return std::numeric_limits<float>::infinity();
+    norm += double(l0[k]) * l0[k];
+    change = std::max(change, std::abs(double(l1[k]) - l0[k]));
+  }
+  norm = std::sqrt(norm);
+  if (norm == 0) return change == 0 ? 1.f : std::numeric_limits<float>::infinity();
+  return float(1.0 + change / norm);
+}
+
+}  // namespace trc

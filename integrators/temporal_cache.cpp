@@ -1,0 +1,284 @@
+#include "integrators/temporal_cache.h"
+
+#include <chrono>
+#include <map>
+#include <mutex>
+
+#include "cache/reprojection.h"
+#include "cache/splat.h"
+#include "renderer/core/error.h"
+#include "renderer/core/parallel.h"
+#include "renderer/render/direct.h"
+
+namespace trc {
+
+void add_trc_settings(SettingsRegistry& reg) {
+  using T = SettingType;
+  reg.add({"/trc/a_t", T::Number, 0.05,
+           "temporal cache: temporal accuracy a_t; a record lives while 1 / (|tau - 1| age) > 1 / a_t "
+           "(the trc integrator also reads /ic/*)",
+           1e-6, 10});
+  reg.add({"/trc/delta_max", T::Int, 20,
+           "temporal cache: longest life of a record in frames (1 = per-frame caching, as ic)", 1, 100000});
+  reg.add({"/trc/gradients", T::String, "extrapolated",
+           "temporal cache: temporal gradients from the E(t+1) estimate, or none", -INFINITY, INFINITY,
+           {"none", "extrapolated"}});
+}
+
+TemporalParams trc_params(const Settings& s) {
+  TemporalParams t;
+  t.a_t = float(s.get_number("/trc/a_t"));
+  t.delta_max = s.get_int("/trc/delta_max");
+  t.gradients = s.get_string("/trc/gradients") == "none" ? TemporalGradients::None : TemporalGradients::Extrapolated;
+  return t;
+}
+
+namespace {
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+constexpr uint64_t kReplaceStream = 0x7265706c616365ull;  // "replace"
+
+// Direct light leaving a gather hit (instance, triangle, barycentrics) toward
+// the record at p, with the accel at whatever frame it is: light sampling with
+// the cell's own stream, so an unchanged scene gives the same value again.
+MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSamples& hits, size_t cell,
+                       uint64_t key) {
+  MovedHit m;
+  int inst = hits.hit_instance[cell];
+  Hit h;
+  h.instance = inst;
+  h.prim = hits.hit_prim[cell];
+  h.u = hits.hit_uv[cell].x;
+  h.v = hits.hit_uv[cell].y;
+  const Mesh& mesh = ctx.scene->meshes[size_t(ctx.scene->instances[size_t(inst)].mesh)];
+  const std::vector<V3f>& v = ctx.accel->vertices(inst);
+  size_t t = size_t(h.prim) * 3;
+  V3f x = (1 - h.u - h.v) * v[mesh.indices[t]] + h.u * v[mesh.indices[t + 1]] + h.v * v[mesh.indices[t + 2]];
+  V3f d = x - p;
+  float len = d.length();
+  if (!(len > 0.f)) return m;
+  Ray ray;
+  ray.o = p;
+  ray.d = d / len;
+  SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
+  Sampler s(hash_key(key ^ 0x6469726563ull, cell));
+  RayCount count;
+  m.direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false);
+  m.x = sp.p;
+  m.valid = std::isfinite(m.direct.x + m.direct.y + m.direct.z);
+  return m;
+}
+
+// Replaces the gather's direct part of every hit by the estimator that
+// reprojection will use next frame (same stream), so the two compare alike.
+void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hits, uint64_t key) {
+  for (size_t c = 0; c < hits.dir.size(); ++c) {
+    if (hits.hit_instance[c] < 0) continue;
+    MovedHit m = direct_at_hit(ctx, p, hits, c, key);
+    if (!m.valid) continue;
+    Color L = hits.L[c] - hits.direct[c] + m.direct;
+    hits.L[c] = Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
+    hits.direct[c] = m.direct;
+    hits.hit_point[c] = m.x;  // the barycentric point: bit-equal next frame if it did not move
+  }
+}
+}  // namespace
+
+TemporalCacheIntegrator::TemporalCacheIntegrator(const IcParams& ic, const TemporalParams& t)
+    : IrradianceCacheIntegrator(ic), t_(t) {}
+
+HemisphereIntegral TemporalCacheIntegrator::estimate_next(const FrameContext& next, const IrradianceRecord& r,
+                                                          const V3f&, const HemisphereSamples& hits,
+                                                          uint64_t key) const {
+  NextHit moved = [&](size_t cell) { return direct_at_hit(next, r.p, hits, cell, key); };
+  return integrate_hemisphere(reproject(r.p, r.n, hits, moved));
+}
+
+HemisphereSamples TemporalCacheIntegrator::gather_restated(const FrameContext& ctx, const V3f& p, const V3f& n,
+                                                           const V3f& ng, uint64_t key) const {
+  HemisphereSamples hs;
+  uint64_t rays = 0;
+  gather(ctx, p, n, ng, key, hs, rays, true);
+  restate_direct(ctx, p, hs, key);
+  return hs;
+}
+
+void TemporalCacheIntegrator::reset(const FrameContext&) {
+  Imath::Box3f bounds;
+  for (size_t i = 0; i < gb_.size(); ++i)
+    if (gb_.diffuse[i]) bounds.extendBy(gb_.p[i]);
+  if (!bounds.isEmpty()) {  // room for motion; records beyond go to the octree's overflow list
+    V3f grow = bounds.size() * 0.25f + V3f(1e-3f);
+    bounds.min -= grow;
+    bounds.max += grow;
+  }
+  store_ = std::make_unique<RecordStore>(bounds, p_.a);
+  life_.clear();
+}
+
+void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
+  auto t0 = std::chrono::steady_clock::now();
+  fill_gbuffer(ctx);
+  gbuffer_seconds_ = since(t0);
+  frame_stats_ = {};
+  bool sequential = store_ && ctx.frame == last_frame_ + 1 && t_.delta_max > 1;
+  if (!sequential) reset(ctx);
+  std::atomic<uint64_t> rays{0};
+  t0 = std::chrono::steady_clock::now();
+
+  // 1. E(t_K + 1) for last frame's records, from their kept hits, in this frame's scene.
+  std::vector<uint32_t> pending;
+  for (uint32_t id = 0; id < store_->id_bound(); ++id)
+    if (store_->alive(id) && !life_[id].estimated && life_[id].born == ctx.frame - 1) pending.push_back(id);
+  for (uint32_t id : pending) frame_stats_.hit_bytes_peak += life_[id].hits.hit_bytes();
+  // E(t_K) is taken again from the kept grid, whose direct parts use the same
+  // estimator (and samples) as the reprojection: unchanged light gives tau = 1.
+  std::vector<HemisphereIntegral> next(pending.size()), now(pending.size());
+  auto te = std::chrono::steady_clock::now();
+  parallel_for(pending.size(), [&](size_t i) {
+    const Life& l = life_[pending[i]];
+    next[i] = estimate_next(ctx, l.base, l.ng, l.hits, record_key_of(l));
+    now[i] = integrate_hemisphere(l.hits);
+  });
+  frame_stats_.estimate_seconds = since(te);
+  for (size_t i = 0; i < pending.size(); ++i) {
+    Life& l = life_[pending[i]];
+    const HemisphereIntegral &e = next[i], &e0 = now[i];
+    Frame f(l.base.n);
+    l.tau = temporal_ratio(luminance(e0.E), luminance(e.E));
+    l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
+    l.estimated = true;
+    if (t_.gradients == TemporalGradients::Extrapolated && std::isfinite(l.tau)) {
+      // Paper eqs. 15-17: the change from t_K to t_K + 1, per frame.
+      l.gE = e.E - e0.E;
+      for (int c = 0; c < 3; ++c) {
+        l.g_r[c] = f.to_world(e.grad_r[c] - e0.grad_r[c]);
+        l.g_p[c] = f.to_world(e.grad_p[c] - e0.grad_p[c]);
+      }
+    }
+    l.hits.free_hits();
+    l.hits = HemisphereSamples();
+    ++frame_stats_.estimated;
+  }
+
+  // 2. Ends of life: replaced at the same location when they were seen last frame, else deleted.
+  std::vector<uint32_t> replace;
+  for (uint32_t id = 0; id < store_->id_bound(); ++id) {
+    if (!store_->alive(id) || ctx.frame - life_[id].born < life_[id].lifespan) continue;
+    if ((*store_)[id].coverage > 0) {
+      replace.push_back(id);
+    } else {
+      store_->remove(id);
+      ++frame_stats_.deleted;
+    }
+  }
+  std::vector<IrradianceRecord> fresh(replace.size());
+  std::vector<HemisphereSamples> fresh_hits(replace.size());
+  parallel_for(replace.size(), [&](size_t i) {
+    const Life& l = life_[replace[i]];
+    uint64_t local = 0;
+    uint64_t key = hash_key(hash_key(p_.path.seed ^ kReplaceStream, uint64_t(ctx.frame)), replace[i]);
+    fresh[i] = compute_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, key, local,
+                              t_.delta_max > 1 ? &fresh_hits[i] : nullptr);
+    if (t_.delta_max > 1) restate_direct(ctx, l.base.p, fresh_hits[i], key);
+    rays += local;
+  });
+  for (size_t i = 0; i < replace.size(); ++i) {
+    uint32_t id = replace[i];
+    Life l;
+    l.born = ctx.frame;
+    l.lifespan = t_.delta_max;
+    l.ng = life_[id].ng;
+    l.footprint = life_[id].footprint;
+    l.key = hash_key(hash_key(p_.path.seed ^ kReplaceStream, uint64_t(ctx.frame)), id);
+    l.base = fresh[i];
+    l.hits = std::move(fresh_hits[i]);
+    store_->replace(id, fresh[i]);
+    life_[id] = std::move(l);
+    ++frame_stats_.replaced;
+  }
+
+  // 3. New records where nothing covers a pixel.
+  std::mutex stash_mutex;
+  std::map<size_t, HemisphereSamples> stash;
+  using P = Placement<RecordStore>;
+  P::Make make = [&](size_t pixel, IrradianceRecord& out) {
+    uint64_t local = 0;
+    HemisphereSamples hs;
+    uint64_t key = record_key(ctx, pixel);
+    out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel], key, local,
+                         t_.delta_max > 1 ? &hs : nullptr);
+    if (t_.delta_max > 1) restate_direct(ctx, gb_.p[pixel], hs, key);
+    rays += local;
+    std::lock_guard<std::mutex> lock(stash_mutex);
+    stash[pixel] = std::move(hs);
+    return true;
+  };
+  P::Inserted inserted = [&](size_t pixel, uint32_t id) {
+    if (life_.size() <= id) life_.resize(size_t(id) + 1);
+    Life l;
+    l.born = ctx.frame;
+    l.lifespan = t_.delta_max;
+    l.ng = gb_.ng[pixel];
+    l.footprint = gb_.footprint[pixel];
+    l.key = record_key(ctx, pixel);
+    l.base = (*store_)[id];
+    l.hits = std::move(stash[pixel]);
+    life_[id] = std::move(l);
+  };
+  P::Coverage coverage = P::octree_coverage(gb_);
+  if (p_.splat)
+    coverage = [&](const RecordStore& store, const std::vector<size_t>& pixels) {
+      std::vector<float> w = splat_weights(store, ctx.camera, gb_, gb_.diffuse);
+      std::vector<char> out(pixels.size());
+      for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
+      return out;
+    };
+  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted);
+  frame_stats_.created = placement_.created;
+
+  // 4. Every record extrapolated to this frame with its temporal gradients (paper eq. 14).
+  for (uint32_t id = 0; id < store_->id_bound(); ++id) {
+    if (!store_->alive(id)) continue;
+    const Life& l = life_[id];
+    float age = float(ctx.frame - l.born);
+    if (age > 0) ++frame_stats_.reused;
+    IrradianceRecord& r = store_->at(id);
+    r.E = l.base.E + l.gE * age;
+    for (int c = 0; c < 3; ++c) {
+      r.grad_r[c] = l.base.grad_r[c] + l.g_r[c] * age;
+      r.grad_p[c] = l.base.grad_p[c] + l.g_p[c] * age;
+    }
+  }
+  record_seconds_ = since(t0);
+  record_rays_ = rays;
+  last_frame_ = ctx.frame;
+}
+
+void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
+                                           const ProgressFn& progress) {
+  IrradianceCacheIntegrator::render_frame(ctx, film, stats, progress);
+  // Lifespan AOV (paper Fig. 11): long lives green, short red, by each pixel's strongest record.
+  std::vector<Color> view(gb_.size(), Color(0));
+  std::vector<int> histogram(8, 0);
+  for (uint32_t id = 0; id < store_->id_bound(); ++id)
+    if (store_->alive(id)) ++histogram[std::min<size_t>(7, size_t(std::log2(double(life_[id].lifespan))))];
+  for (size_t i = 0; i < gb_.size(); ++i) {
+    if (!gb_.diffuse[i] || strongest_.empty() || !store_->alive(strongest_[i]) || strongest_[i] >= life_.size())
+      continue;
+    float f = float(life_[strongest_[i]].lifespan - 1) / float(std::max(1, t_.delta_max - 1));
+    view[i] = Color(1 - f, f, 0);
+  }
+  film.extra.emplace_back("lifespan", std::move(view));
+  stats.add("records_replaced", frame_stats_.replaced);
+  stats.add("records_deleted", frame_stats_.deleted);
+  stats.add("records_reused", frame_stats_.reused);
+  stats.add("estimates", frame_stats_.estimated);
+  stats.add("estimate_seconds", frame_stats_.estimate_seconds);
+  stats.add("reprojection_hit_bytes", double(frame_stats_.hit_bytes_peak));
+  for (size_t b = 0; b < histogram.size(); ++b)
+    stats.add("lifespan_" + std::to_string(1 << b) + "_" + std::to_string((2 << b) - 1), histogram[b]);
+}
+
+}  // namespace trc

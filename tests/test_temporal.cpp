@@ -1,0 +1,58 @@
+// Temporal weights and lifespans against hand-computed values and the hard cases.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cache/temporal.h"
+
+using namespace trc;
+
+TEST(Temporal, RatioWeightAndLifespanByHand) {
+  // E0 = 2, E1 = 2.021: tau = 1.0105; w(t) = 1 / (0.0105 (t - tK)); with a_t = 0.05
+  // the record is used while t - tK < 4.76: ages 0..4, five frames.
+  float tau = temporal_ratio(2.f, 2.021f);
+  EXPECT_NEAR(tau, 1.0105f, 1e-6f);
+  EXPECT_NEAR(temporal_weight(tau, 4), 1.f / (0.0105f * 4), 0.05f);
+  EXPECT_EQ(lifespan(tau, 0.05f, 20), 5);
+  EXPECT_EQ(lifespan(tau, 0.05f, 3), 3);  // delta_max caps it
+  // Darkening counts like brightening: tau = 0.98 -> ages < 2.5 -> 3 frames.
+  EXPECT_EQ(lifespan(temporal_ratio(1.f, 0.98f), 0.05f, 20), 3);
+  // a_t / |tau - 1| exactly an integer: ages strictly below it.
+  EXPECT_EQ(lifespan(1.25f, 0.5f, 20), 2);
+}
+
+TEST(Temporal, HardCases) {
+  // E0 = 0 and E1 = 0: dark and static, delta_max decides.
+  EXPECT_EQ(temporal_ratio(0.f, 0.f), 1.f);
+  EXPECT_EQ(lifespan(temporal_ratio(0.f, 0.f), 0.05f, 20), 20);
+  // tau = 1 exactly: infinite weight, delta_max decides.
+  EXPECT_TRUE(std::isinf(temporal_weight(1.f, 7)));
+  EXPECT_EQ(lifespan(1.f, 0.05f, 20), 20);
+  // A light switching on: tau huge or infinite, one frame.
+  EXPECT_TRUE(std::isinf(temporal_ratio(0.f, 3.f)));
+  EXPECT_EQ(lifespan(temporal_ratio(0.f, 3.f), 0.05f, 20), 1);
+  EXPECT_EQ(lifespan(temporal_ratio(1e-6f, 3.f), 0.05f, 20), 1);
+  // Reprojected estimates that are NaN, infinite or negative: treated as change.
+  for (float bad : {std::nanf(""), INFINITY, -1.f}) {
+    float tau = temporal_ratio(1.f, bad);
+    EXPECT_TRUE(std::isinf(tau)) << bad;
+    EXPECT_EQ(lifespan(tau, 0.05f, 20), 1);
+  }
+  // delta_max = 1: per-frame computation whatever tau is.
+  for (float tau : {1.f, 1.001f, 2.f}) EXPECT_EQ(lifespan(tau, 0.05f, 1), 1);
+  // Weight at age 0 is infinite: a record is always usable in its own frame.
+  EXPECT_TRUE(std::isinf(temporal_weight(1.5f, 0)));
+}
+
+TEST(Temporal, RadianceRatioIsBounded) {
+  // Coefficients near zero or changing sign do not blow up the ratio.
+  std::vector<float> l0 = {1.f, 1e-8f, -1e-8f, 0.f}, l1 = {1.f, -1e-8f, 1e-8f, 1e-9f};
+  float tau = radiance_temporal_ratio(l0, l1);
+  EXPECT_GE(tau, 1.f);
+  EXPECT_LT(tau, 1.0001f);
+  // The largest coefficient change over the norm: |0.3| / |(3, 4)| = 0.06.
+  EXPECT_NEAR(radiance_temporal_ratio({3.f, 4.f}, {3.3f, 4.f}), 1.06f, 1e-5f);
+  EXPECT_EQ(radiance_temporal_ratio({0.f, 0.f}, {0.f, 0.f}), 1.f);
+  EXPECT_TRUE(std::isinf(radiance_temporal_ratio({0.f, 0.f}, {0.1f, 0.f})));
+  EXPECT_TRUE(std::isinf(radiance_temporal_ratio({1.f, 0.f}, {std::nanf(""), 0.f})));
+}

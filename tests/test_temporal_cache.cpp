@@ -1,0 +1,168 @@
+// The temporal cache: delta_max = 1 is ic exactly; a static scene reuses every
+// record for delta_max frames; reprojection estimates E(t+1) of a moving
+// object better than assuming constant light; records on moving geometry stay
+// where they were; hit buffers are freed; long runs do not grow.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cache/hemisphere.h"
+#include "gltf_builder.h"
+#include "integrators/irradiance_cache.h"
+#include "integrators/registry.h"
+#include "integrators/temporal_cache.h"
+#include "renderer/core/parallel.h"
+#include "renderer/render/session.h"
+#include "renderer/scene/gltf_loader.h"
+
+using namespace trc;
+using namespace trc::test;
+
+namespace {
+
+const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
+
+struct Seq {
+  Settings settings;
+  Job job;
+  Scene scene;
+  std::unique_ptr<Integrator> integrator;
+  std::unique_ptr<Session> session;
+  Seq(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
+      : settings(Settings::load(all_settings(), file)) {
+    for (auto& [k, v] : sets) settings.set(k, v, "test");
+    job = Job::from(settings);
+    scene = load_gltf(job.scene);
+    integrator = create_integrator(settings);
+    session = std::make_unique<Session>(scene, job, settings);
+  }
+  Film frame(int f, FrameStats* st = nullptr) {
+    FrameStats s;
+    Film film = session->render(*integrator, session->frame(f), s);
+    if (st) *st = s;
+    return film;
+  }
+};
+
+double stat(const FrameStats& s, const std::string& name) {
+  for (const auto& [k, v] : s.numbers)
+    if (k == name) return v;
+  return -1;
+}
+
+std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
+  return {{"/integrator", integrator}, {"/resolution", Json::array({48, 36})}, {"/ic/spp", 1},
+          {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
+}
+
+}  // namespace
+
+TEST(TemporalCache, DeltaMaxOneIsPerFrameCaching) {
+  auto t = small("trc");
+  t.push_back({"/trc/delta_max", 1});
+  Seq trc(kCube, t), ic(kCube, small("ic"));
+  for (int f = 10; f < 13; ++f) {
+    FrameStats st, si;
+    Film a = trc.frame(f, &st), b = ic.frame(f, &si);
+    EXPECT_EQ(stat(st, "records_created"), stat(si, "records_created")) << f;
+    EXPECT_EQ(stat(st, "records_reused"), 0) << f;
+    for (size_t i = 0; i < a.pixel_count(); ++i) {
+      ASSERT_EQ(a.direct[i], b.direct[i]) << "frame " << f << " pixel " << i;
+      ASSERT_EQ(a.indirect[i], b.indirect[i]) << "frame " << f << " pixel " << i;
+    }
+  }
+}
+
+TEST(TemporalCache, StaticSceneReusesEveryRecordForDeltaMaxFrames) {
+  // A scene where nothing moves: every record lives delta_max frames.
+  std::string dir = temp_dir("trc_static");
+  GltfBuilder b;
+  int m = b.lambert(0.6f);
+  b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.node({{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.camera({0, 1, 3});
+  int lamp = b.material({{"emissiveFactor", {1, 1, 1}}, {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.0}}}}}});
+  b.node({{"mesh", b.quad_y(0.3f, 2.5f, lamp, true)}});
+  b.write(dir);
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
+  auto sets = small("trc");
+  sets.push_back({"/trc/delta_max", 4});
+  Seq seq(s, sets);
+  FrameStats st;
+  seq.frame(0, &st);
+  double created = stat(st, "records_created");
+  EXPECT_GT(created, 5);
+  for (int f = 1; f < 4; ++f) {
+    seq.frame(f, &st);
+    EXPECT_EQ(stat(st, "records_created"), 0) << f;
+    EXPECT_EQ(stat(st, "records_replaced"), 0) << f;
+    EXPECT_EQ(stat(st, "records_reused"), created) << f;
+  }
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  for (const auto& l : tc.lives()) {
+    EXPECT_EQ(l.lifespan, 4);
+    EXPECT_FLOAT_EQ(l.tau, 1.f);
+  }
+  seq.frame(4, &st);  // every life ended: all seen, so all replaced in place
+  EXPECT_EQ(stat(st, "records_replaced"), created);
+  EXPECT_EQ(stat(st, "records_deleted"), 0);
+}
+
+TEST(TemporalCache, ReprojectionBeatsConstantLighting) {
+  // Records near the moving cube of cube_in_a_box (at 2.5 fps: ten times the
+  // motion per frame): E(t+1) by reprojection against the true E(t+1), a fresh
+  // gather at t+1 on the same samples and estimator, and against E(t) (the
+  // lighting assumed constant). The paper's Table 1 direction.
+  auto sets = small("trc");
+  sets.push_back({"/ic/hemisphere_m", 32});
+  sets.push_back({"/ic/hemisphere_n", 32});
+  sets.push_back({"/fps", 2.5});
+  Seq seq(kCube, sets);
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  double err_rep = 0, err_const = 0;
+  int n = 0;
+  for (int f : {10, 17, 23}) {
+    FrameContext ctx0 = seq.session->frame(f);
+    seq.integrator->prepare_frame(ctx0);
+    // What the records knew at t: their lives hold their hits until the next frame.
+    std::vector<TemporalCacheIntegrator::Life> lives = tc.lives();
+    FrameContext ctx1 = seq.session->frame(f + 1);
+    V3f cube = ctx1.state.world[size_t(seq.scene.instances.back().node)].translation();
+    for (const auto& l : lives) {
+      if (l.born != f || (l.base.p - cube).length() > 0.7f || l.hits.hit_instance.empty()) continue;
+      HemisphereIntegral est = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key);
+      HemisphereIntegral truth = integrate_hemisphere(tc.gather_restated(ctx1, l.base.p, l.base.n, l.ng, l.key));
+      HemisphereIntegral before = integrate_hemisphere(l.hits);
+      float t = luminance(truth.E);
+      if (t <= 0) continue;
+      err_rep += std::abs(luminance(est.E) - t) / t;
+      err_const += std::abs(luminance(before.E) - t) / t;
+      ++n;
+    }
+    seq.session->frame(f);  // back, so the next prepare_frame is not sequential
+  }
+  ASSERT_GT(n, 10);
+  std::printf("E(t+1), %d records near the cube: mean relative error %.2f %% (reprojection) vs %.2f %% (constant)\n",
+              n, 100 * err_rep / n, 100 * err_const / n);
+  EXPECT_LT(err_rep, err_const);
+}
+
+TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
+  Seq seq(kCube, small("trc"));
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  size_t alive_max = 0, alive_min = SIZE_MAX;
+  for (int f = 0; f < 60; ++f) {
+    FrameStats st;
+    seq.frame(f, &st);
+    size_t alive = size_t(stat(st, "records_alive"));
+    if (f >= 20) alive_max = std::max(alive_max, alive), alive_min = std::min(alive_min, alive);
+    for (const auto& l : tc.lives()) {
+      if (l.born < f) {
+        EXPECT_TRUE(l.hits.hit_instance.empty()) << "hits of a record born at " << l.born << " kept at " << f;
+      }
+    }
+  }
+  // Records alive stay within a band (deletion keeps trails behind the cube from piling up).
+  EXPECT_LT(double(alive_max), 1.5 * double(alive_min));
+  EXPECT_LE(tc.lives().size(), alive_max * 2);
+}
