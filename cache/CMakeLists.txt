@@ -5,6 +5,7 @@ add_library(trc_cache STATIC
   hemisphere.cpp
   hemisphere_gather.cpp
   hsh.cpp
+  cache_file.cpp
   reprojection.cpp
   hsh_projection.cpp
   phong_hsh.cpp

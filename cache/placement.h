@@ -53,20 +53,22 @@ struct Placement {
   // Told which id each inserted record got, by pixel.
   using Inserted = std::function<void(size_t pixel, uint32_t id)>;
 
+  // `shrink`: neighbour clamping may shrink records already placed (ic); the
+  // temporal cache keeps a record's radius for its whole life, so it does not.
   static PlacementStats place(Store& store, const GBuffer& gb, const std::vector<uint8_t>& mask,
                               const Make& make, const Coverage& coverage, const Inserted& inserted = {},
-                              int coarsest_step = 32, int batch = 32) {
+                              bool shrink = true, int coarsest_step = 32, int batch = 32) {
     PlacementStats stats;
     for (int step = coarsest_step; step >= 1; step /= 2) {
       std::vector<size_t> cand = uncovered(store, gb, mask, coverage, step);
-      fill(store, gb, make, cand, batch, true, inserted, stats);
+      fill(store, gb, make, cand, batch, shrink, inserted, stats);
     }
     // Holes that shrinking neighbours opened; the last pass shrinks no one, so
     // it cannot open new ones: every pixel it visits ends covered.
     for (int pass = 0; pass < 3; ++pass) {
       std::vector<size_t> cand = uncovered(store, gb, mask, coverage, 1);
       if (cand.empty()) break;
-      fill(store, gb, make, cand, batch, pass < 2, inserted, stats);
+      fill(store, gb, make, cand, batch, shrink && pass < 2, inserted, stats);
     }
     stats.holes = int(uncovered(store, gb, mask, coverage, 1).size());
     return stats;

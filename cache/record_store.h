@@ -61,6 +61,18 @@ class BasicRecordStore {
     records_[id] = std::move(r);
     octree_.update(id, records_[id].p, a_ * records_[id].R);
   }
+  // Puts a record at a given id (loading a record pass's state); no clamping.
+  void insert_at(uint32_t id, Rec r) {
+    if (records_.size() <= id) {
+      for (uint32_t i = uint32_t(records_.size()); i < id; ++i) free_.insert(i);
+      records_.resize(size_t(id) + 1);
+      alive_.resize(size_t(id) + 1, false);
+    }
+    free_.erase(id);
+    records_[id] = std::move(r);
+    alive_[id] = true;
+    octree_.insert(id, records_[id].p, a_ * records_[id].R);
+  }
   void remove(uint32_t id) {
     octree_.remove(id);
     alive_[id] = false;

@@ -10,15 +10,17 @@ namespace trc {
 const std::vector<IntegratorEntry>& integrator_entries() {
   static const std::vector<IntegratorEntry> entries = {
       {"path", "reference path tracer (NEE + MIS, Russian roulette)", add_path_settings,
-       [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }},
+       [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }, "/path/spp"},
       {"ic", "irradiance caching, per frame (Ward; octree or splat gather)", add_ic_settings,
-       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }},
+       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }, "/ic/spp"},
       {"rc", "irradiance caching + radiance caching of glossy lobes (HSH records), per frame",
        add_rc_settings,
-       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); }},
+       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); },
+       "/ic/spp"},
       {"trc", "temporal irradiance caching: records live across frames (E(t+1) by reprojection)",
        add_trc_settings,
-       [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s), trc_params(s)); }},
+       [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s), trc_params(s, Job::from(s))); },
+       "/ic/spp"},
   };
   return entries;
 }

@@ -17,6 +17,7 @@ struct IntegratorEntry {
   std::string doc;
   std::function<void(SettingsRegistry&)> add_settings;
   std::function<std::unique_ptr<Integrator>(const Settings&)> create;
+  std::string spp_setting;  // what --spp sets
 };
 
 const std::vector<IntegratorEntry>& integrator_entries();

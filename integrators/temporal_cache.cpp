@@ -20,16 +20,32 @@ void add_trc_settings(SettingsRegistry& reg) {
            1e-6, 10});
   reg.add({"/trc/delta_max", T::Int, 20,
            "temporal cache: longest life of a record in frames (1 = per-frame caching, as ic)", 1, 100000});
-  reg.add({"/trc/gradients", T::String, "extrapolated",
-           "temporal cache: temporal gradients from the E(t+1) estimate, or none", -INFINITY, INFINITY,
-           {"none", "extrapolated"}});
+  reg.add({"/trc/gradients", T::String, "interpolated",
+           "temporal cache: temporal gradients: interpolated (record pass, then shading pass), "
+           "extrapolated (from the E(t+1) estimate, one pass) or none (one pass)",
+           -INFINITY, INFINITY, {"none", "extrapolated", "interpolated"}});
+  reg.add({"/trc/cache_file", T::String, "",
+           "temporal cache, interpolated: the record pass's cache file (\"\" = records.trccache beside the "
+           "frames)"});
+  reg.add({"/trc/cache_in", T::String, "",
+           "temporal cache, interpolated: shade from this cache file instead of running the record pass"});
 }
 
-TemporalParams trc_params(const Settings& s) {
+TemporalParams trc_params(const Settings& s, const Job& job) {
   TemporalParams t;
   t.a_t = float(s.get_number("/trc/a_t"));
   t.delta_max = s.get_int("/trc/delta_max");
-  t.gradients = s.get_string("/trc/gradients") == "none" ? TemporalGradients::None : TemporalGradients::Extrapolated;
+  std::string g = s.get_string("/trc/gradients");
+  t.gradients = g == "none" ? TemporalGradients::None
+                : g == "extrapolated" ? TemporalGradients::Extrapolated
+                                      : TemporalGradients::Interpolated;
+  t.cache_out = s.get_string("/trc/cache_file");
+  if (t.cache_out.empty()) {
+    std::string out = job.frame_path(job.frame_start);
+    size_t slash = out.find_last_of('/');
+    t.cache_out = (slash == std::string::npos ? std::string(".") : out.substr(0, slash)) + "/records.trccache";
+  }
+  t.cache_in = s.get_string("/trc/cache_in");
   return t;
 }
 
@@ -117,13 +133,36 @@ void TemporalCacheIntegrator::reset(const FrameContext&) {
   life_.clear();
 }
 
+void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
+  if (id >= open_.size() || open_[id] < 0) return;
+  RecordVersion& v = versions_[size_t(open_[id])];
+  v.end = end;
+  const Life& l = life_[id];  // extrapolated gradients (or none): the default
+  v.gE = l.gE;
+  for (int c = 0; c < 3; ++c) v.g_r[c] = l.g_r[c], v.g_p[c] = l.g_p[c];
+  open_[id] = -1;
+}
+
 void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
+  if (shading_from_versions_) {
+    load_versions(ctx);
+    return;
+  }
+  advance(ctx);
+}
+
+void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   auto t0 = std::chrono::steady_clock::now();
   fill_gbuffer(ctx);
   gbuffer_seconds_ = since(t0);
   frame_stats_ = {};
+  bool recording = t_.gradients == TemporalGradients::Interpolated;
   bool sequential = store_ && ctx.frame == last_frame_ + 1 && t_.delta_max > 1;
-  if (!sequential) reset(ctx);
+  if (!sequential) {
+    for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last_frame_ + 1);
+    reset(ctx);
+    open_.clear();
+  }
   std::atomic<uint64_t> rays{0};
   t0 = std::chrono::steady_clock::now();
 
@@ -149,8 +188,9 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     l.tau = temporal_ratio(luminance(e0.E), luminance(e.E));
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
-    if (t_.gradients == TemporalGradients::Extrapolated && std::isfinite(l.tau)) {
-      // Paper eqs. 15-17: the change from t_K to t_K + 1, per frame.
+    // Paper eqs. 15-17: the change from t_K to t_K + 1, per frame. In interpolated
+    // mode these are the fallback of records no successor replaces.
+    if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) {
       l.gE = e.E - e0.E;
       for (int c = 0; c < 3; ++c) {
         l.g_r[c] = f.to_world(e.grad_r[c] - e0.grad_r[c]);
@@ -169,6 +209,7 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     if ((*store_)[id].coverage > 0) {
       replace.push_back(id);
     } else {
+      close_version(id, ctx.frame);
       store_->remove(id);
       ++frame_stats_.deleted;
     }
@@ -186,6 +227,20 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
   });
   for (size_t i = 0; i < replace.size(); ++i) {
     uint32_t id = replace[i];
+    if (recording && open_[id] >= 0) {
+      // Interpolated temporal gradients (paper eqs. 18-20): from K to its replacement L.
+      int64_t vi = open_[id];
+      close_version(id, ctx.frame);
+      RecordVersion& v = versions_[size_t(vi)];
+      if (t_.gradients == TemporalGradients::Interpolated) {
+        float dt = float(ctx.frame - v.born);
+        v.gE = (fresh[i].E - v.record.E) / dt;
+        for (int c = 0; c < 3; ++c) {
+          v.g_r[c] = (fresh[i].grad_r[c] - v.record.grad_r[c]) / dt;
+          v.g_p[c] = (fresh[i].grad_p[c] - v.record.grad_p[c]) / dt;
+        }
+      }
+    }
     Life l;
     l.born = ctx.frame;
     l.lifespan = t_.delta_max;
@@ -196,6 +251,16 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     l.hits = std::move(fresh_hits[i]);
     store_->replace(id, fresh[i]);
     life_[id] = std::move(l);
+    if (recording) {
+      open_[id] = int64_t(versions_.size());
+      RecordVersion v;
+      v.slot = id;
+      v.born = ctx.frame;
+      v.end = ctx.frame + 1;
+      v.record = fresh[i];
+      v.replaces = true;
+      versions_.push_back(v);
+    }
     ++frame_stats_.replaced;
   }
 
@@ -226,6 +291,16 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     l.base = (*store_)[id];
     l.hits = std::move(stash[pixel]);
     life_[id] = std::move(l);
+    if (recording) {
+      if (open_.size() <= id) open_.resize(size_t(id) + 1, -1);
+      open_[id] = int64_t(versions_.size());
+      RecordVersion v;
+      v.slot = id;
+      v.born = ctx.frame;
+      v.end = ctx.frame + 1;
+      v.record = (*store_)[id];
+      versions_.push_back(v);
+    }
   };
   P::Coverage coverage = P::octree_coverage(gb_);
   if (p_.splat)
@@ -235,10 +310,13 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
       for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
       return out;
     };
-  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted);
+  // delta_max = 1 is ic's policy exactly (neighbours shrink); otherwise a record
+  // keeps its radius for life, so any frame can be rebuilt from the versions.
+  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, t_.delta_max == 1);
   frame_stats_.created = placement_.created;
 
   // 4. Every record extrapolated to this frame with its temporal gradients (paper eq. 14).
+  // (The record pass shades nothing; it extrapolates anyway, for single-frame use.)
   for (uint32_t id = 0; id < store_->id_bound(); ++id) {
     if (!store_->alive(id)) continue;
     const Life& l = life_[id];
@@ -254,6 +332,103 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
   record_seconds_ = since(t0);
   record_rays_ = rays;
   last_frame_ = ctx.frame;
+}
+
+void TemporalCacheIntegrator::count_coverage(const FrameContext& ctx) {
+  // The record pass does not shade: coverage (for deletion) from the weights alone.
+  std::vector<std::atomic<uint32_t>> cov(store_->id_bound());
+  parallel_for(size_t(gb_.height), [&](size_t y) {
+    std::vector<std::pair<uint32_t, float>> scratch;
+    for (int x = 0; x < gb_.width; ++x) {
+      size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
+      if (!gb_.diffuse[i]) continue;
+      interpolate(*store_, gb_.p[i], gb_.n[i], [](const IrradianceRecord&) { return Color(0); }, scratch);
+      for (const auto& [id, w] : scratch) ++cov[id];
+    }
+  });
+  (void)ctx;
+  for (uint32_t id = 0; id < store_->id_bound(); ++id)
+    if (store_->alive(id)) store_->at(id).coverage = cov[id];
+}
+
+nlohmann::json TemporalCacheIntegrator::header(const FrameContext& any) const {
+  nlohmann::json h;
+  h["scene"] = any.scene->file;
+  h["scene_hash"] = std::to_string(file_hash(any.scene->file));
+  h["frames"] = {range_first_, range_last_};
+  h["a"] = p_.a;
+  h["a_t"] = t_.a_t;
+  h["delta_max"] = t_.delta_max;
+  h["resolution"] = {any.camera.width(), any.camera.height()};
+  h["records"] = versions_.size();
+  return h;
+}
+
+void TemporalCacheIntegrator::record_pass(int first, int last,
+                                          const std::function<FrameContext(int)>& frame_at) {
+  versions_.clear();
+  open_.clear();
+  store_.reset();
+  last_frame_ = -2;
+  range_first_ = first;
+  range_last_ = last;
+  FrameContext ctx;
+  for (int f = first; f <= last; ++f) {
+    ctx = frame_at(f);
+    advance(ctx);
+    count_coverage(ctx);
+  }
+  for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
+  if (!t_.cache_out.empty() && last >= first) write_cache_file(t_.cache_out, header(ctx), versions_);
+}
+
+void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
+                                             const std::function<FrameContext(int)>& frame_at) {
+  if (t_.gradients != TemporalGradients::Interpolated || frames.empty()) return;
+  FrameContext any = frame_at(frames.front());
+  if (!t_.cache_in.empty()) {
+    CacheFileData d = read_cache_file(t_.cache_in);
+    const auto& h = d.header;
+    auto bad = [&](const std::string& what) { throw InputError(t_.cache_in, "", what); };
+    if (!h.contains("scene") || !h.contains("frames") || !h.contains("scene_hash")) bad("cache file header is incomplete");
+    if (h["scene_hash"].get<std::string>() != std::to_string(file_hash(any.scene->file)))
+      bad("made for another scene (" + h["scene"].get<std::string>() + "), not " + any.scene->file);
+    if (h["a"].get<float>() != p_.a || h["delta_max"].get<int>() != t_.delta_max || h["a_t"].get<float>() != t_.a_t)
+      bad("made with other cache settings (/ic/a, /trc/a_t, /trc/delta_max)");
+    range_first_ = h["frames"][0].get<int>();
+    range_last_ = h["frames"][1].get<int>();
+    for (int f : frames)
+      if (f < range_first_ || f > range_last_)
+        bad("covers frames " + std::to_string(range_first_) + "-" + std::to_string(range_last_) + ", not frame " +
+            std::to_string(f));
+    versions_ = std::move(d.versions);
+  } else {
+    // The record pass covers the job's whole range, so that any split of its
+    // frames shades from the same records.
+    record_pass(any.job->frame_start, any.job->frame_end, frame_at);
+  }
+  shading_from_versions_ = true;
+}
+
+void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
+  auto t0 = std::chrono::steady_clock::now();
+  fill_gbuffer(ctx);
+  gbuffer_seconds_ = since(t0);
+  frame_stats_ = {};
+  reset(ctx);
+  life_.clear();
+  for (const RecordVersion& v : versions_) {
+    if (v.born > ctx.frame || ctx.frame >= v.end) continue;
+    store_->insert_at(v.slot, v.at(ctx.frame));
+    if (life_.size() <= v.slot) life_.resize(size_t(v.slot) + 1);
+    life_[v.slot].born = v.born;
+    life_[v.slot].lifespan = v.end - v.born;
+    if (v.born == ctx.frame) ++frame_stats_.created;
+    else ++frame_stats_.reused;
+  }
+  placement_ = PlacementStats();
+  record_seconds_ = since(t0) - gbuffer_seconds_;
+  record_rays_ = 0;
 }
 
 void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,

@@ -9,31 +9,45 @@
 // covered no pixel, it is deleted. delta_max = 1 is per-frame caching: the
 // store is emptied every frame and the records are exactly `ic`'s.
 //
-// Not here yet: interpolated temporal gradients (they need a record pass over
-// the frame range and a cache file), radiance records across time.
+// Interpolated temporal gradients (paper eqs. 18-20) need the replacing
+// record before the frames in between are shaded, so that mode runs in two
+// passes, explicit here and in the CLI: begin_sequence() runs the record pass
+// over the whole job range (or loads it from a cache file) and writes the
+// cache file; prepare_frame() then rebuilds any frame's records from the
+// record versions alone. A record that is deleted, or alive at the end of the
+// range, has no successor and keeps its extrapolated gradients.
+// Not here yet: radiance records across time.
 #pragma once
 
+#include "cache/cache_file.h"
 #include "cache/temporal.h"
 #include "integrators/irradiance_cache.h"
 
 namespace trc {
 
-enum class TemporalGradients { None, Extrapolated };
+enum class TemporalGradients { None, Extrapolated, Interpolated };
 
 struct TemporalParams {
   float a_t = 0.05f;
   int delta_max = 20;
-  TemporalGradients gradients = TemporalGradients::Extrapolated;
+  TemporalGradients gradients = TemporalGradients::Interpolated;
+  std::string cache_out;  // interpolated mode: where the record pass writes its file ("" = none)
+  std::string cache_in;   // interpolated mode: shade from this file instead of a record pass
 };
 
 void add_trc_settings(SettingsRegistry& reg);
-TemporalParams trc_params(const Settings& s);
+TemporalParams trc_params(const Settings& s, const Job& job);
 
 class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
  public:
   TemporalCacheIntegrator(const IcParams& ic, const TemporalParams& t);
   std::string name() const override { return "trc"; }
+  void begin_sequence(const std::vector<int>& frames,
+                      const std::function<FrameContext(int)>& frame_at) override;
   void prepare_frame(const FrameContext& ctx) override;
+  // The record pass alone over frames [first, last], writing cache_out when set.
+  void record_pass(int first, int last, const std::function<FrameContext(int)>& frame_at);
+  const std::vector<RecordVersion>& versions() const { return versions_; }
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
 
@@ -66,9 +80,19 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
 
  private:
   void reset(const FrameContext& ctx);
+  // One frame of record keeping: estimates, ends of life, new records.
+  void advance(const FrameContext& ctx);
+  void close_version(uint32_t id, int end);
+  void count_coverage(const FrameContext& ctx);
+  void load_versions(const FrameContext& ctx);
+  nlohmann::json header(const FrameContext& any) const;
   static uint64_t record_key_of(const Life& l) { return l.key; }
   TemporalParams t_;
   std::vector<Life> life_;
+  std::vector<RecordVersion> versions_;  // interpolated mode: every record's life
+  std::vector<int64_t> open_;            // per id, its version being recorded (-1: none)
+  bool shading_from_versions_ = false;
+  int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;
   struct {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;

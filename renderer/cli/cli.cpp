@@ -6,7 +6,10 @@
 #include <map>
 #include <set>
 
+#include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
+#include "integrators/temporal_cache.h"
+#include "renderer/core/parallel.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
 #include "renderer/render/session.h"
@@ -19,6 +22,8 @@ const char* kUsage = R"(trc: temporal radiance caching renderer
 
 usage:
   trc render SCENE [flags]     render a frame range to OpenEXR (+ PNG previews)
+  trc records SCENE [flags]    temporal cache: the record pass alone, writing its cache file
+                               (/trc/cache_file); render shades from one with --cache FILE
   trc info SCENE               what the scene holds
   trc --help                   this text, with every setting
 
@@ -34,6 +39,7 @@ render flags (each overrides the settings file):
   --threads N               /threads (0 = all cores)
   --seed N                  /seed
   --resume                  skip frames whose EXR exists (/output/resume)
+  --cache FILE              temporal cache: shade from this record file (/trc/cache_in)
   --no-preview              no PNG previews (/output/preview)
   --set /POINTER=VALUE      any setting, VALUE as JSON or plain text
   --quiet                   warnings and errors only
@@ -90,6 +96,8 @@ Args parse_render_args(const std::vector<std::string>& a, size_t start) {
       out.sets.push_back({"/threads", value(i)});
     } else if (f == "--seed") {
       out.sets.push_back({"/seed", value(i)});
+    } else if (f == "--cache") {
+      out.sets.push_back({"/trc/cache_in", value(i)});
     } else if (f == "--resume") {
       out.sets.push_back({"/output/resume", "true"});
     } else if (f == "--no-preview") {
@@ -129,8 +137,10 @@ Settings make_settings(const Args& args) {
     if (p != "@spp") s.set_text(p, v, "command line");
   for (const auto& [p, v] : args.sets) {
     if (p != "@spp") continue;
-    std::string ptr = "/" + s.get_string("/integrator") + "/spp";
-    if (!all_settings().find(ptr)) bad_flag("--spp", "integrator has no spp setting");
+    std::string ptr;
+    for (const auto& e : integrator_entries())
+      if (e.name == s.get_string("/integrator")) ptr = e.spp_setting;
+    if (ptr.empty()) bad_flag("--spp", "integrator has no spp setting");
     s.set_text(ptr, v, "command line");
   }
   return s;
@@ -146,6 +156,25 @@ int cmd_render(const std::vector<std::string>& a) {
   log::info("rendering " + job.scene + " frames " + std::to_string(job.frame_start) + "-" +
             std::to_string(job.frame_end) + " with " + integrator->name() + " to " + job.output);
   session.run(*integrator, args.plain);
+  return 0;
+}
+
+int cmd_records(const std::vector<std::string>& a) {
+  Args args = parse_render_args(a, 1);
+  Settings settings = make_settings(args);
+  if (settings.get_string("/integrator") != "trc" || settings.get_string("/trc/gradients") != "interpolated")
+    throw InputError(settings.file(), "/integrator",
+                     "trc records needs the trc integrator with /trc/gradients = interpolated");
+  Job job = Job::from(settings);
+  Scene scene = load_gltf(job.scene);
+  TemporalParams tp = trc_params(settings, job);
+  TemporalCacheIntegrator trc(ic_params(settings), tp);
+  Session session(scene, job, settings);
+  ThreadLimit limit(job.threads);
+  log::info("record pass over frames " + std::to_string(job.frame_start) + "-" + std::to_string(job.frame_end) +
+            " of " + job.scene);
+  trc.record_pass(job.frame_start, job.frame_end, [&](int f) { return session.frame(f); });
+  log::info("wrote " + std::to_string(trc.versions().size()) + " record versions to " + tp.cache_out);
   return 0;
 }
 
@@ -202,6 +231,7 @@ int run_cli(const std::vector<std::string>& a) {
       return a.empty() ? 2 : 0;
     }
     if (a[0] == "render") return cmd_render(a);
+    if (a[0] == "records") return cmd_records(a);
     if (a[0] == "info") return cmd_info(a);
     throw InputError("command line", a[0], "unknown command (see trc --help)");
   } catch (const InputError& e) {

@@ -1,6 +1,6 @@
 // The integrator interface: pbrt-v4's layering with Mitsuba's pre/post hooks,
 // made frame-aware. Time enters only through the FrameContext.
-//   begin_sequence(frames)  -> e.g. a record pass over the whole range
+//   begin_sequence(frames)  -> e.g. a record pass over the whole job range
 //   prepare_frame(frame)    -> e.g. age records, G-buffer, splat, fill holes
 //   render_frame(frame)     -> the pixels
 //   end_frame(frame)        -> stats, coverage
@@ -45,7 +45,10 @@ class Integrator {
  public:
   virtual ~Integrator() = default;
   virtual std::string name() const = 0;
-  virtual void begin_sequence(const std::vector<int>& /*frames*/) {}
+  // `frames` are the frames this run shades; `frame_at(f)` gives the state of
+  // any frame of the job (the accel is updated to it).
+  virtual void begin_sequence(const std::vector<int>& /*frames*/,
+                              const std::function<FrameContext(int)>& /*frame_at*/) {}
   virtual void prepare_frame(const FrameContext& /*ctx*/) {}
   virtual void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                             const ProgressFn& progress) = 0;

@@ -93,7 +93,10 @@ int Session::run(Integrator& integrator, bool plain_progress) {
   ThreadLimit limit(job_.threads);
   std::vector<int> frames;
   for (int f = job_.frame_start; f <= job_.frame_end; ++f) frames.push_back(f);
-  integrator.begin_sequence(frames);
+  std::vector<int> todo;
+  for (int f : frames)
+    if (!(job_.resume && std::filesystem::exists(job_.frame_path(f)))) todo.push_back(f);
+  integrator.begin_sequence(todo, [this](int f) { return frame(f); });
   Progress progress(int(frames.size()), plain_progress);
   int rendered = 0;
   for (int f : frames) {

@@ -1,0 +1,50 @@
+// The temporal cache's record file: every record version of a record pass
+// (its life [born, end), its values at birth and its temporal gradients), so
+// that any frame of the range can be shaded from the file and the scene
+// alone: on a farm, each frame by any process.
+//
+// Layout (little-endian): "TRCCACHE", u32 version, u64 header length, the
+// header (JSON: scene, its content hash, settings, frame range, record
+// count), u64 record count, the records (fixed 209-byte layout), and a
+// 64-bit FNV-1a checksum of everything before it. Written to a temporary
+// name, then renamed.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cache/record.h"
+
+namespace trc {
+
+struct RecordVersion {
+  uint32_t slot = 0;          // the record's id in the store (sums run in id order)
+  int32_t born = 0, end = 0;  // used at frames born .. end - 1
+  bool replaces = false;      // took over from the slot's previous version, at its location
+  IrradianceRecord record;    // at birth (frame = born)
+  Color gE{0};                // temporal gradients, per frame (paper eqs. 15-20)
+  V3f g_r[3] = {V3f(0), V3f(0), V3f(0)};
+  V3f g_p[3] = {V3f(0), V3f(0), V3f(0)};
+  // The record extrapolated to frame f (paper eq. 14's E_K(t) and gradients).
+  IrradianceRecord at(int f) const;
+};
+
+constexpr uint32_t kCacheFileVersion = 1;
+
+void write_cache_file(const std::string& path, const nlohmann::json& header,
+                      const std::vector<RecordVersion>& versions);
+
+struct CacheFileData {
+  nlohmann::json header;
+  std::vector<RecordVersion> versions;
+};
+// Throws InputError naming the file: unreadable, not a cache file, another
+// version, truncated or corrupt (checksum).
+CacheFileData read_cache_file(const std::string& path);
+
+// FNV-1a of a file's bytes (the scene's identity in the header); 0 when unreadable.
+uint64_t file_hash(const std::string& path);
+
+}  // namespace trc

@@ -1,0 +1,206 @@
+// Interpolated temporal gradients: the record pass, its cache file and the
+// shading pass. Shading from the file gives the one-process pixels for any
+// subset of frames; bad files are refused without touching any frame; the
+// gradients lower flicker against the path-traced reference; records keep
+// their locations; long runs stay bounded.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "cache/cache_file.h"
+#include "gltf_builder.h"
+#include "integrators/registry.h"
+#include "integrators/temporal_cache.h"
+#include "renderer/core/error.h"
+#include "renderer/film/image_io.h"
+#include "renderer/film/metrics.h"
+#include "renderer/render/session.h"
+#include "renderer/scene/gltf_loader.h"
+
+using namespace trc;
+using namespace trc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
+const std::string kGlossy = std::string(TRC_SOURCE_DIR) + "/scenes/glossy_box/glossy_box.trc.json";
+
+int run_trc(const std::string& args) {
+  int rc = std::system((std::string(TRC_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string flags(const std::string& out) {
+  return " --integrator trc --resolution 32x24 --spp 1 --set /ic/hemisphere_m=12 --set /ic/hemisphere_n=12"
+         " --set /trc/delta_max=4 --no-preview --output " + out + "/f.####.exr";
+}
+
+struct Job1 {
+  Settings settings;
+  Job job;
+  Scene scene;
+  Job1(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
+      : settings(Settings::load(all_settings(), file)) {
+    for (auto& [k, v] : sets) settings.set(k, v, "test");
+    job = Job::from(settings);
+    scene = load_gltf(job.scene);
+  }
+  // Every frame of the job, through the session's frame loop hooks.
+  std::vector<Film> render_all(Integrator& in) {
+    Session session(scene, job, settings);
+    std::vector<int> frames;
+    for (int f = job.frame_start; f <= job.frame_end; ++f) frames.push_back(f);
+    in.begin_sequence(frames, [&](int f) { return session.frame(f); });
+    std::vector<Film> out;
+    for (int f : frames) {
+      FrameStats st;
+      out.push_back(session.render(in, session.frame(f), st));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST(TemporalPasses, ShadingFromTheCacheFileMatchesTheOneProcessRun) {
+  std::string a = temp_dir("trc_one"), b = temp_dir("trc_file");
+  ASSERT_EQ(run_trc("render " + kCube + " --frames 20-29" + flags(a)), 0);
+  ASSERT_TRUE(fs::exists(a + "/records.trccache"));
+  // Any subset of frames, from the file and the scene alone.
+  ASSERT_EQ(run_trc("render " + kCube + " --frames 23-25" + flags(b) + " --cache " + a + "/records.trccache"), 0);
+  // The record pass alone, from the CLI, writes the same file.
+  std::string c = temp_dir("trc_records");
+  ASSERT_EQ(run_trc("records " + kCube + " --frames 20-29" + flags(c)), 0);
+  std::ifstream f1(a + "/records.trccache", std::ios::binary), f2(c + "/records.trccache", std::ios::binary);
+  std::string s1((std::istreambuf_iterator<char>(f1)), {}), s2((std::istreambuf_iterator<char>(f2)), {});
+  EXPECT_EQ(s1.substr(s1.find("\"records\"")), s2.substr(s2.find("\"records\"")));  // same records
+  for (int f : {23, 24, 25}) {
+    std::string name = "/f.00" + std::to_string(f) + ".exr";
+    ImageData x = read_image(a + name), y = read_image(b + name);
+    ASSERT_EQ(x.pixels.size(), y.pixels.size());
+    EXPECT_EQ(x.pixels, y.pixels) << "frame " << f;
+  }
+  EXPECT_FALSE(fs::exists(b + "/f.0022.exr"));
+}
+
+TEST(TemporalPasses, BadCacheFilesAreRefusedAndNothingIsOverwritten) {
+  std::string dir = temp_dir("trc_bad");
+  ASSERT_EQ(run_trc("render " + kCube + " --frames 0-3" + flags(dir)), 0);
+  std::string cache = dir + "/records.trccache";
+  std::ifstream in(cache, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  auto expect_refused = [&](const std::string& file, const std::string& scene, const std::string& what) {
+    auto before = fs::last_write_time(dir + "/f.0002.exr");
+    std::string log = dir + "/log.txt";
+    std::string cmd = std::string(TRC_BINARY) + " render " + scene + " --frames 2-2" + flags(dir) +
+                      " --set /trc/cache_in=" + file + " > " + log + " 2>&1";
+    int rc = std::system(cmd.c_str());
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << what;
+    std::ifstream l(log);
+    std::string text((std::istreambuf_iterator<char>(l)), {});
+    EXPECT_NE(text.find(file), std::string::npos) << text;
+    EXPECT_NE(text.find(what), std::string::npos) << text;
+    EXPECT_EQ(fs::last_write_time(dir + "/f.0002.exr"), before);  // the frame was not rewritten
+  };
+  std::ofstream(dir + "/truncated.trccache", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expect_refused(dir + "/truncated.trccache", kCube, "truncated or corrupt");
+  std::string other = bytes;
+  other[8] = 7;  // version 7
+  std::ofstream(dir + "/version.trccache", std::ios::binary) << other;
+  expect_refused(dir + "/version.trccache", kCube, "version 7");
+  expect_refused(cache, kGlossy, "another scene");
+  std::ofstream(dir + "/junk.trccache") << "hello";
+  expect_refused(dir + "/junk.trccache", kCube, "not a trc cache file");
+  EXPECT_THROW(read_cache_file(dir + "/missing.trccache"), InputError);
+}
+
+TEST(TemporalPasses, InterpolatedGradientsLowerFlicker) {
+  // 16 frames of cube_in_a_box at 10 fps (the cube moves 2.5x faster per frame),
+  // against a 2048-spp path-traced reference; flicker on the indirect AOV.
+  std::vector<std::pair<std::string, Json>> base = {
+      {"/resolution", Json::array({40, 30})}, {"/frames/start", 40}, {"/frames/end", 55}, {"/fps", 10},
+      {"/ic/spp", 1}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/trc/delta_max", 6},
+      {"/trc/cache_file", temp_dir("trc_flicker") + "/r.trccache"}};
+  auto ind = [](const std::vector<Film>& films) {
+    std::vector<std::vector<Color>> out;
+    for (const Film& f : films) out.push_back(f.indirect);
+    return out;
+  };
+  auto sets = base;
+  sets.push_back({"/path/spp", 2048});
+  Job1 ref(kCube, sets);
+  auto pt = create_integrator(ref.settings);
+  auto r = ind(ref.render_all(*pt));
+  std::map<std::string, double> flick;
+  for (const char* mode : {"none", "interpolated"}) {
+    auto s2 = base;
+    s2.push_back({"/integrator", "trc"});
+    s2.push_back({"/trc/gradients", mode});
+    Job1 j(kCube, s2);
+    auto in = create_integrator(j.settings);
+    flick[mode] = metrics::flicker(ind(j.render_all(*in)), r);
+  }
+  {
+    auto s3 = base;
+    s3.push_back({"/integrator", "ic"});
+    Job1 j(kCube, s3);
+    auto in = create_integrator(j.settings);
+    flick["per-frame ic"] = metrics::flicker(ind(j.render_all(*in)), r);
+  }
+  for (auto& [k, v] : flick) std::printf("flicker %-14s %.4f\n", k.c_str(), v);
+  EXPECT_LT(flick["interpolated"], flick["none"]);
+  EXPECT_LT(flick["interpolated"], flick["per-frame ic"]);
+}
+
+TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
+  Job1 j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({32, 24})}, {"/frames/start", 0},
+                 {"/frames/end", 11}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
+                 {"/trc/delta_max", 3}, {"/trc/cache_file", ""}, {"/output/path", temp_dir("trc_loc") + "/f.####.exr"}});
+  TemporalCacheIntegrator trc(ic_params(j.settings), trc_params(j.settings, j.job));
+  Session session(j.scene, j.job, j.settings);
+  trc.record_pass(0, 11, [&](int f) { return session.frame(f); });
+  // Versions of one slot follow each other end to end, at one location (paper Fig. 5).
+  std::map<uint32_t, std::vector<const RecordVersion*>> by_slot;
+  for (const RecordVersion& v : trc.versions()) by_slot[v.slot].push_back(&v);
+  int chains = 0;
+  for (auto& [slot, vs] : by_slot) {
+    std::sort(vs.begin(), vs.end(), [](auto* a, auto* b) { return a->born < b->born; });
+    for (size_t i = 1; i < vs.size(); ++i) {
+      if (!vs[i]->replaces) continue;  // the slot was freed and reused elsewhere
+      EXPECT_EQ(vs[i]->born, vs[i - 1]->end);
+      EXPECT_EQ(vs[i]->record.p, vs[i - 1]->record.p);
+      EXPECT_EQ(vs[i]->record.n, vs[i - 1]->record.n);
+      EXPECT_TRUE(std::isfinite(vs[i]->record.E.x + vs[i]->gE.x));
+      ++chains;
+    }
+    for (auto* v : vs) EXPECT_LE(v->end - v->born, 3);
+  }
+  EXPECT_GT(chains, 10);
+}
+
+TEST(TemporalPasses, SevenHundredFiftyFramesStayBounded) {
+  Job1 j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({16, 12})}, {"/frames/start", 0},
+                 {"/frames/end", 749}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 6}, {"/ic/hemisphere_n", 6},
+                 {"/trc/gradients", "extrapolated"}});
+  auto in = create_integrator(j.settings);
+  Session session(j.scene, j.job, j.settings);
+  size_t lo = SIZE_MAX, hi = 0;
+  double bytes_hi = 0;
+  for (int f = 0; f < 750; ++f) {
+    FrameStats st;
+    session.render(*in, session.frame(f), st);
+    double alive = 0, bytes = 0, hit_bytes = 0;
+    for (auto& [k, v] : st.numbers) {
+      if (k == "records_alive") alive = v;
+      if (k == "record_bytes") bytes = v;
+      if (k == "reprojection_hit_bytes") hit_bytes = v;
+    }
+    if (f >= 50) lo = std::min(lo, size_t(alive)), hi = std::max(hi, size_t(alive)), bytes_hi = std::max(bytes_hi, bytes);
+    EXPECT_LT(hit_bytes, 1e7) << f;
+  }
+  EXPECT_LT(double(hi), 2.0 * double(lo) + 10);
+  EXPECT_LT(bytes_hi, 400.0 * double(hi) + 65536);  // memory follows the records alive, not the frame count
+}
