@@ -50,23 +50,34 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     for (int k = 0; k < N; ++k) {
       size_t c = out.cell(j, k);
       if (filled[c]) continue;
+      // The farthest layer among the filled neighbours (the local background),
+      // averaged over its members: on one continuous surface that is a plain
+      // average, behind a moving object it is what was uncovered.
       float best = -1;
-      size_t from = c;
+      size_t q_n[8];
+      int count = 0;
       for (int dj = -1; dj <= 1; ++dj)
         for (int dk = -1; dk <= 1; ++dk) {
           int jj = j + dj, kk = (k + dk + N) % N;
           if (jj < 0 || jj >= M || (dj == 0 && dk == 0)) continue;
           size_t q = out.cell(jj, kk);
           if (!was[q]) continue;
-          float d = std::isfinite(before.dist[q]) ? before.dist[q] : 1e30f;
-          if (d > best) best = d, from = q;
+          q_n[count++] = q;
+          best = std::max(best, std::isfinite(before.dist[q]) ? before.dist[q] : 1e30f);
         }
-      if (from != c) {
-        out.L[c] = before.L[from];
-        out.dist[c] = before.dist[from];
-        filled[c] = 1;
-        changed = true;
+      if (count == 0) continue;
+      Color sum(0);
+      int used = 0;
+      for (int i = 0; i < count; ++i) {
+        float d = std::isfinite(before.dist[q_n[i]]) ? before.dist[q_n[i]] : 1e30f;
+        if (d < 0.8f * best) continue;
+        sum += before.L[q_n[i]];
+        ++used;
       }
+      out.L[c] = sum / float(used);
+      out.dist[c] = best >= 1e30f ? INFINITY : best;
+      filled[c] = 1;
+      changed = true;
     }
   }
   return out;

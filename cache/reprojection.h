@@ -5,7 +5,9 @@
 // radiance is kept), and it is written into the record's M x N grid at the
 // cell of its new direction, nearest first (a z-buffer on distance). Empty
 // cells take the farthest of their neighbours (the local background, as in
-// the Render Cache), repeatedly until none is left next to a filled one.
+// the Render Cache; averaged over the neighbours within 20 % of that depth, so
+// that inside one surface a hole is not biased toward its far side),
+// repeatedly until none is left next to a filled one.
 // Integrating the grid gives E(t_K + 1) and its gradients.
 #pragma once
 

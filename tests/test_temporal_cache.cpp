@@ -12,6 +12,7 @@
 #include "integrators/registry.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/core/parallel.h"
+#include "cache/hemisphere.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
@@ -165,4 +166,69 @@ TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
   // Records alive stay within a band (deletion keeps trails behind the cube from piling up).
   EXPECT_LT(double(alive_max), 1.5 * double(alive_min));
   EXPECT_LE(tc.lives().size(), alive_max * 2);
+}
+
+TEST(TemporalCache, ReprojectedMovingPlaneMatchesDirectComputation) {
+  // A large plate translating above a record, lit by a light that rides with
+  // it: every point of the plate keeps its radiance, so reprojection should
+  // reproduce the next frame's E (up to the grid's binning), while assuming
+  // constant light misses the bright spot's move across the hemisphere.
+  std::string dir = temp_dir("trc_plane");
+  GltfBuilder b;
+  int m = b.lambert(0.8f);
+  b.node({{"mesh", b.quad_y(0.1f, 0, m)}});  // the record's patch
+  b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  b.doc["extensions"]["KHR_lights_punctual"]["lights"] = Json::array({{{"type", "point"}, {"intensity", 3000.0}}});
+  int plate_mesh = b.quad_y(3.0f, 1.0f, m, true);
+  int light = int(b.doc["nodes"].size()) + 1;
+  int plate = b.node({{"mesh", plate_mesh}, {"translation", {-0.2, 0, 0}}, {"children", {light}}});
+  b.node({{"translation", {0, 0.6, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}}, false);
+  b.camera({0, 0.5f, 3});
+  int times = b.floats({0, 10}, "SCALAR");
+  int values = b.floats({-0.2f, 0, 0, 0.8f, 0, 0}, "VEC3");  // 10 cm a second
+  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
+                                      {"channels", {{{"sampler", 0}, {"target", {{"node", plate}, {"path", "translation"}}}}}}}});
+  b.write(dir);
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 2}, {"resolution", {8, 6}}});
+  Seq seq(s, small("trc"));
+  seq.settings.set("/ic/hemisphere_m", 64, "t");
+  seq.settings.set("/ic/hemisphere_n", 64, "t");
+  TemporalCacheIntegrator tc(ic_params(seq.settings), trc_params(seq.settings, seq.job));
+  double worst = 0, change = 0;
+  for (int f : {2, 6, 10, 30}) {  // 5 cm of motion a frame; none after 10 s
+    FrameContext c0 = seq.session->frame(f);
+    V3f p(0.02f, 0, -0.03f), n(0, 1, 0);
+    HemisphereSamples hits = tc.gather_restated(c0, p, n, n, 42);
+    IrradianceRecord r;
+    r.p = p;
+    r.n = n;
+    FrameContext c1 = seq.session->frame(f + 1);
+    HemisphereIntegral est = tc.estimate_next(c1, r, n, hits, 42);
+    HemisphereIntegral truth = integrate_hemisphere(tc.gather_restated(c1, p, n, n, 42));
+    HemisphereIntegral before = integrate_hemisphere(hits);
+    worst = std::max(worst, double(std::abs(luminance(est.E) / luminance(truth.E) - 1)));
+    change = std::max(change, double(std::abs(luminance(before.E) / luminance(truth.E) - 1)));
+  }
+  std::printf("moving plate: E(t+1) error %.2f %% with reprojection; %.2f %% assuming constant light\n", 100 * worst,
+              100 * change);
+  EXPECT_GT(change, 0.01);  // the motion matters...
+  EXPECT_LT(worst, 0.25 * change);  // ...and reprojection follows it
+}
+
+TEST(TemporalCache, SamePixelsOnOneOrTwoThreads) {
+  auto sets = small("trc");
+  sets.push_back({"/trc/gradients", "extrapolated"});
+  Seq a(kCube, sets), b(kCube, sets);
+  for (int f = 30; f < 34; ++f) {
+    Film x(1, 1), y(1, 1);
+    {
+      ThreadLimit one(1);
+      x = a.frame(f);
+    }
+    {
+      ThreadLimit two(2);
+      y = b.frame(f);
+    }
+    for (size_t i = 0; i < x.pixel_count(); ++i) ASSERT_EQ(x.beauty[i], y.beauty[i]) << "frame " << f << " pixel " << i;
+  }
 }

@@ -1,0 +1,147 @@
+// Per-frame irradiance caching (ic) against the temporal cache (trc) on the
+// same frames: time, records, memory, RMSE and flicker against a path-traced
+// reference; and the E(t+1) estimate's error with and without reprojection
+// (the paper's Table 1) over every record of the run. One run, two tables.
+//   trc_bench_trc [SETTINGS first frames width height reference_spp a_t delta_max]
+#include <algorithm>
+
+#include "integrators/irradiance_cache.h"
+#include "integrators/path.h"
+#include "integrators/temporal_cache.h"
+#include "renderer/core/error.h"
+#include "renderer/film/metrics.h"
+#include "tools/bench_common.h"
+
+using namespace trc;
+using namespace trc::bench;
+
+namespace {
+std::vector<std::vector<Color>> indirect(const Run& r) {
+  std::vector<std::vector<Color>> out;
+  for (const Film& f : r.films) out.push_back(f.indirect);
+  return out;
+}
+struct Summary {
+  double min = 0, max = 0, mean = 0, median = 0;
+};
+Summary summarize(std::vector<double> v) {
+  Summary s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.min = v.front();
+  s.max = v.back();
+  for (double x : v) s.mean += x / double(v.size());
+  s.median = v[v.size() / 2];
+  return s;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string file = argc > 1 ? argv[1] : "scenes/cube_in_a_box/cube_in_a_box.trc.json";
+  int first = argc > 2 ? std::atoi(argv[2]) : 0, count = argc > 3 ? std::atoi(argv[3]) : 40;
+  int w = argc > 4 ? std::atoi(argv[4]) : 160, h = argc > 5 ? std::atoi(argv[5]) : 120;
+  int ref_spp = argc > 6 ? std::atoi(argv[6]) : 1024;
+  double a_t = argc > 7 ? std::atof(argv[7]) : 0.05;
+  int delta_max = argc > 8 ? std::atoi(argv[8]) : 20;
+  try {
+    Bench b(file, first, count, w, h);
+    ThreadLimit limit(b.job().threads);
+    b.base.set("/trc/a_t", a_t, "bench");
+    b.base.set("/trc/delta_max", delta_max, "bench");
+    b.base.set("/trc/cache_file", "/tmp/trc_bench.trccache", "bench");
+    Settings rs = b.base;
+    rs.set("/path/spp", ref_spp, "bench");
+    PathIntegrator reference(path_params(rs));
+    Run ref = b.run(reference);
+    std::fprintf(stderr, "  reference done\n");
+    auto ref_ind = indirect(ref);
+
+    struct Row {
+      std::string name;
+      Run run;
+      double total_seconds;
+    };
+    std::vector<Row> rows;
+    {
+      IrradianceCacheIntegrator ic(ic_params(b.base));
+      double t0 = now();
+      Run r = b.run(ic);
+      rows.push_back({"ic (per frame)", std::move(r), now() - t0});
+    }
+    for (const char* mode : {"none", "extrapolated", "interpolated"}) {
+      Settings s = b.base;
+      s.set("/trc/gradients", mode, "bench");
+      TemporalCacheIntegrator trc(ic_params(s), trc_params(s, Job::from(s)));
+      double t0 = now();
+      std::vector<int> frames;
+      for (int f = first; f < first + count; ++f) frames.push_back(f);
+      trc.begin_sequence(frames, [&](int f) { return b.session().frame(f); });  // the record pass, if any
+      Run r = b.run(trc);
+      rows.push_back({std::string("trc ") + mode, std::move(r), now() - t0});
+      std::fprintf(stderr, "  trc %s done\n", mode);
+    }
+    double base_time = rows[0].total_seconds;
+    std::printf("scene %s, frames %d-%d, %dx%d, a = %.2f, a_t = %.2f, delta_max = %d; reference: path %d spp\n\n",
+                file.c_str(), first, first + count - 1, w, h, b.base.get_number("/ic/a"), a_t, delta_max, ref_spp);
+    std::printf("| integrator | total s | speedup | records created/frame | records alive | record MB | RMSE indirect | flicker |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    for (const Row& r : rows) {
+      double rmse = 0;
+      for (size_t i = 0; i < r.run.films.size(); ++i) rmse += metrics::rmse(r.run.films[i].indirect, ref_ind[i]);
+      rmse /= double(r.run.films.size());
+      double created = r.run.stat("records_created") + std::max(0.0, r.run.stat("records_replaced"));
+      std::printf("| %s | %.1f | %.2f | %.0f | %.0f | %.2f | %.5f | %.4f |\n", r.name.c_str(), r.total_seconds,
+                  base_time / r.total_seconds, created, r.run.stat("records_alive"),
+                  r.run.stat("record_bytes") / 1e6, rmse, metrics::flicker(indirect(r.run), ref_ind));
+    }
+
+    // E(t+1): each record of a trc run, estimated by reprojection, against a fresh
+    // gather at t+1 on the same samples; "constant" takes E(t+1) = E(t).
+    Settings s = b.base;
+    s.set("/trc/gradients", "extrapolated", "bench");
+    TemporalCacheIntegrator trc(ic_params(s), trc_params(s, Job::from(s)));
+    std::vector<double> with, without;
+    double est_seconds = 0, rec_seconds = 0;
+    int estimated = 0, created = 0;
+    for (int f = first; f < first + count - 1; ++f) {
+      FrameContext c0 = b.session().frame(f);
+      double t0 = now();
+      trc.prepare_frame(c0);
+      std::vector<TemporalCacheIntegrator::Life> lives = trc.lives();
+      rec_seconds += now() - t0;
+      FrameContext c1 = b.session().frame(f + 1);
+      for (const auto& l : lives) {
+        if (l.born != f || l.hits.hit_instance.empty()) continue;
+        ++created;
+        double te = now();
+        HemisphereIntegral est = trc.estimate_next(c1, l.base, l.ng, l.hits, l.key);
+        est_seconds += now() - te;
+        ++estimated;
+        HemisphereIntegral truth = integrate_hemisphere(trc.gather_restated(c1, l.base.p, l.base.n, l.ng, l.key));
+        HemisphereIntegral before = integrate_hemisphere(l.hits);
+        double t = luminance(truth.E);
+        if (t <= 0) continue;
+        with.push_back(std::abs(luminance(est.E) - t) / t);
+        without.push_back(std::abs(luminance(before.E) - t) / t);
+      }
+      b.session().frame(f);  // back to f: the next prepare_frame continues the sequence
+      Film film(w, h);
+      FrameStats st;
+      trc.render_frame(c0, film, st, [](double) {});  // coverage for the next frame's decisions
+    }
+    Summary sw = summarize(with), so = summarize(without);
+    std::printf("\nE(t+1) estimate, %zu records: relative error of luminance\n\n", with.size());
+    std::printf("| estimate | min | max | mean | median |\n|---|---|---|---|---|\n");
+    std::printf("| reprojection | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * sw.min, 100 * sw.max, 100 * sw.mean,
+                100 * sw.median);
+    std::printf("| none (constant) | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * so.min, 100 * so.max,
+                100 * so.mean, 100 * so.median);
+    std::printf("\nreprojection: %.2f ms a record (%d estimates); records (placement, gathers, estimates): "
+                "%.2f ms a record created (%d)\n",
+                1e3 * est_seconds / std::max(1, estimated), estimated, 1e3 * rec_seconds / std::max(1, created), created);
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "trc_bench_trc: %s\n", e.what());
+    return 2;
+  }
+}
