@@ -13,6 +13,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <vector>
 
 #include "cache/gbuffer.h"
@@ -101,6 +102,19 @@ std::vector<float> splat_weights(const Store& store, const Camera& cam, const GB
   using Rec = typename Store::Record;
   using None = Color (*)(const Rec&, size_t);
   return splat(store, cam, gb, mask, static_cast<const None*>(nullptr), nullptr).weight;
+}
+
+// Placement's coverage from the splat: the pixels it leaves at zero weight
+// (the paper's way of finding where records are missing).
+template <class Store>
+std::function<std::vector<char>(const Store&, const std::vector<size_t>&)> splat_coverage(
+    const Camera& cam, const GBuffer& gb, const std::vector<uint8_t>& mask) {
+  return [&cam, &gb, &mask](const Store& store, const std::vector<size_t>& pixels) {
+    std::vector<float> w = splat_weights(store, cam, gb, mask);
+    std::vector<char> out(pixels.size());
+    for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
+    return out;
+  };
 }
 
 }  // namespace trc

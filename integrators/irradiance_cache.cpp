@@ -210,14 +210,8 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     rays += local;
     return true;
   };
-  P::Coverage coverage = P::octree_coverage(gb_);
-  if (p_.splat)  // the paper's way: pixels the splat leaves at zero weight
-    coverage = [&](const RecordStore& store, const std::vector<size_t>& pixels) {
-      std::vector<float> w = splat_weights(store, ctx.camera, gb_, gb_.diffuse);
-      std::vector<char> out(pixels.size());
-      for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
-      return out;
-    };
+  P::Coverage coverage = p_.splat ? splat_coverage<RecordStore>(ctx.camera, gb_, gb_.diffuse)
+                                  : P::octree_coverage(gb_);
   placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage);
   record_seconds_ = since(t0);
 
@@ -235,14 +229,8 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
       rays += local;
       return true;
     };
-    Q::Coverage rcov = Q::octree_coverage(gb_);
-    if (p_.splat)
-      rcov = [&](const RadianceStore& store, const std::vector<size_t>& pixels) {
-        std::vector<float> w = splat_weights(store, ctx.camera, gb_, gb_.glossy);
-        std::vector<char> out(pixels.size());
-        for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
-        return out;
-      };
+    Q::Coverage rcov = p_.splat ? splat_coverage<RadianceStore>(ctx.camera, gb_, gb_.glossy)
+                                : Q::octree_coverage(gb_);
     rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, rmake, rcov);
     rrecord_seconds_ = since(t0);
   }

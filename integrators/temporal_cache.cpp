@@ -188,15 +188,14 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.tau = temporal_ratio(luminance(e0.E), luminance(e.E));
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
-    // Paper eqs. 15-17: the change from t_K to t_K + 1, per frame. In interpolated
-    // mode these are the fallback of records no successor replaces.
-    if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) {
-      l.gE = e.E - e0.E;
-      for (int c = 0; c < 3; ++c) {
-        l.g_r[c] = f.to_world(e.grad_r[c] - e0.grad_r[c]);
-        l.g_p[c] = f.to_world(e.grad_p[c] - e0.grad_p[c]);
-      }
-    }
+    // Paper eq. 15: the change of E from t_K to t_K + 1, per frame. In
+    // interpolated mode this is the fallback of records no successor replaces.
+    // Decision (measured, docs/benchmarks.md): the spatial gradients' change
+    // (eqs. 16-17) is not extrapolated: taken from a reprojected grid it is
+    // noise, and multiplied by ages up to delta_max it made the indirect
+    // light's RMSE 17 times worse on cube_in_a_box.
+    (void)f;
+    if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = e.E - e0.E;
     l.hits.free_hits();
     l.hits = HemisphereSamples();
     ++frame_stats_.estimated;
@@ -302,14 +301,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       versions_.push_back(v);
     }
   };
-  P::Coverage coverage = P::octree_coverage(gb_);
-  if (p_.splat)
-    coverage = [&](const RecordStore& store, const std::vector<size_t>& pixels) {
-      std::vector<float> w = splat_weights(store, ctx.camera, gb_, gb_.diffuse);
-      std::vector<char> out(pixels.size());
-      for (size_t i = 0; i < pixels.size(); ++i) out[i] = w[pixels[i]] > 0.f;
-      return out;
-    };
+  P::Coverage coverage = p_.splat ? splat_coverage<RecordStore>(ctx.camera, gb_, gb_.diffuse)
+                                  : P::octree_coverage(gb_);
   // delta_max = 1 is ic's policy exactly (neighbours shrink); otherwise a record
   // keeps its radius for life, so any frame can be rebuilt from the versions.
   placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, t_.delta_max == 1);
@@ -427,6 +420,7 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
     else ++frame_stats_.reused;
   }
   placement_ = PlacementStats();
+  placement_.created = frame_stats_.created;
   record_seconds_ = since(t0) - gbuffer_seconds_;
   record_rays_ = 0;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "gltf_builder.h"
+#include "test_job.h"
 #include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
 #include "renderer/core/error.h"
@@ -22,33 +23,7 @@ namespace {
 
 const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
 
-struct Job1 {
-  Settings settings;
-  Job job;
-  Scene scene;
-  Job1(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
-      : settings(Settings::load(all_settings(), file)) {
-    for (auto& [k, v] : sets) settings.set(k, v, "test");
-    job = Job::from(settings);
-    scene = load_gltf(job.scene);
-  }
-  Film render(FrameStats* out_stats = nullptr, int threads = 0) {
-    ThreadLimit limit(threads);
-    auto integrator = create_integrator(settings);
-    Session session(scene, job, settings);
-    FrameStats stats;
-    Film f = session.render(*integrator, session.frame(job.frame_start), stats);
-    if (out_stats) *out_stats = stats;
-    return f;
-  }
-};
 
-double stat(const FrameStats& s, const std::string& name) {
-  for (const auto& [k, v] : s.numbers)
-    if (k == name) return v;
-  ADD_FAILURE() << "no stat " << name;
-  return -1;
-}
 
 std::vector<std::pair<std::string, Json>> small_ic(float a) {
   return {{"/integrator", "ic"}, {"/resolution", Json::array({64, 48})}, {"/ic/a", a},
@@ -60,9 +35,9 @@ std::vector<std::pair<std::string, Json>> small_ic(float a) {
 
 TEST(IrradianceCache, SplatAndOctreeGiveTheSameImage) {
   auto sets = small_ic(0.2f);
-  Job1 octree(kCube, sets);
+  TestJob octree(kCube, sets);
   sets.push_back({"/ic/gather", "splat"});
-  Job1 splat(kCube, sets);
+  TestJob splat(kCube, sets);
   FrameStats so, ss;
   Film a = octree.render(&so), b = splat.render(&ss);
   EXPECT_EQ(stat(so, "records_created"), stat(ss, "records_created"));
@@ -71,7 +46,7 @@ TEST(IrradianceCache, SplatAndOctreeGiveTheSameImage) {
 }
 
 TEST(IrradianceCache, SameRecordsAndPixelsOnOneOrTwoThreads) {
-  Job1 j(kCube, small_ic(0.15f));
+  TestJob j(kCube, small_ic(0.15f));
   FrameStats s1, s2;
   Film a = j.render(&s1, 1), b = j.render(&s2, 2);
   EXPECT_EQ(stat(s1, "records_created"), stat(s2, "records_created"));
@@ -85,7 +60,7 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
   // interpolates at pixel centres, the path tracer averages over the pixel:
   // silhouette pixels (depth jumps) are left out so the comparison measures
   // the cache's interpolation error, not the pixel filter.
-  Job1 ref(kCube, {{"/resolution", Json::array({64, 48})}, {"/path/spp", 4096},
+  TestJob ref(kCube, {{"/resolution", Json::array({64, 48})}, {"/path/spp", 4096},
                    {"/frames/start", 60}, {"/frames/end", 60}});
   Film r = ref.render();
   std::vector<char> smooth(r.pixel_count(), 0);
@@ -109,7 +84,7 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
     auto sets = small_ic(a);
     sets.push_back({"/ic/hemisphere_m", 96});
     sets.push_back({"/ic/hemisphere_n", 96});
-    Job1 j(kCube, sets);
+    TestJob j(kCube, sets);
     Film f = j.render();
     double s = 0;
     for (size_t i = 0; i < f.pixel_count(); ++i)
@@ -147,8 +122,8 @@ TEST(IrradianceCache, InvalidSettingsNameTheSetting) {
 namespace {
 // One lit floor and a wall meeting in a corner, a point light; the camera looks at the corner.
 struct HardScene {
-  Job1* job = nullptr;
-  std::unique_ptr<Job1> holder;
+  TestJob* job = nullptr;
+  std::unique_ptr<TestJob> holder;
   std::unique_ptr<IrradianceCacheIntegrator> ic;
   std::unique_ptr<Session> session;
   FrameContext ctx;
@@ -167,7 +142,7 @@ struct HardScene {
     b.write(dir);
     std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 12}}, {"integrator", "ic"},
                                          {"ic", {{"hemisphere_m", 16}, {"hemisphere_n", 16}}}});
-    holder = std::make_unique<Job1>(s, std::vector<std::pair<std::string, Json>>{});
+    holder = std::make_unique<TestJob>(s, std::vector<std::pair<std::string, Json>>{});
     job = holder.get();
     ic = std::make_unique<IrradianceCacheIntegrator>(ic_params(job->settings));
     session = std::make_unique<Session>(job->scene, job->job, job->settings);

@@ -8,6 +8,7 @@
 #include "cache/hsh_projection.h"
 #include "cache/radiance_interpolation.h"
 #include "gltf_builder.h"
+#include "test_job.h"
 #include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
 #include "renderer/core/error.h"
@@ -22,32 +23,7 @@ namespace {
 
 const std::string kGlossy = std::string(TRC_SOURCE_DIR) + "/scenes/glossy_box/glossy_box.trc.json";
 
-struct RcJob {
-  Settings settings;
-  Job job;
-  Scene scene;
-  RcJob(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
-      : settings(Settings::load(all_settings(), file)) {
-    for (auto& [k, v] : sets) settings.set(k, v, "test");
-    job = Job::from(settings);
-    scene = load_gltf(job.scene);
-  }
-  Film render(FrameStats* st = nullptr, int threads = 0) {
-    ThreadLimit limit(threads);
-    auto integrator = create_integrator(settings);
-    Session session(scene, job, settings);
-    FrameStats s;
-    Film f = session.render(*integrator, session.frame(job.frame_start), s);
-    if (st) *st = s;
-    return f;
-  }
-};
 
-double stat(const FrameStats& s, const std::string& name) {
-  for (const auto& [k, v] : s.numbers)
-    if (k == name) return v;
-  return -1;
-}
 
 std::vector<std::pair<std::string, Json>> small_rc() {
   return {{"/integrator", "rc"}, {"/resolution", Json::array({64, 48})}, {"/ic/spp", 2},
@@ -58,9 +34,9 @@ std::vector<std::pair<std::string, Json>> small_rc() {
 
 TEST(RadianceCache, SplatAndOctreeGiveTheSameImage) {
   auto sets = small_rc();
-  RcJob a(kGlossy, sets);
+  TestJob a(kGlossy, sets);
   sets.push_back({"/ic/gather", "splat"});
-  RcJob b(kGlossy, sets);
+  TestJob b(kGlossy, sets);
   FrameStats sa, sb;
   Film fa = a.render(&sa), fb = b.render(&sb);
   EXPECT_GT(stat(sa, "radiance_records_created"), 5);
@@ -69,7 +45,7 @@ TEST(RadianceCache, SplatAndOctreeGiveTheSameImage) {
 }
 
 TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
-  RcJob j(kGlossy, small_rc());
+  TestJob j(kGlossy, small_rc());
   Film a = j.render(nullptr, 1), b = j.render(nullptr, 2);
   for (size_t i = 0; i < a.pixel_count(); ++i) ASSERT_EQ(a.beauty[i], b.beauty[i]) << "pixel " << i;
 }
@@ -77,17 +53,17 @@ TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
 TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
   // The back wall is glossy (ks 0.6, e 20) over kd 0.05: its indirect light is
   // mostly the glossy lobe's. Compared on its interior pixels (albedo 0.65).
-  RcJob ref(kGlossy, {{"/resolution", Json::array({64, 48})}, {"/integrator", "path"}, {"/path/spp", 2048},
+  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})}, {"/integrator", "path"}, {"/path/spp", 2048},
                       {"/frames/start", 40}, {"/frames/end", 40}});
   Film r = ref.render();
   auto sets = small_rc();
   sets.push_back({"/ic/hemisphere_m", 64});
   sets.push_back({"/ic/hemisphere_n", 64});
-  RcJob rc(kGlossy, sets);
+  TestJob rc(kGlossy, sets);
   Film f = rc.render();
   auto sets_ic = sets;
   sets_ic[0] = {"/integrator", "ic"};  // the glossy lobe traced instead: the same transport
-  RcJob ic(kGlossy, sets_ic);
+  TestJob ic(kGlossy, sets_ic);
   Film g = ic.render();
   double err = 0, err_traced = 0, mean = 0;
   int n = 0;
@@ -136,7 +112,7 @@ TEST(RadianceCache, CoefficientGradientsMatchFiniteDifferences) {
   b.light({{"type", "point"}, {"intensity", 4000.0}}, {-0.5f, 2.5f, -1.0f});
   b.write(dir);
   std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 8}}, {"path", {{"max_bounces", 1}}}});
-  RcJob job(s, {});
+  TestJob job(s, {});
   Session session(job.scene, job.job, job.settings);
   FrameContext ctx = session.frame(0);
   auto project = [&](const V3f& p, const V3f& n, int res) {
@@ -174,7 +150,7 @@ TEST(RadianceCache, CoefficientGradientsMatchFiniteDifferences) {
 TEST(RadianceCache, TiltErrorIsSmallAndMeasured) {
   // A record at normal n_K used at a shading normal tilted by 2, 5 and 10 degrees:
   // its glossy radiance against a record computed at the tilted normal itself.
-  RcJob job(kGlossy, {{"/integrator", "rc"}, {"/resolution", Json::array({16, 12})}});
+  TestJob job(kGlossy, {{"/integrator", "rc"}, {"/resolution", Json::array({16, 12})}});
   IrradianceCacheIntegrator ic(ic_params(job.settings, true));
   Session session(job.scene, job.job, job.settings);
   FrameContext ctx = session.frame(0);
@@ -219,7 +195,7 @@ TEST(RadianceCache, FallbackRuleAtItsEdge) {
   b.write(dir);
   std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {32, 16}}, {"integrator", "rc"},
                                        {"ic", {{"hemisphere_m", 8}, {"hemisphere_n", 8}}}});
-  RcJob job(s, {});
+  TestJob job(s, {});
   IrradianceCacheIntegrator ic(ic_params(job.settings, true));
   Session session(job.scene, job.job, job.settings);
   FrameContext ctx = session.frame(0);

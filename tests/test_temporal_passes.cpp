@@ -11,6 +11,7 @@
 
 #include "cache/cache_file.h"
 #include "gltf_builder.h"
+#include "test_job.h"
 #include "integrators/registry.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/core/error.h"
@@ -38,30 +39,6 @@ std::string flags(const std::string& out) {
          " --set /trc/delta_max=4 --no-preview --output " + out + "/f.####.exr";
 }
 
-struct Job1 {
-  Settings settings;
-  Job job;
-  Scene scene;
-  Job1(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
-      : settings(Settings::load(all_settings(), file)) {
-    for (auto& [k, v] : sets) settings.set(k, v, "test");
-    job = Job::from(settings);
-    scene = load_gltf(job.scene);
-  }
-  // Every frame of the job, through the session's frame loop hooks.
-  std::vector<Film> render_all(Integrator& in) {
-    Session session(scene, job, settings);
-    std::vector<int> frames;
-    for (int f = job.frame_start; f <= job.frame_end; ++f) frames.push_back(f);
-    in.begin_sequence(frames, [&](int f) { return session.frame(f); });
-    std::vector<Film> out;
-    for (int f : frames) {
-      FrameStats st;
-      out.push_back(session.render(in, session.frame(f), st));
-    }
-    return out;
-  }
-};
 
 }  // namespace
 
@@ -131,7 +108,7 @@ TEST(TemporalPasses, InterpolatedGradientsLowerFlicker) {
   };
   auto sets = base;
   sets.push_back({"/path/spp", 2048});
-  Job1 ref(kCube, sets);
+  TestJob ref(kCube, sets);
   auto pt = create_integrator(ref.settings);
   auto r = ind(ref.render_all(*pt));
   std::map<std::string, double> flick;
@@ -139,14 +116,14 @@ TEST(TemporalPasses, InterpolatedGradientsLowerFlicker) {
     auto s2 = base;
     s2.push_back({"/integrator", "trc"});
     s2.push_back({"/trc/gradients", mode});
-    Job1 j(kCube, s2);
+    TestJob j(kCube, s2);
     auto in = create_integrator(j.settings);
     flick[mode] = metrics::flicker(ind(j.render_all(*in)), r);
   }
   {
     auto s3 = base;
     s3.push_back({"/integrator", "ic"});
-    Job1 j(kCube, s3);
+    TestJob j(kCube, s3);
     auto in = create_integrator(j.settings);
     flick["per-frame ic"] = metrics::flicker(ind(j.render_all(*in)), r);
   }
@@ -156,7 +133,7 @@ TEST(TemporalPasses, InterpolatedGradientsLowerFlicker) {
 }
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
-  Job1 j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({32, 24})}, {"/frames/start", 0},
+  TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({32, 24})}, {"/frames/start", 0},
                  {"/frames/end", 11}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
                  {"/trc/delta_max", 3}, {"/trc/cache_file", ""}, {"/output/path", temp_dir("trc_loc") + "/f.####.exr"}});
   TemporalCacheIntegrator trc(ic_params(j.settings), trc_params(j.settings, j.job));
@@ -182,7 +159,7 @@ TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
 }
 
 TEST(TemporalPasses, SevenHundredFiftyFramesStayBounded) {
-  Job1 j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({16, 12})}, {"/frames/start", 0},
+  TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({16, 12})}, {"/frames/start", 0},
                  {"/frames/end", 749}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 6}, {"/ic/hemisphere_n", 6},
                  {"/trc/gradients", "extrapolated"}});
   auto in = create_integrator(j.settings);

@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
     Settings s = b.base;
     s.set("/trc/gradients", "extrapolated", "bench");
     TemporalCacheIntegrator trc(ic_params(s), trc_params(s, Job::from(s)));
-    std::vector<double> with, without;
+    std::vector<double> with, without, truths;
     double est_seconds = 0, rec_seconds = 0;
     int estimated = 0, created = 0;
     for (int f = first; f < first + count - 1; ++f) {
@@ -120,17 +120,26 @@ int main(int argc, char** argv) {
         HemisphereIntegral truth = integrate_hemisphere(trc.gather_restated(c1, l.base.p, l.base.n, l.ng, l.key));
         HemisphereIntegral before = integrate_hemisphere(l.hits);
         double t = luminance(truth.E);
-        if (t <= 0) continue;
-        with.push_back(std::abs(luminance(est.E) - t) / t);
-        without.push_back(std::abs(luminance(before.E) - t) / t);
+        truths.push_back(t);
+        with.push_back(std::abs(luminance(est.E) - t));
+        without.push_back(std::abs(luminance(before.E) - t));
       }
       b.session().frame(f);  // back to f: the next prepare_frame continues the sequence
       Film film(w, h);
       FrameStats st;
       trc.render_frame(c0, film, st, [](double) {});  // coverage for the next frame's decisions
     }
+    // Relative to each record's true E(t+1), floored at 5 % of the median (dark
+    // records would otherwise dominate with meaningless ratios).
+    std::vector<double> sorted = truths;
+    std::sort(sorted.begin(), sorted.end());
+    double floor = sorted.empty() ? 1 : 0.05 * sorted[sorted.size() / 2];
+    for (size_t i = 0; i < with.size(); ++i) {
+      with[i] /= std::max(truths[i], floor);
+      without[i] /= std::max(truths[i], floor);
+    }
     Summary sw = summarize(with), so = summarize(without);
-    std::printf("\nE(t+1) estimate, %zu records: relative error of luminance\n\n", with.size());
+    std::printf("\nE(t+1) estimate, %zu records: error of luminance relative to the true E(t+1)\n\n", with.size());
     std::printf("| estimate | min | max | mean | median |\n|---|---|---|---|---|\n");
     std::printf("| reprojection | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * sw.min, 100 * sw.max, 100 * sw.mean,
                 100 * sw.median);

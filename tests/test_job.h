@@ -1,0 +1,58 @@
+// A job for integration tests: settings from a file with overrides, the
+// scene, and renders of one frame or of the whole range.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "integrators/registry.h"
+#include "renderer/core/parallel.h"
+#include "renderer/render/session.h"
+#include "renderer/scene/gltf_loader.h"
+
+namespace trc::test {
+
+struct TestJob {
+  Settings settings;
+  Job job;
+  Scene scene;
+  TestJob(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
+      : settings(Settings::load(all_settings(), file)) {
+    for (auto& [k, v] : sets) settings.set(k, v, "test");
+    job = Job::from(settings);
+    scene = load_gltf(job.scene);
+  }
+  // The first frame, with a fresh integrator and session, on `threads` threads (0: all).
+  Film render(FrameStats* out_stats = nullptr, int threads = 0) {
+    ThreadLimit limit(threads);
+    auto integrator = create_integrator(settings);
+    Session session(scene, job, settings);
+    FrameStats stats;
+    Film f = session.render(*integrator, session.frame(job.frame_start), stats);
+    if (out_stats) *out_stats = stats;
+    return f;
+  }
+  // Every frame of the job through the frame-loop hooks (begin_sequence first).
+  std::vector<Film> render_all(Integrator& in) {
+    Session session(scene, job, settings);
+    std::vector<int> frames;
+    for (int f = job.frame_start; f <= job.frame_end; ++f) frames.push_back(f);
+    in.begin_sequence(frames, [&](int f) { return session.frame(f); });
+    std::vector<Film> out;
+    for (int f : frames) {
+      FrameStats st;
+      out.push_back(session.render(in, session.frame(f), st));
+    }
+    return out;
+  }
+};
+
+// A per-frame number an integrator reported; -1 when absent.
+inline double stat(const FrameStats& s, const std::string& name) {
+  for (const auto& [k, v] : s.numbers)
+    if (k == name) return v;
+  return -1;
+}
+
+}  // namespace trc::test
