@@ -167,6 +167,10 @@ TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
       EXPECT_EQ(vs[i]->record.p, vs[i - 1]->record.p);
       EXPECT_EQ(vs[i]->record.n, vs[i - 1]->record.n);
       EXPECT_TRUE(std::isfinite(vs[i]->record.E.x + vs[i]->gE.x));
+      // Interpolated gradients: the predecessor reaches its successor's value.
+      const RecordVersion& k = *vs[i - 1];
+      Color reached = k.at(vs[i]->born).E;
+      EXPECT_NEAR(reached.x, vs[i]->record.E.x, 1e-4f + 1e-4f * vs[i]->record.E.x);
       ++chains;
     }
     for (auto* v : vs) EXPECT_LE(v->end - v->born, 3);
