@@ -1,6 +1,7 @@
 #include "cache/cache_file.h"
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -128,6 +129,9 @@ void write_cache_file(const std::string& path, const nlohmann::json& header,
   w.put(uint64_t(versions.size()));
   for (const RecordVersion& v : versions) put_version(w, v);
   w.put(fnv1a(w.data().data(), w.data().size()));
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
   std::string tmp = temporary_name(path);
   {
     std::ofstream out(tmp, std::ios::binary);

@@ -7,6 +7,7 @@
 #include "cache/reprojection.h"
 #include "cache/splat.h"
 #include "renderer/core/error.h"
+#include "renderer/core/log.h"
 #include "renderer/core/parallel.h"
 #include "renderer/render/direct.h"
 
@@ -398,7 +399,11 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
   } else {
     // The record pass covers the job's whole range, so that any split of its
     // frames shades from the same records.
+    auto t0 = std::chrono::steady_clock::now();
     record_pass(any.job->frame_start, any.job->frame_end, frame_at);
+    log::info("record pass over frames " + std::to_string(any.job->frame_start) + "-" +
+              std::to_string(any.job->frame_end) + ": " + std::to_string(versions_.size()) + " record versions in " +
+              std::to_string(since(t0)) + " s, written to " + t_.cache_out);
   }
   shading_from_versions_ = true;
 }
@@ -416,8 +421,9 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
     if (life_.size() <= v.slot) life_.resize(size_t(v.slot) + 1);
     life_[v.slot].born = v.born;
     life_[v.slot].lifespan = v.end - v.born;
-    if (v.born == ctx.frame) ++frame_stats_.created;
-    else ++frame_stats_.reused;
+    if (v.born != ctx.frame) ++frame_stats_.reused;
+    else if (v.replaces) ++frame_stats_.replaced;
+    else ++frame_stats_.created;
   }
   placement_ = PlacementStats();
   placement_.created = frame_stats_.created;

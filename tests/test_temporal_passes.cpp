@@ -43,7 +43,7 @@ std::string flags(const std::string& out) {
 }  // namespace
 
 TEST(TemporalPasses, ShadingFromTheCacheFileMatchesTheOneProcessRun) {
-  std::string a = temp_dir("trc_one"), b = temp_dir("trc_file");
+  std::string a = temp_dir("trc_one") + "/not/yet", b = temp_dir("trc_file");  // folders made as needed
   ASSERT_EQ(run_trc("render " + kCube + " --frames 20-29" + flags(a)), 0);
   ASSERT_TRUE(fs::exists(a + "/records.trccache"));
   // Any subset of frames, from the file and the scene alone.
