@@ -21,6 +21,7 @@ add_library(trc_renderer STATIC
   film/image_io.cpp
   film/texture.cpp
   film/color.cpp
+  film/compare.cpp
   render/settings.cpp
   render/job.cpp
   render/camera.cpp

@@ -20,6 +20,7 @@ add_executable(trc_tests
   test_temporal.cpp
   test_temporal_cache.cpp
   test_temporal_passes.cpp
+  test_compare.cpp
 )
 target_link_libraries(trc_tests PRIVATE trc_integrators trc_renderer GTest::gtest_main)
 target_compile_definitions(trc_tests PRIVATE

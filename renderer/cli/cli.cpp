@@ -12,6 +12,7 @@
 #include "renderer/core/parallel.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
+#include "renderer/film/compare.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
@@ -25,6 +26,9 @@ usage:
   trc records SCENE [flags]    temporal cache: the record pass alone, writing its cache file
                                (/trc/cache_file); render shades from one with --cache FILE
   trc info SCENE               what the scene holds
+  trc compare RESULT REFERENCE [--frames A-B] [--out DIR]
+                               error and flicker of a sequence (or frame) against a reference;
+                               heat maps, side-by-side images and DIR/summary.json
   trc --help                   this text, with every setting
 
 SCENE is a render-settings file (.json) or a glTF file (.gltf/.glb, with default settings).
@@ -178,6 +182,36 @@ int cmd_records(const std::vector<std::string>& a) {
   return 0;
 }
 
+int cmd_compare(const std::vector<std::string>& a) {
+  CompareJob job;
+  std::vector<std::string> pos;
+  for (size_t i = 1; i < a.size(); ++i) {
+    if (a[i] == "--frames" && i + 1 < a.size()) {
+      std::string v = a[++i];
+      size_t dash = v.find('-', 1);
+      try {
+        job.first = std::stoi(v);
+        job.last = dash == std::string::npos ? job.first : std::stoi(v.substr(dash + 1));
+      } catch (const std::exception&) {
+        bad_flag("--frames", "expected A-B or A, got '" + v + "'");
+      }
+    } else if (a[i] == "--out" && i + 1 < a.size()) {
+      job.out = a[++i];
+    } else if (!a[i].empty() && a[i][0] == '-') {
+      bad_flag(a[i], "unknown flag (trc compare RESULT REFERENCE [--frames A-B] [--out DIR])");
+    } else {
+      pos.push_back(a[i]);
+    }
+  }
+  if (pos.size() != 2) throw InputError("command line", "", "usage: trc compare RESULT REFERENCE [--frames A-B] [--out DIR]");
+  job.result = pos[0];
+  job.reference = pos[1];
+  nlohmann::json s = compare_sequences(job);
+  std::printf("%s", s["overall"].dump(2).c_str());
+  std::printf("\n");
+  return 0;
+}
+
 int cmd_info(const std::vector<std::string>& a) {
   if (a.size() != 2) throw InputError("command line", "", "usage: trc info SCENE");
   Args args;
@@ -232,6 +266,7 @@ int run_cli(const std::vector<std::string>& a) {
     }
     if (a[0] == "render") return cmd_render(a);
     if (a[0] == "records") return cmd_records(a);
+    if (a[0] == "compare") return cmd_compare(a);
     if (a[0] == "info") return cmd_info(a);
     throw InputError("command line", a[0], "unknown command (see trc --help)");
   } catch (const InputError& e) {
