@@ -21,7 +21,5 @@ struct CompareJob {
 // Runs the comparison; returns the summary (also written to out/summary.json).
 nlohmann::json compare_sequences(const CompareJob& job);
 
-// The path of frame f for a pattern with a run of '#' (the pattern itself otherwise).
-std::string pattern_path(const std::string& pattern, int frame);
 
 }  // namespace trc

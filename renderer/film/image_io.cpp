@@ -18,6 +18,16 @@ std::string temporary_name(const std::string& path) {
       .string();
 }
 
+std::string pattern_path(const std::string& pattern, int frame) {
+  size_t a = pattern.find('#');
+  if (a == std::string::npos) return pattern;
+  size_t b = pattern.find_first_not_of('#', a);
+  if (b == std::string::npos) b = pattern.size();
+  std::string num = std::to_string(frame);
+  if (num.size() < b - a) num = std::string(b - a - num.size(), '0') + num;
+  return pattern.substr(0, a) + num + pattern.substr(b);
+}
+
 void publish_file(const std::string& tmp, const std::string& path) {
   std::error_code ec;
   fs::rename(tmp, path, ec);

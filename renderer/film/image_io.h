@@ -39,6 +39,10 @@ struct ImageData {
 // Reads any image OIIO can (EXR with all its channels); throws InputError naming the file.
 ImageData read_image(const std::string& path);
 
+// The path of frame f in a sequence pattern: its run of '#' replaced by the
+// zero-padded frame number (wider numbers are kept whole); no '#': the pattern.
+std::string pattern_path(const std::string& pattern, int frame);
+
 // Renames `tmp` to `path` (same folder), creating the folder first when needed.
 void publish_file(const std::string& tmp, const std::string& path);
 std::string temporary_name(const std::string& path);

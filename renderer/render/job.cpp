@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "renderer/core/error.h"
+#include "renderer/film/image_io.h"
 
 namespace trc {
 
@@ -68,15 +69,7 @@ Job Job::from(const Settings& s) {
   return j;
 }
 
-std::string Job::frame_path(int frame) const {
-  size_t a = output.find('#');
-  if (a == std::string::npos) return output;
-  size_t b = output.find_first_not_of('#', a);
-  if (b == std::string::npos) b = output.size();
-  std::string num = std::to_string(frame);
-  if (num.size() < b - a) num = std::string(b - a - num.size(), '0') + num;
-  return output.substr(0, a) + num + output.substr(b);
-}
+std::string Job::frame_path(int frame) const { return pattern_path(output, frame); }
 
 std::string Job::preview_path(int frame) const {
   std::string p = frame_path(frame);
