@@ -185,7 +185,6 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
     const HemisphereIntegral &e = next[i], &e0 = now[i];
-    Frame f(l.base.n);
     l.tau = temporal_ratio(luminance(e0.E), luminance(e.E));
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
@@ -195,7 +194,6 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // (eqs. 16-17) is not extrapolated: taken from a reprojected grid it is
     // noise, and multiplied by ages up to delta_max it made the indirect
     // light's RMSE 17 times worse on cube_in_a_box.
-    (void)f;
     if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = e.E - e0.E;
     l.hits.free_hits();
     l.hits = HemisphereSamples();
