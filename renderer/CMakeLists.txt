@@ -35,5 +35,9 @@ target_link_libraries(trc_renderer
   PUBLIC Imath::Imath nlohmann_json::nlohmann_json
   PRIVATE embree OpenImageIO::OpenImageIO PkgConfig::OCIO TBB::tbb TinyGLTF::TinyGLTF)
 
-add_executable(trc cli/main.cpp cli/cli.cpp)
-target_link_libraries(trc PRIVATE trc_integrators trc_renderer)
+# The farm: job plans and scripts (pure) and the Slurm wrapper.
+add_library(trc_farm STATIC farm/farm_job.cpp farm/slurm.cpp)
+target_link_libraries(trc_farm PUBLIC trc_renderer)
+
+add_executable(trc cli/main.cpp cli/cli.cpp cli/args.cpp cli/farm_cli.cpp)
+target_link_libraries(trc PRIVATE trc_integrators trc_farm trc_renderer)

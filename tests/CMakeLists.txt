@@ -21,10 +21,18 @@ add_executable(trc_tests
   test_temporal_cache.cpp
   test_temporal_passes.cpp
   test_compare.cpp
+  test_farm.cpp
 )
-target_link_libraries(trc_tests PRIVATE trc_integrators trc_renderer GTest::gtest_main)
+target_link_libraries(trc_tests PRIVATE trc_integrators trc_farm trc_renderer GTest::gtest_main)
 target_compile_definitions(trc_tests PRIVATE
   TRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TRC_BINARY="$<TARGET_FILE:trc>")
 add_dependencies(trc_tests trc)
 gtest_discover_tests(trc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The farm on a real single-node Slurm cluster, started by the script itself
+# (installing slurm-wlm and munge when missing). Exit 77 = skipped, with the
+# reason: only where Slurm cannot run; under CI=true it must run.
+add_test(NAME farm.slurm_cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/test_farm.sh $<TARGET_FILE:trc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(farm.slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -5,10 +5,13 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
 #include "integrators/temporal_cache.h"
+#include "renderer/cli/args.h"
+#include "renderer/cli/farm_cli.h"
 #include "renderer/core/parallel.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
@@ -52,106 +55,8 @@ render flags (each overrides the settings file):
 exit codes: 0 ok, 1 render failure, 2 bad input
 )";
 
-struct Args {
-  std::string scene;
-  std::vector<std::pair<std::string, std::string>> sets;  // pointer, text
-  bool plain = false;
-};
-
-[[noreturn]] void bad_flag(const std::string& flag, const std::string& what) {
-  throw InputError("command line", flag, what);
-}
-
-Args parse_render_args(const std::vector<std::string>& a, size_t start) {
-  Args out;
-  auto value = [&](size_t& i) -> std::string {
-    if (i + 1 >= a.size()) bad_flag(a[i], "needs a value");
-    return a[++i];
-  };
-  for (size_t i = start; i < a.size(); ++i) {
-    const std::string& f = a[i];
-    if (f == "--frames") {
-      std::string v = value(i);
-      size_t dash = v.find('-', 1);
-      try {
-        size_t used = 0;
-        int s = std::stoi(v, &used);
-        int e = dash == std::string::npos ? s : std::stoi(v.substr(dash + 1));
-        if (dash == std::string::npos && used != v.size()) throw std::invalid_argument(v);
-        out.sets.push_back({"/frames/start", std::to_string(s)});
-        out.sets.push_back({"/frames/end", std::to_string(e)});
-      } catch (const std::exception&) {
-        bad_flag(f, "expected A-B or A, got '" + v + "'");
-      }
-    } else if (f == "--integrator") {
-      out.sets.push_back({"/integrator", value(i)});
-    } else if (f == "--gather") {
-      out.sets.push_back({"/ic/gather", value(i)});
-    } else if (f == "--spp") {
-      out.sets.push_back({"@spp", value(i)});  // resolved against the final integrator
-    } else if (f == "--resolution") {
-      std::string v = value(i);
-      size_t x = v.find('x');
-      if (x == std::string::npos) bad_flag(f, "expected WxH, got '" + v + "'");
-      out.sets.push_back({"/resolution", "[" + v.substr(0, x) + "," + v.substr(x + 1) + "]"});
-    } else if (f == "--output") {
-      out.sets.push_back({"/output/path", value(i)});
-    } else if (f == "--threads") {
-      out.sets.push_back({"/threads", value(i)});
-    } else if (f == "--seed") {
-      out.sets.push_back({"/seed", value(i)});
-    } else if (f == "--cache") {
-      out.sets.push_back({"/trc/cache_in", value(i)});
-    } else if (f == "--resume") {
-      out.sets.push_back({"/output/resume", "true"});
-    } else if (f == "--no-preview") {
-      out.sets.push_back({"/output/preview", "false"});
-    } else if (f == "--set") {
-      std::string v = value(i);
-      size_t eq = v.find('=');
-      if (eq == std::string::npos || v[0] != '/') bad_flag(f, "expected /POINTER=VALUE, got '" + v + "'");
-      out.sets.push_back({v.substr(0, eq), v.substr(eq + 1)});
-    } else if (f == "--quiet") {
-      log::set_level(log::Level::Warn);
-    } else if (f == "--plain") {
-      out.plain = true;
-    } else if (!f.empty() && f[0] == '-') {
-      bad_flag(f, "unknown flag (see trc --help)");
-    } else if (out.scene.empty()) {
-      out.scene = f;
-    } else {
-      bad_flag(f, "unexpected argument");
-    }
-  }
-  if (out.scene.empty()) throw InputError("command line", "", "no scene given (see trc --help)");
-  return out;
-}
-
-bool is_gltf(const std::string& p) {
-  std::string ext = std::filesystem::path(p).extension().string();
-  return ext == ".gltf" || ext == ".glb";
-}
-
-Settings make_settings(const Args& args) {
-  Settings s = is_gltf(args.scene) ? Settings(all_settings(), args.scene)
-                                   : Settings::load(all_settings(), args.scene);
-  if (is_gltf(args.scene))
-    s.set("/scene", std::filesystem::path(args.scene).filename().string(), "command line");
-  for (const auto& [p, v] : args.sets)
-    if (p != "@spp") s.set_text(p, v, "command line");
-  for (const auto& [p, v] : args.sets) {
-    if (p != "@spp") continue;
-    std::string ptr;
-    for (const auto& e : integrator_entries())
-      if (e.name == s.get_string("/integrator")) ptr = e.spp_setting;
-    if (ptr.empty()) bad_flag("--spp", "integrator has no spp setting");
-    s.set_text(ptr, v, "command line");
-  }
-  return s;
-}
-
 int cmd_render(const std::vector<std::string>& a) {
-  Args args = parse_render_args(a, 1);
+  RenderArgs args = parse_render_args(a, 1);
   Settings settings = make_settings(args);
   Job job = Job::from(settings);
   Scene scene = load_gltf(job.scene);
@@ -164,7 +69,7 @@ int cmd_render(const std::vector<std::string>& a) {
 }
 
 int cmd_records(const std::vector<std::string>& a) {
-  Args args = parse_render_args(a, 1);
+  RenderArgs args = parse_render_args(a, 1);
   Settings settings = make_settings(args);
   if (settings.get_string("/integrator") != "trc" || settings.get_string("/trc/gradients") != "interpolated")
     throw InputError(settings.file(), "/integrator",
@@ -187,14 +92,7 @@ int cmd_compare(const std::vector<std::string>& a) {
   std::vector<std::string> pos;
   for (size_t i = 1; i < a.size(); ++i) {
     if (a[i] == "--frames" && i + 1 < a.size()) {
-      std::string v = a[++i];
-      size_t dash = v.find('-', 1);
-      try {
-        job.first = std::stoi(v);
-        job.last = dash == std::string::npos ? job.first : std::stoi(v.substr(dash + 1));
-      } catch (const std::exception&) {
-        bad_flag("--frames", "expected A-B or A, got '" + v + "'");
-      }
+      std::tie(job.first, job.last) = parse_frame_range("--frames", a[++i]);
     } else if (a[i] == "--out" && i + 1 < a.size()) {
       job.out = a[++i];
     } else if (!a[i].empty() && a[i][0] == '-') {
@@ -214,7 +112,7 @@ int cmd_compare(const std::vector<std::string>& a) {
 
 int cmd_info(const std::vector<std::string>& a) {
   if (a.size() != 2) throw InputError("command line", "", "usage: trc info SCENE");
-  Args args;
+  RenderArgs args;
   args.scene = a[1];
   Settings settings = make_settings(args);
   Job job = Job::from(settings);
@@ -268,6 +166,7 @@ int run_cli(const std::vector<std::string>& a) {
     if (a[0] == "records") return cmd_records(a);
     if (a[0] == "compare") return cmd_compare(a);
     if (a[0] == "info") return cmd_info(a);
+    if (a[0] == "farm") return cmd_farm(a);
     throw InputError("command line", a[0], "unknown command (see trc --help)");
   } catch (const InputError& e) {
     log::error(e.what());

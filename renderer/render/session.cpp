@@ -75,7 +75,6 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
   meta.has_camera = true;
   meta.world_to_camera = ctx.camera.world_to_camera();
   meta.world_to_ndc = ctx.camera.world_to_ndc();
-  write_exr(job_.frame_path(ctx.frame), film, meta, job_.half);
   if (job_.preview) {
     static const DisplayTransform display;
     std::vector<float> rgb(film.pixel_count() * 3);
@@ -87,6 +86,8 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
     display.apply(rgb, film.width, film.height);
     write_png(job_.preview_path(ctx.frame), rgb, film.width, film.height);
   }
+  // The EXR last: its existence marks the frame done (--resume, trc farm).
+  write_exr(job_.frame_path(ctx.frame), film, meta, job_.half);
 }
 
 int Session::run(Integrator& integrator, bool plain_progress) {
