@@ -12,9 +12,9 @@
 #include "integrators/temporal_cache.h"
 #include "renderer/cli/args.h"
 #include "renderer/cli/farm_cli.h"
-#include "renderer/core/parallel.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
+#include "renderer/core/parallel.h"
 #include "renderer/film/compare.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
@@ -32,6 +32,9 @@ usage:
   trc compare RESULT REFERENCE [--frames A-B] [--out DIR]
                                error and flicker of a sequence (or frame) against a reference;
                                heat maps, side-by-side images and DIR/summary.json
+  trc farm submit|status|check|cancel ...
+                               a shot on a Slurm farm: record job, shading array, final check
+                               (trc farm --help)
   trc --help                   this text, with every setting
 
 SCENE is a render-settings file (.json) or a glTF file (.gltf/.glb, with default settings).
@@ -71,7 +74,8 @@ int cmd_render(const std::vector<std::string>& a) {
 int cmd_records(const std::vector<std::string>& a) {
   RenderArgs args = parse_render_args(a, 1);
   Settings settings = make_settings(args);
-  if (settings.get_string("/integrator") != "trc" || settings.get_string("/trc/gradients") != "interpolated")
+  if (settings.get_string("/integrator") != "trc" ||
+      settings.get_string("/trc/gradients") != "interpolated")
     throw InputError(settings.file(), "/integrator",
                      "trc records needs the trc integrator with /trc/gradients = interpolated");
   Job job = Job::from(settings);
@@ -80,10 +84,11 @@ int cmd_records(const std::vector<std::string>& a) {
   TemporalCacheIntegrator trc(ic_params(settings), tp);
   Session session(scene, job, settings);
   ThreadLimit limit(job.threads);
-  log::info("record pass over frames " + std::to_string(job.frame_start) + "-" + std::to_string(job.frame_end) +
-            " of " + job.scene);
+  log::info("record pass over frames " + std::to_string(job.frame_start) + "-" +
+            std::to_string(job.frame_end) + " of " + job.scene);
   trc.record_pass(job.frame_start, job.frame_end, [&](int f) { return session.frame(f); });
-  log::info("wrote " + std::to_string(trc.versions().size()) + " record versions to " + tp.cache_out);
+  log::info("wrote " + std::to_string(trc.versions().size()) + " record versions to " +
+            tp.cache_out);
   return 0;
 }
 
@@ -101,7 +106,9 @@ int cmd_compare(const std::vector<std::string>& a) {
       pos.push_back(a[i]);
     }
   }
-  if (pos.size() != 2) throw InputError("command line", "", "usage: trc compare RESULT REFERENCE [--frames A-B] [--out DIR]");
+  if (pos.size() != 2)
+    throw InputError("command line", "",
+                     "usage: trc compare RESULT REFERENCE [--frames A-B] [--out DIR]");
   job.result = pos[0];
   job.reference = pos[1];
   nlohmann::json s = compare_sequences(job);
@@ -118,13 +125,15 @@ int cmd_info(const std::vector<std::string>& a) {
   Job job = Job::from(settings);
   Scene scene = load_gltf(job.scene);
   std::printf("scene       %s\n", scene.file.c_str());
-  std::printf("meshes      %zu primitives, %zu instances\n", scene.meshes.size(), scene.instances.size());
-  std::printf("triangles   %zu (%zu emissive)\n", scene.triangle_count(), scene.emissive_triangle_count());
+  std::printf("meshes      %zu primitives, %zu instances\n", scene.meshes.size(),
+              scene.instances.size());
+  std::printf("triangles   %zu (%zu emissive)\n", scene.triangle_count(),
+              scene.emissive_triangle_count());
   std::printf("materials   %zu\n", scene.materials.size() - 1);  // the default is not the file's
   for (size_t i = 0; i + 1 < scene.materials.size(); ++i) {
     const Material& m = scene.materials[i];
-    std::printf("  %-18s kd (%.3g %.3g %.3g) ks (%.3g %.3g %.3g) e %.3g%s%s\n", m.name.c_str(), m.kd.x,
-                m.kd.y, m.kd.z, m.ks.x, m.ks.y, m.ks.z, m.exponent,
+    std::printf("  %-18s kd (%.3g %.3g %.3g) ks (%.3g %.3g %.3g) e %.3g%s%s\n", m.name.c_str(),
+                m.kd.x, m.kd.y, m.kd.z, m.ks.x, m.ks.y, m.ks.z, m.exponent,
                 m.is_emissive() ? " emissive" : "", m.base_color_texture >= 0 ? " textured" : "");
   }
   std::printf("lights      %zu punctual\n", scene.lights.size());

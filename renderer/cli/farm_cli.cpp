@@ -531,9 +531,9 @@ int farm_check(const std::vector<std::string>& a) {
     png = png.substr(0, png.size() - 4) + ".png";  // as Job::preview_path
     std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(job.fps) +
                       " -start_number " + std::to_string(job.first) + " -i " + shell_quote(png) +
-                      " -frames:v " + std::to_string(job.last - job.first + 1) +
-                      " -vf pad=ceil(iw/2)*2:ceil(ih/2)*2 -c:v libx264 -pix_fmt yuv420p -f mp4 " +
-                      shell_quote(tmp);
+                      " -frames:v " + std::to_string(job.last - job.first + 1) + " -vf " +
+                      shell_quote("pad=ceil(iw/2)*2:ceil(ih/2)*2") +  // yuv420p needs even sizes
+                      " -c:v libx264 -pix_fmt yuv420p -f mp4 " + shell_quote(tmp) + " < /dev/null";
     if (std::system(cmd.c_str()) == 0) {
       publish_file(tmp, job.dir + "/preview.mp4");
       preview_note = "preview.mp4";

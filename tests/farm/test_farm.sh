@@ -35,6 +35,10 @@ if [ $rc -ne 0 ]; then
   exit $rc
 fi
 eval "$conf"
+# The final job encodes the previews with ffmpeg where it is installed.
+if ! command -v ffmpeg >/dev/null && [ "$(id -u)" = 0 ]; then
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q ffmpeg >"$WORK/ffmpeg_install.log" 2>&1 || true
+fi
 
 cd "$WORK"
 SCENE=$SRC/scenes/cube_in_a_box/cube_in_a_box.trc.json
@@ -96,6 +100,13 @@ same_pixels $FRAMES
 "$TRC" farm check "$WORK/farm" 2>/dev/null || fail "trc farm check fails on a complete job"
 grep -q "\"frames_done\": $NFRAMES" "$WORK/farm/report.json" || fail "report: $(cat "$WORK/farm/report.json")"
 grep -q "<table" "$WORK/farm/report.html" || fail "no report table"
+if command -v ffmpeg >/dev/null; then
+  n=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$WORK/farm/preview.mp4")
+  [ "$n" = $NFRAMES ] || fail "preview.mp4 has $n frames, not $NFRAMES"
+  grep -q '<video src="preview.mp4"' "$WORK/farm/report.html" || fail "the report does not show the preview"
+else
+  grep -q "ffmpeg not found" "$WORK/farm/report.json" || fail "the report does not say ffmpeg is missing"
+fi
 "$TRC" farm status "$WORK/farm" | grep -q "frames    $NFRAMES of $NFRAMES on disk" || fail "status after completion"
 
 # --- 3: a truncated cache file, two frames lost ---
