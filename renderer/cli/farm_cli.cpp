@@ -352,7 +352,12 @@ std::vector<TaskView> task_views(const FarmJob& job, const json& sub) {
   std::vector<std::string> ids;
   for (const char* stage : {"record", "shade", "final"})
     if (sub.contains(stage) && sub[stage].contains("job")) ids.push_back(sub[stage]["job"]);
-  auto queued = slurm::queue(ids);
+  std::vector<slurm::QueuedTask> queued;
+  try {
+    queued = slurm::queue(ids);
+  } catch (const std::exception& e) {  // the frames on disk still tell most of it
+    log::warn(std::string("Slurm's queue is not readable here: ") + e.what());
+  }
   auto in_queue = [&](const std::string& stage, int task) -> const slurm::QueuedTask* {
     if (!sub.contains(stage) || !sub[stage].contains("job")) return nullptr;
     for (const auto& q : queued)
