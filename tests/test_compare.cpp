@@ -94,6 +94,10 @@ TEST(Compare, RefusesBadInputWithoutWriting) {
   write_frame(dir + "/a.0002.exr", 6, 4, 0.5f, 0.2f);
   write_frame(dir + "/small.exr", 3, 2, 0.5f, 0.2f);
   std::ofstream(dir + "/broken.exr") << "not an exr";
+  // A NaN pixel (trc never writes one; another renderer might): made with oiiotool.
+  ASSERT_EQ(std::system(("oiiotool " + dir + "/b.0001.exr --ch R,G,B --mulc nan -d float -o " + dir +
+                         "/nan.0001.exr > /dev/null 2>&1").c_str()),
+            0);
   struct Case {
     std::string args, where;
   };
@@ -101,6 +105,8 @@ TEST(Compare, RefusesBadInputWithoutWriting) {
       {dir + "/a.####.exr " + dir + "/b.####.exr --frames 1-2", "b.0002.exr"},  // missing on one side
       {dir + "/a.0001.exr " + dir + "/small.exr", "differs from the reference"},
       {dir + "/broken.exr " + dir + "/b.0001.exr", "broken.exr"},
+      {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "nan.0001.exr"},  // names the file
+      {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "is not finite"},
   };
   for (const Case& c : cases) {
     std::string out = dir + "/out";
