@@ -39,5 +39,10 @@ target_link_libraries(trc_renderer
 add_library(trc_farm STATIC farm/farm_job.cpp farm/slurm.cpp)
 target_link_libraries(trc_farm PUBLIC trc_renderer)
 
-add_executable(trc cli/main.cpp cli/cli.cpp cli/args.cpp cli/farm_cli.cpp)
-target_link_libraries(trc PRIVATE trc_integrators trc_farm trc_renderer)
+# The bench: jobs against references, the paper's tables, the HTML report.
+# It runs the integrators, so it sits above them.
+add_library(trc_bench STATIC bench/bench.cpp bench/estimate_error.cpp bench/report.cpp bench/svg_plot.cpp)
+target_link_libraries(trc_bench PUBLIC trc_integrators trc_renderer)
+
+add_executable(trc cli/main.cpp cli/cli.cpp cli/args.cpp cli/farm_cli.cpp cli/bench_cli.cpp)
+target_link_libraries(trc PRIVATE trc_bench trc_integrators trc_farm trc_renderer)

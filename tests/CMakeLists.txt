@@ -36,3 +36,10 @@ gtest_discover_tests(trc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_test(NAME farm.slurm_cluster
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/test_farm.sh $<TARGET_FILE:trc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(farm.slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# trc bench end to end on a tiny size, and its HTML report checked in headless
+# Chromium (installed by the script when missing; exit 77 = skipped, never
+# under CI=true).
+add_test(NAME bench.report_in_chromium
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.sh $<TARGET_FILE:trc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench.report_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -16,7 +16,9 @@ using namespace trc::test;
 namespace fs = std::filesystem;
 
 namespace {
-std::vector<Color> image(float v, size_t n = 16) { return std::vector<Color>(n, Color(v)); }
+std::vector<Color> image(float v, size_t n = 16) {
+  return std::vector<Color>(n, Color(v));
+}
 
 void write_frame(const std::string& path, int w, int h, float beauty, float indirect) {
   Film f(w, h);
@@ -69,7 +71,8 @@ TEST(Compare, SequenceSummaryAndImages) {
     write_frame(pattern_path(dir + "/res.####.exr", f), 6, 4, 0.6f, 0.3f + 0.01f * float(f));
     write_frame(pattern_path(dir + "/ref.####.exr", f), 6, 4, 0.5f, 0.3f);
   }
-  ASSERT_EQ(run("compare " + dir + "/res.####.exr " + dir + "/ref.####.exr --frames 3-5 --out " + dir + "/cmp",
+  ASSERT_EQ(run("compare " + dir + "/res.####.exr " + dir + "/ref.####.exr --frames 3-5 --out " +
+                    dir + "/cmp",
                 dir + "/log.txt"),
             0)
       << slurp(dir + "/log.txt");
@@ -95,14 +98,16 @@ TEST(Compare, RefusesBadInputWithoutWriting) {
   write_frame(dir + "/small.exr", 3, 2, 0.5f, 0.2f);
   std::ofstream(dir + "/broken.exr") << "not an exr";
   // A NaN pixel (trc never writes one; another renderer might): made with oiiotool.
-  ASSERT_EQ(std::system(("oiiotool " + dir + "/b.0001.exr --ch R,G,B --mulc nan -d float -o " + dir +
-                         "/nan.0001.exr > /dev/null 2>&1").c_str()),
+  ASSERT_EQ(std::system(("oiiotool " + dir + "/b.0001.exr --ch R,G,B --mulc nan -d float -o " +
+                         dir + "/nan.0001.exr > /dev/null 2>&1")
+                            .c_str()),
             0);
   struct Case {
     std::string args, where;
   };
   std::vector<Case> cases = {
-      {dir + "/a.####.exr " + dir + "/b.####.exr --frames 1-2", "b.0002.exr"},  // missing on one side
+      {dir + "/a.####.exr " + dir + "/b.####.exr --frames 1-2",
+       "b.0002.exr"},  // missing on one side
       {dir + "/a.0001.exr " + dir + "/small.exr", "differs from the reference"},
       {dir + "/broken.exr " + dir + "/b.0001.exr", "broken.exr"},
       {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "nan.0001.exr"},  // names the file

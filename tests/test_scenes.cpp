@@ -40,20 +40,18 @@ TEST(Scenes, GeneratorIsDeterministicAndMatchesCommittedFiles) {
   for (const char* name : {"cube_in_a_box", "furnace", "glossy_box", "moving_light"})
     for (const char* ext : {".gltf", ".bin", ".trc.json"}) {
       std::string rel = std::string(name) + "/" + name + ext;
-      EXPECT_EQ(slurp(dir + "/" + rel), slurp(kSrc + "/scenes/" + rel)) << rel << " differs from the generator's output";
+      EXPECT_EQ(slurp(dir + "/" + rel), slurp(kSrc + "/scenes/" + rel))
+          << rel << " differs from the generator's output";
     }
 }
 
 namespace {
 // The paper's larger scenes are generated, not committed: load the generator's output.
 Scene generated(const std::string& name) {
-  static const std::string dir = [] {
-    std::string d = temp_dir("gen_load");
-    std::string cmd = "/usr/bin/python3 " + kSrc + "/tools/gen_scenes.py --out " + d +
-                      " moving_light flying_kite japanese_interior spheres";
-    EXPECT_EQ(std::system(cmd.c_str()), 0);
-    return d;
-  }();
+  // A folder per scene: ctest runs these tests in parallel processes.
+  std::string dir = temp_dir("gen_load_" + name);
+  std::string cmd = "/usr/bin/python3 " + kSrc + "/tools/gen_scenes.py --out " + dir + " " + name;
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
   return load_gltf(dir + "/" + name + "/" + name + ".gltf");
 }
 size_t animated_instances(const Scene& s) {
@@ -90,7 +88,7 @@ TEST(Scenes, JapaneseInteriorHoldsWhatItClaims) {
   Scene s = generated("japanese_interior");
   EXPECT_EQ(s.triangle_count(), 199738u);
   EXPECT_EQ(s.emissive_triangle_count(), 2210u);
-  EXPECT_EQ(glossy_materials(s), 3u);  // polished wood, lacquer, glaze
+  EXPECT_EQ(glossy_materials(s), 3u);    // polished wood, lacquer, glaze
   EXPECT_EQ(animated_instances(s), 5u);  // the lantern and four bowls
   EXPECT_FLOAT_EQ(s.anim_end, 30.f);
 }

@@ -8,6 +8,7 @@
 #include "integrators/irradiance_cache.h"
 #include "integrators/path.h"
 #include "integrators/temporal_cache.h"
+#include "renderer/bench/estimate_error.h"
 #include "renderer/core/error.h"
 #include "renderer/film/metrics.h"
 #include "tools/bench_common.h"
@@ -20,19 +21,6 @@ std::vector<std::vector<Color>> indirect(const Run& r) {
   std::vector<std::vector<Color>> out;
   for (const Film& f : r.films) out.push_back(f.indirect);
   return out;
-}
-struct Summary {
-  double min = 0, max = 0, mean = 0, median = 0;
-};
-Summary summarize(std::vector<double> v) {
-  Summary s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  s.min = v.front();
-  s.max = v.back();
-  for (double x : v) s.mean += x / double(v.size());
-  s.median = v[v.size() / 2];
-  return s;
 }
 }  // namespace
 
@@ -97,48 +85,11 @@ int main(int argc, char** argv) {
 
     // E(t+1): each record of a trc run, estimated by reprojection, against a fresh
     // gather at t+1 on the same samples; "constant" takes E(t+1) = E(t).
-    Settings s = b.base;
-    s.set("/trc/gradients", "extrapolated", "bench");
-    TemporalCacheIntegrator trc(ic_params(s), trc_params(s, Job::from(s)));
-    std::vector<double> with, without, truths;
-    double est_seconds = 0, rec_seconds = 0;
-    int estimated = 0, created = 0;
-    for (int f = first; f < first + count - 1; ++f) {
-      FrameContext c0 = b.session().frame(f);
-      double t0 = now();
-      trc.prepare_frame(c0);
-      std::vector<TemporalCacheIntegrator::Life> lives = trc.lives();
-      rec_seconds += now() - t0;
-      FrameContext c1 = b.session().frame(f + 1);
-      for (const auto& l : lives) {
-        if (l.born != f || l.hits.hit_instance.empty()) continue;
-        ++created;
-        double te = now();
-        HemisphereIntegral est = trc.estimate_next(c1, l.base, l.ng, l.hits, l.key);
-        est_seconds += now() - te;
-        ++estimated;
-        HemisphereIntegral truth = integrate_hemisphere(trc.gather_restated(c1, l.base.p, l.base.n, l.ng, l.key));
-        HemisphereIntegral before = integrate_hemisphere(l.hits);
-        double t = luminance(truth.E);
-        truths.push_back(t);
-        with.push_back(std::abs(luminance(est.E) - t));
-        without.push_back(std::abs(luminance(before.E) - t));
-      }
-      b.session().frame(f);  // back to f: the next prepare_frame continues the sequence
-      Film film(w, h);
-      FrameStats st;
-      trc.render_frame(c0, film, st, [](double) {});  // coverage for the next frame's decisions
-    }
-    // Relative to each record's true E(t+1), floored at 5 % of the median (dark
-    // records would otherwise dominate with meaningless ratios).
-    std::vector<double> sorted = truths;
-    std::sort(sorted.begin(), sorted.end());
-    double floor = sorted.empty() ? 1 : 0.05 * sorted[sorted.size() / 2];
-    for (size_t i = 0; i < with.size(); ++i) {
-      with[i] /= std::max(truths[i], floor);
-      without[i] /= std::max(truths[i], floor);
-    }
-    Summary sw = summarize(with), so = summarize(without);
+    EstimateErrors ee = estimate_errors(b.base, b.session(), first, count);
+    std::vector<double>& with = ee.reprojection;
+    double est_seconds = ee.estimate_seconds, rec_seconds = ee.record_seconds;
+    int estimated = ee.estimated, created = ee.created;
+    ErrorSummary sw = summarize(with), so = summarize(ee.constant);
     std::printf("\nE(t+1) estimate, %zu records: error of luminance relative to the true E(t+1)\n\n", with.size());
     std::printf("| estimate | min | max | mean | median |\n|---|---|---|---|---|\n");
     std::printf("| reprojection | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * sw.min, 100 * sw.max, 100 * sw.mean,

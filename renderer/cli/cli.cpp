@@ -11,6 +11,7 @@
 #include "integrators/registry.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/cli/args.h"
+#include "renderer/cli/bench_cli.h"
 #include "renderer/cli/farm_cli.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
@@ -32,6 +33,11 @@ usage:
   trc compare RESULT REFERENCE [--frames A-B] [--out DIR]
                                error and flicker of a sequence (or frame) against a reference;
                                heat maps, side-by-side images and DIR/summary.json
+  trc bench [quick|full] [--out DIR] [--refs DIR] [--scenes a,b] [--resolution WxH] [--frames N]
+                               the paper's tables for our scenes against path-traced references
+                               (kept in --refs), a markdown summary, DIR/summary.json and a
+                               self-contained DIR/report.html
+  trc report DIR               rewrite DIR/report.html from DIR/summary.json
   trc farm submit|status|check|cancel ...
                                a shot on a Slurm farm: record job, shading array, final check
                                (trc farm --help)
@@ -176,6 +182,8 @@ int run_cli(const std::vector<std::string>& a) {
     if (a[0] == "compare") return cmd_compare(a);
     if (a[0] == "info") return cmd_info(a);
     if (a[0] == "farm") return cmd_farm(a);
+    if (a[0] == "bench") return cmd_bench(a);
+    if (a[0] == "report") return cmd_report(a);
     throw InputError("command line", a[0], "unknown command (see trc --help)");
   } catch (const InputError& e) {
     log::error(e.what());

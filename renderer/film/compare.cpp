@@ -28,7 +28,8 @@ Images load(const std::string& path, int frame) {
   f.height = img.height;
   int r = img.channel("R"), g = img.channel("G"), b = img.channel("B");
   if (r < 0 || g < 0 || b < 0) throw InputError(path, where, "has no R, G, B channels");
-  int ir = img.channel("indirect.R"), ig = img.channel("indirect.G"), ib = img.channel("indirect.B");
+  int ir = img.channel("indirect.R"), ig = img.channel("indirect.G"),
+      ib = img.channel("indirect.B");
   size_t n = size_t(img.width) * size_t(img.height);
   f.beauty.resize(n);
   if (ir >= 0 && ig >= 0 && ib >= 0) f.indirect.resize(n);
@@ -36,18 +37,23 @@ Images load(const std::string& path, int frame) {
     for (int x = 0; x < img.width; ++x) {
       size_t i = size_t(y) * size_t(img.width) + size_t(x);
       f.beauty[i] = Color(img.at(x, y, r), img.at(x, y, g), img.at(x, y, b));
-      if (!f.indirect.empty()) f.indirect[i] = Color(img.at(x, y, ir), img.at(x, y, ig), img.at(x, y, ib));
+      if (!f.indirect.empty())
+        f.indirect[i] = Color(img.at(x, y, ir), img.at(x, y, ig), img.at(x, y, ib));
       const Color& c = f.beauty[i];
       const Color d = f.indirect.empty() ? Color(0) : f.indirect[i];
       if (!std::isfinite(c.x + c.y + c.z + d.x + d.y + d.z))
-        throw InputError(path, where, "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") is not finite");
+        throw InputError(
+            path, where,
+            "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") is not finite");
     }
   return f;
 }
 
 nlohmann::json metrics_of(const std::vector<Color>& x, const std::vector<Color>& r) {
   double rmse = metrics::rmse(x, r), mean = metrics::mean(r);
-  return {{"rmse", rmse}, {"relative_rmse", mean > 0 ? rmse / mean : 0.0}, {"relmse", metrics::rel_mse(x, r)},
+  return {{"rmse", rmse},
+          {"relative_rmse", mean > 0 ? rmse / mean : 0.0},
+          {"relmse", metrics::rel_mse(x, r)},
           {"reference_mean", mean}};
 }
 
@@ -77,7 +83,8 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }  // namespace
 
 nlohmann::json compare_sequences(const CompareJob& job) {
-  bool seq = job.result.find('#') != std::string::npos || job.reference.find('#') != std::string::npos;
+  bool seq =
+      job.result.find('#') != std::string::npos || job.reference.find('#') != std::string::npos;
   int first = seq ? job.first : 0, last = seq ? job.last : 0;
   if (last < first) throw InputError("command line", "--frames", "empty frame range");
   // Every file first: a missing frame on either side is named before anything is read or written.
@@ -101,12 +108,14 @@ nlohmann::json compare_sequences(const CompareJob& job) {
                            " differs from the reference's " + std::to_string(r.width) + "x" +
                            std::to_string(r.height) + " (" + pf + ")");
     if (!xs.empty() && (x.width != xs[0].width || x.height != xs[0].height))
-      throw InputError(pr, "frame " + std::to_string(f), "resolution differs from the sequence's first frame");
+      throw InputError(pr, "frame " + std::to_string(f),
+                       "resolution differs from the sequence's first frame");
     xs.push_back(std::move(x));
     rs.push_back(std::move(r));
   }
   bool indirect = true;
-  for (size_t i = 0; i < xs.size(); ++i) indirect = indirect && !xs[i].indirect.empty() && !rs[i].indirect.empty();
+  for (size_t i = 0; i < xs.size(); ++i)
+    indirect = indirect && !xs[i].indirect.empty() && !rs[i].indirect.empty();
 
   nlohmann::json summary;
   summary["result"] = job.result;
@@ -124,6 +133,13 @@ nlohmann::json compare_sequences(const CompareJob& job) {
       m["indirect"] = metrics_of(xs[i].indirect, rs[i].indirect);
       overall_indirect += m["indirect"]["rmse"].get<double>() / double(xs.size());
     }
+    if (i > 0) {  // flicker of this frame pair alone: error over time
+      m["beauty"]["flicker"] =
+          metrics::flicker({xs[i - 1].beauty, xs[i].beauty}, {rs[i - 1].beauty, rs[i].beauty});
+      if (indirect)
+        m["indirect"]["flicker"] = metrics::flicker({xs[i - 1].indirect, xs[i].indirect},
+                                                    {rs[i - 1].indirect, rs[i].indirect});
+    }
     per.push_back(m);
     xb.push_back(xs[i].beauty);
     rb.push_back(rs[i].beauty);
@@ -131,7 +147,9 @@ nlohmann::json compare_sequences(const CompareJob& job) {
   }
   summary["per_frame"] = per;
   summary["overall"]["beauty"] = {{"rmse", overall_rmse}, {"flicker", metrics::flicker(xb, rb)}};
-  if (indirect) summary["overall"]["indirect"] = {{"rmse", overall_indirect}, {"flicker", metrics::flicker(xi, ri)}};
+  if (indirect)
+    summary["overall"]["indirect"] = {{"rmse", overall_indirect},
+                                      {"flicker", metrics::flicker(xi, ri)}};
 
   if (!job.out.empty()) {
     fs::create_directories(job.out);
@@ -147,7 +165,8 @@ nlohmann::json compare_sequences(const CompareJob& job) {
       std::vector<float> side(size_t(3 * w) * size_t(h) * 3);
       std::vector<float> a(size_t(w) * size_t(h) * 3), b(a.size());
       for (size_t p = 0; p < xs[i].beauty.size(); ++p)
-        for (int c = 0; c < 3; ++c) a[3 * p + size_t(c)] = xs[i].beauty[p][c], b[3 * p + size_t(c)] = rs[i].beauty[p][c];
+        for (int c = 0; c < 3; ++c)
+          a[3 * p + size_t(c)] = xs[i].beauty[p][c], b[3 * p + size_t(c)] = rs[i].beauty[p][c];
       display.apply(a, w, h);
       display.apply(b, w, h);
       for (int y = 0; y < h; ++y)

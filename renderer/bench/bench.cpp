@@ -1,0 +1,515 @@
+#include "renderer/bench/bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "cache/cache_file.h"
+#include "integrators/registry.h"
+#include "renderer/bench/estimate_error.h"
+#include "renderer/core/error.h"
+#include "renderer/core/log.h"
+#include "renderer/core/parallel.h"
+#include "renderer/film/compare.h"
+#include "renderer/film/image_io.h"
+#include "renderer/render/session.h"
+#include "renderer/scene/gltf_loader.h"
+
+namespace trc {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::vector<BenchScene> paper_scenes() {
+  // Windows of each shot where something happens; the paper's delta_max.
+  return {{"cube_in_a_box", 40, 20},
+          {"moving_light", 40, 20},
+          {"flying_kite", 150, 20},
+          {"japanese_interior", 300, 20},
+          {"spheres", 40, 5}};
+}
+
+using Sets = std::vector<std::pair<std::string, json>>;
+
+struct Run {
+  std::string label, kind;      // kind: ic, trc, path
+  std::string pattern;          // frames
+  double seconds = 0;           // wall, whole job (trc: record pass included)
+  json stats = json::object();  // per-frame means of the integrator's numbers
+  json compare;                 // trc compare's summary against the reference
+};
+
+// One job: the scene's settings with `sets`, frames written to `pattern`.
+Run run_job(const std::string& scene_file, const Sets& sets, const std::string& pattern,
+            bool resume, int threads) {
+  Settings s = Settings::load(all_settings(), scene_file);
+  for (const auto& [p, v] : sets) s.set(p, v, "bench");
+  s.set("/output/path", pattern, "bench");
+  s.set("/output/preview", false, "bench");
+  s.set("/output/resume", resume, "bench");
+  s.set("/threads", threads, "bench");
+  Job job = Job::from(s);
+  Scene scene = load_gltf(job.scene);
+  auto integrator = create_integrator(s);
+  Session session(scene, job, s);
+  Run r;
+  r.pattern = pattern;
+  double t0 = now();
+  session.run(*integrator, true);
+  r.seconds = now() - t0;
+  // The integrator's per-frame numbers, from the frames' metadata.
+  std::map<std::string, double> sum;
+  int n = 0;
+  for (int f = job.frame_start; f <= job.frame_end; ++f, ++n) {
+    ImageData d = read_image(pattern_path(pattern, f));
+    for (const auto& [k, v] : d.attributes)
+      if (k.rfind("trc/", 0) == 0) try {
+          sum[k.substr(4)] += std::stod(v);
+        } catch (const std::exception&) {
+        }
+  }
+  for (const auto& [k, v] : sum) r.stats[k] = v / std::max(1, n);
+  return r;
+}
+
+std::string hex(uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+// A reference's folder name: what its pixels depend on.
+std::string reference_key(const std::string& scene_file, const Settings& s, int first, int last,
+                          int w, int h, int spp) {
+  Job job = Job::from(s);
+  std::string text = hex(file_hash(scene_file)) + hex(file_hash(job.scene)) + " " +
+                     std::to_string(first) + "-" + std::to_string(last) + " " + std::to_string(w) +
+                     "x" + std::to_string(h) + " spp " + std::to_string(spp) + " bounces " +
+                     s.at("/path/max_bounces").dump() + " seed " + s.at("/seed").dump();
+  uint64_t hsh = 1469598103934665603ull;
+  for (unsigned char c : text) hsh = (hsh ^ c) * 1099511628211ull;
+  return hex(hsh);
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::string tmp = temporary_name(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw RenderError("cannot write " + tmp);
+  }
+  publish_file(tmp, path);
+}
+
+// The Pareto front of (x, y), lower better in both.
+std::vector<bool> pareto(const std::vector<std::pair<double, double>>& p) {
+  std::vector<bool> front(p.size(), true);
+  for (size_t i = 0; i < p.size(); ++i)
+    for (size_t j = 0; j < p.size(); ++j)
+      if (j != i && p[j].first <= p[i].first && p[j].second <= p[i].second &&
+          (p[j].first < p[i].first || p[j].second < p[i].second))
+        front[i] = false;
+  return front;
+}
+
+// The lifespan AOV of a trc frame as a PNG (its colours are already display values).
+bool lifespan_png(const std::string& exr, const std::string& png) {
+  ImageData d = read_image(exr);
+  int r = d.channel("lifespan.R"), g = d.channel("lifespan.G"), b = d.channel("lifespan.B");
+  if (r < 0 || g < 0 || b < 0) return false;
+  std::vector<float> rgb(size_t(d.width) * size_t(d.height) * 3);
+  for (int y = 0; y < d.height; ++y)
+    for (int x = 0; x < d.width; ++x) {
+      size_t i = (size_t(y) * size_t(d.width) + size_t(x)) * 3;
+      rgb[i] = d.at(x, y, r);
+      rgb[i + 1] = d.at(x, y, g);
+      rgb[i + 2] = d.at(x, y, b);
+    }
+  write_png(png, rgb, d.width, d.height);
+  return true;
+}
+
+std::string printf_pattern(const std::string& dir, const std::string& stem) {
+  return dir + "/" + stem + ".%04d.png";
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+}  // namespace
+
+std::string markdown_tables(const json& s) {
+  std::string o;
+  char b[512];
+  o += "Table 2 (wall seconds on this machine; the paper's in its own columns)\n\n"
+       "| scene | triangles | per-frame s | temporal s | speedup | records per-frame | records "
+       "temporal | "
+       "RMSE per-frame | RMSE temporal | RMSE indirect per-frame | RMSE indirect temporal | "
+       "flicker per-frame | "
+       "flicker temporal | paper per-frame s | paper temporal s | paper speedup |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, r] : s["table2"].items()) {
+    const json& pp = r["paper"];
+    std::snprintf(b, sizeof b,
+                  "| %s | %d | %.2f | %.2f | %.2f | %.0f | %.0f | %.4f | %.4f | %.4f | %.4f | %.4f "
+                  "| %.4f | %s | %s | %s |\n",
+                  name.c_str(), r["triangles"].get<int>(), r["per_frame_s"].get<double>(),
+                  r["temporal_s"].get<double>(), r["speedup"].get<double>(),
+                  r["records_per_frame"].get<double>(), r["records_temporal"].get<double>(),
+                  r["rmse_per_frame"].get<double>(), r["rmse_temporal"].get<double>(),
+                  r["rmse_indirect_per_frame"].get<double>(),
+                  r["rmse_indirect_temporal"].get<double>(), r["flicker_per_frame"].get<double>(),
+                  r["flicker_temporal"].get<double>(),
+                  pp.empty() ? "" : pp["per_frame_s"].dump().c_str(),
+                  pp.empty() ? "" : pp["temporal_s"].dump().c_str(),
+                  pp.empty() ? "" : pp["speedup"].dump().c_str());
+    o += b;
+  }
+  if (s.contains("speed_error")) {
+    o += "\nSpeed against error (" + s["speed_error"]["scene"].get<std::string>() +
+         ")\n\n| run | s per frame | RMSE | RMSE indirect | flicker | Pareto (RMSE) | Pareto (RMSE "
+         "indirect) | "
+         "Pareto (flicker) |\n|---|---|---|---|---|---|---|---|\n";
+    for (const json& p : s["speed_error"]["points"]) {
+      std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.4f | %s | %s | %s |\n",
+                    p["label"].get<std::string>().c_str(), p["seconds_per_frame"].get<double>(),
+                    p["rmse"].get<double>(), p["rmse_indirect"].get<double>(),
+                    p["flicker"].get<double>(), p["pareto_rmse"].get<bool>() ? "yes" : "",
+                    p["pareto_rmse_indirect"].get<bool>() ? "yes" : "",
+                    p["pareto_flicker"].get<bool>() ? "yes" : "");
+      o += b;
+    }
+  }
+  if (s.contains("estimate")) {
+    const json& e = s["estimate"];
+    o += "\nE(t+1) estimate error, " + e["records"].dump() + " records of " +
+         e["scene"].get<std::string>() +
+         "\n\n| estimate | min | max | mean | median |\n|---|---|---|---|---|\n";
+    for (const char* m : {"reprojection", "constant"}) {
+      std::snprintf(b, sizeof b, "| %s | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", m,
+                    100 * e[m]["min"].get<double>(), 100 * e[m]["max"].get<double>(),
+                    100 * e[m]["mean"].get<double>(), 100 * e[m]["median"].get<double>());
+      o += b;
+    }
+  }
+  return o;
+}
+
+json paper_table2() {
+  return {{"cube_in_a_box",
+           {{"polygons", "24"},
+            {"frames", 400},
+            {"per_frame_s", 2048},
+            {"temporal_s", 269},
+            {"speedup", 7.62}}},
+          {"moving_light",
+           {{"polygons", "24"},
+            {"frames", 400},
+            {"per_frame_s", 2518},
+            {"temporal_s", 2650},
+            {"speedup", 0.95}}},
+          {"flying_kite",
+           {{"polygons", "28K"},
+            {"frames", 300},
+            {"per_frame_s", 5109},
+            {"temporal_s", 783},
+            {"speedup", 6.52}}},
+          {"japanese_interior",
+           {{"polygons", "200K"},
+            {"frames", 750},
+            {"per_frame_s", 13737},
+            {"temporal_s", 7152},
+            {"speedup", 1.9}}},
+          {"spheres",
+           {{"polygons", "64K"},
+            {"frames", 200},
+            {"per_frame_s", 3189},
+            {"temporal_s", 753},
+            {"speedup", 4.24}}}};
+}
+
+BenchPreset bench_preset(const std::string& name) {
+  BenchPreset p;
+  p.name = name;
+  p.scenes = paper_scenes();
+  p.sweep_scene = "cube_in_a_box";
+  if (name == "quick") {
+    p.width = 64, p.height = 48, p.frames = 8, p.ref_spp = 256, p.a = 0.3f, p.hemisphere = 16;
+    p.path_spp = {4, 16, 64};
+    p.ic_a = {0.15f};
+    p.trc_at = {{0.1f, 20}, {0.05f, 5}};
+  } else if (name == "full") {
+    p.width = 320, p.height = 240, p.frames = 40, p.ref_spp = 1024, p.a = 0.2f, p.hemisphere = 32;
+    p.path_spp = {16, 64, 256};
+    p.ic_a = {0.1f, 0.4f};
+    p.trc_at = {{0.02f, 20}, {0.1f, 20}, {0.05f, 5}};
+  } else {
+    throw InputError("command line", "--preset",
+                     "unknown bench preset '" + name + "' (quick, full)");
+  }
+  return p;
+}
+
+json run_bench(const BenchOptions& o) {
+  BenchPreset p = bench_preset(o.preset);
+  if (o.width > 0) p.width = o.width, p.height = o.height;
+  if (o.frames > 0) p.frames = o.frames;
+  std::vector<BenchScene> scenes;
+  for (const BenchScene& s : p.scenes)
+    if (o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end())
+      scenes.push_back(s);
+  for (const std::string& n : o.only)
+    if (std::none_of(p.scenes.begin(), p.scenes.end(),
+                     [&](const BenchScene& s) { return s.name == n; }))
+      throw InputError("command line", "--scenes",
+                       "no bench scene '" + n +
+                           "' (cube_in_a_box, moving_light, "
+                           "flying_kite, japanese_interior, spheres)");
+  auto scene_file = [&](const std::string& n) {
+    return o.scenes_dir + "/" + n + "/" + n + ".trc.json";
+  };
+  for (const BenchScene& s : scenes)
+    if (!fs::exists(scene_file(s.name)))
+      throw InputError(
+          scene_file(s.name), "",
+          "scene not found: generate it with /usr/bin/python3 tools/gen_scenes.py " + s.name);
+  bool sweep = std::any_of(scenes.begin(), scenes.end(),
+                           [&](const BenchScene& s) { return s.name == p.sweep_scene; });
+  bool ffmpeg = std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
+
+  json summary;
+  summary["preset"] = {{"name", p.name},
+                       {"resolution", {p.width, p.height}},
+                       {"frames", p.frames},
+                       {"reference_spp", p.ref_spp},
+                       {"a", p.a},
+                       {"a_t", p.a_t},
+                       {"hemisphere", p.hemisphere}};
+  summary["table2"] = json::object();
+  summary["over_time"] = json::object();
+  summary["images"] = json::object();
+  summary["references"] = json::object();
+  summary["ffmpeg"] = ffmpeg;
+  json paper = paper_table2();
+  auto log_level = log::level();
+
+  for (const BenchScene& bs : scenes) {
+    std::string file = scene_file(bs.name);
+    int first = bs.first, last = bs.first + p.frames - 1;
+    Sets common = {{"/resolution", {p.width, p.height}},
+                   {"/frames/start", first},
+                   {"/frames/end", last},
+                   {"/ic/a", p.a},
+                   {"/ic/hemisphere_m", p.hemisphere},
+                   {"/ic/hemisphere_n", p.hemisphere},
+                   {"/trc/a_t", p.a_t},
+                   {"/trc/delta_max", bs.delta_max}};
+    // The reference, once per key.
+    Settings ks = Settings::load(all_settings(), file);
+    std::string key = reference_key(file, ks, first, last, p.width, p.height, p.ref_spp);
+    std::string ref_dir = o.refs + "/" + bs.name + "/" + key;
+    std::string ref = ref_dir + "/f.####.exr";
+    bool reused = fs::exists(pattern_path(ref, last)) && fs::exists(pattern_path(ref, first));
+    std::fprintf(stderr, "bench %s: reference (path %d spp) %s\n", bs.name.c_str(), p.ref_spp,
+                 reused ? "reused" : "rendering");
+    log::set_level(log::Level::Warn);
+    Sets rs = common;
+    rs.push_back({"/integrator", "path"});
+    rs.push_back({"/path/spp", p.ref_spp});
+    Run refrun = run_job(file, rs, ref, true, o.threads);
+    write_file(ref_dir + "/key.txt", file + " frames " + std::to_string(first) + "-" +
+                                         std::to_string(last) + " " + std::to_string(p.width) +
+                                         "x" + std::to_string(p.height) + " path " +
+                                         std::to_string(p.ref_spp) + " spp\n");
+    summary["references"][bs.name] = {{"folder", ref_dir}, {"reused", reused}, {"spp", p.ref_spp}};
+
+    std::vector<Run> runs;
+    std::string run_dir = o.out + "/runs/" + bs.name;
+    auto add = [&](const std::string& label, const std::string& kind, Sets sets) {
+      log::set_level(log_level);
+      std::fprintf(stderr, "bench %s: %s\n", bs.name.c_str(), label.c_str());
+      log::set_level(log::Level::Warn);
+      Sets all = common;
+      all.insert(all.end(), sets.begin(), sets.end());
+      all.push_back({"/integrator", kind});
+      if (kind == "trc")
+        all.push_back({"/trc/cache_file", run_dir + "/" + label + "/records.trccache"});
+      fs::remove_all(run_dir + "/" + label);
+      Run r = run_job(file, all, run_dir + "/" + label + "/f.####.exr", false, o.threads);
+      r.label = label;
+      r.kind = kind;
+      CompareJob cj{r.pattern, ref, first, last, o.out + "/compare/" + bs.name + "/" + label};
+      r.compare = compare_sequences(cj);
+      runs.push_back(std::move(r));
+    };
+    add("ic", "ic", {});
+    add("trc", "trc", {});
+    bool is_sweep = bs.name == p.sweep_scene;
+    if (is_sweep) {
+      for (float a : p.ic_a) add("ic a=" + num(a), "ic", {{"/ic/a", a}});
+      for (auto [at, dm] : p.trc_at)
+        add("trc a_t=" + num(at) + " dmax=" + std::to_string(dm), "trc",
+            {{"/trc/a_t", at}, {"/trc/delta_max", dm}});
+      for (int spp : p.path_spp)
+        add("path " + std::to_string(spp) + " spp", "path", {{"/path/spp", spp}});
+    }
+    log::set_level(log_level);
+
+    const Run& ic = runs[0];
+    const Run& tr = runs[1];
+    Scene scene = load_gltf(Job::from(ks).scene);
+    auto beauty = [](const Run& r, const char* m) {
+      return r.compare["overall"]["beauty"][m].get<double>();
+    };
+    auto indirect = [](const Run& r, const char* m) {
+      return r.compare["overall"]["indirect"][m].get<double>();
+    };
+    auto stat = [](const Run& r, const char* k) { return r.stats.value(k, 0.0); };
+    double frames = p.frames;
+    json row = {
+        {"triangles", scene.triangle_count()},
+        {"frames", p.frames},
+        {"per_frame_s", ic.seconds},
+        {"temporal_s", tr.seconds},
+        {"speedup", ic.seconds / std::max(1e-9, tr.seconds)},
+        {"records_per_frame", stat(ic, "records_created") * frames},
+        {"records_temporal", (stat(tr, "records_created") + stat(tr, "records_replaced")) * frames},
+        {"record_mb_per_frame", stat(ic, "record_bytes") / 1e6},
+        {"record_mb_temporal", stat(tr, "record_bytes") / 1e6},
+        {"rmse_per_frame", beauty(ic, "rmse")},
+        {"rmse_temporal", beauty(tr, "rmse")},
+        {"rmse_indirect_per_frame", indirect(ic, "rmse")},
+        {"rmse_indirect_temporal", indirect(tr, "rmse")},
+        {"flicker_per_frame", beauty(ic, "flicker")},
+        {"flicker_temporal", beauty(tr, "flicker")},
+        {"paper", paper.value(bs.name, json::object())}};
+    summary["table2"][bs.name] = row;
+
+    json ot = {{"frames", json::array()}, {"rmse", json::object()}, {"flicker", json::object()}};
+    for (int f = first; f <= last; ++f) ot["frames"].push_back(f);
+    for (const Run* r : {&ic, &tr}) {
+      json e = json::array(), fl = json::array();
+      for (const json& pf : r->compare["per_frame"]) {
+        e.push_back(pf["beauty"]["rmse"]);
+        fl.push_back(pf["beauty"].value("flicker", json()));
+      }
+      ot["rmse"][r->label] = e;
+      ot["flicker"][r->label] = fl;
+    }
+    summary["over_time"][bs.name] = ot;
+
+    // Stills: the middle frame of trc and ic against the reference; trc's lifespans.
+    int mid = first + p.frames / 2;
+    char fnum[16];
+    std::snprintf(fnum, sizeof fnum, "%04d", mid);
+    std::string cmp = "compare/" + bs.name;  // image paths are relative to the out folder
+    json img = {{"frame", mid},
+                {"side_trc", cmp + "/trc/side." + fnum + ".png"},
+                {"diff_trc", cmp + "/trc/diff." + fnum + ".png"},
+                {"side_ic", cmp + "/ic/side." + fnum + ".png"},
+                {"diff_ic", cmp + "/ic/diff." + fnum + ".png"}};
+    std::string life = "images/" + bs.name + "_lifespan." + fnum + ".png";
+    if (lifespan_png(pattern_path(tr.pattern, mid), o.out + "/" + life)) img["lifespan"] = life;
+    if (ffmpeg) {
+      std::string mp4 = "images/" + bs.name + "_trc_vs_reference.mp4";
+      std::string tmp = o.out + "/images/." + bs.name + ".tmp.mp4";
+      std::string cmd = "ffmpeg -y -loglevel error -framerate 8 -start_number " +
+                        std::to_string(first) + " -i '" +
+                        printf_pattern(o.out + "/" + cmp + "/trc", "side") + "' -frames:v " +
+                        std::to_string(p.frames) +
+                        " -vf 'scale=trunc(iw*2/2)*2:trunc(ih*2/2)*2:flags=neighbor' -c:v libx264 "
+                        "-pix_fmt yuv420p"
+                        " -f mp4 '" +
+                        tmp + "' < /dev/null";
+      if (std::system(cmd.c_str()) == 0) {
+        publish_file(tmp, o.out + "/" + mp4);
+        img["video"] = mp4;
+      }
+    }
+    summary["images"][bs.name] = img;
+
+    if (is_sweep) {
+      json pts = json::array();
+      std::vector<std::pair<double, double>> te, ti, tf;
+      for (const Run& r : runs) {
+        double spf = r.seconds / frames;
+        pts.push_back({{"label", r.label},
+                       {"kind", r.kind},
+                       {"seconds_per_frame", spf},
+                       {"rmse", beauty(r, "rmse")},
+                       {"rmse_indirect", indirect(r, "rmse")},
+                       {"flicker", beauty(r, "flicker")}});
+        te.push_back({spf, beauty(r, "rmse")});
+        ti.push_back({spf, indirect(r, "rmse")});
+        tf.push_back({spf, beauty(r, "flicker")});
+      }
+      auto fe = pareto(te), fi = pareto(ti), ff = pareto(tf);
+      for (size_t i = 0; i < pts.size(); ++i) {
+        pts[i]["pareto_rmse"] = bool(fe[i]);
+        pts[i]["pareto_rmse_indirect"] = bool(fi[i]);
+        pts[i]["pareto_flicker"] = bool(ff[i]);
+      }
+      summary["speed_error"] = {{"scene", bs.name}, {"points", pts}};
+    }
+  }
+
+  // E(t+1): every record of a trc run on the sweep scene.
+  if (sweep) {
+    const BenchScene& bs = *std::find_if(
+        scenes.begin(), scenes.end(), [&](const BenchScene& s) { return s.name == p.sweep_scene; });
+    std::fprintf(stderr, "bench %s: E(t+1) estimates\n", bs.name.c_str());
+    Settings s = Settings::load(all_settings(), scene_file(bs.name));
+    s.set("/resolution", json{p.width, p.height}, "bench");
+    s.set("/frames/start", bs.first, "bench");
+    s.set("/frames/end", bs.first + p.frames - 1, "bench");
+    s.set("/ic/a", p.a, "bench");
+    s.set("/ic/hemisphere_m", p.hemisphere, "bench");
+    s.set("/ic/hemisphere_n", p.hemisphere, "bench");
+    s.set("/trc/a_t", p.a_t, "bench");
+    s.set("/trc/delta_max", bs.delta_max, "bench");
+    Job job = Job::from(s);
+    Scene scene = load_gltf(job.scene);
+    Session session(scene, job, s);
+    ThreadLimit limit(o.threads);
+    EstimateErrors ee = estimate_errors(s, session, bs.first, p.frames);
+    auto summ = [](const std::vector<double>& v) {
+      ErrorSummary e = summarize(v);
+      return json{{"min", e.min}, {"max", e.max}, {"mean", e.mean}, {"median", e.median}};
+    };
+    // Fig. 7: the fraction of records whose error is below x.
+    auto curve = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      json c = json::array();
+      size_t n = v.size();
+      for (int k = 0; k <= 50 && n; ++k) {
+        size_t i = std::min(n - 1, size_t(double(k) / 50 * double(n - 1)));
+        c.push_back({v[i], double(i + 1) / double(n)});
+      }
+      return c;
+    };
+    summary["estimate"] = {
+        {"scene", bs.name},
+        {"records", ee.reprojection.size()},
+        {"reprojection", summ(ee.reprojection)},
+        {"constant", summ(ee.constant)},
+        {"curve_reprojection", curve(ee.reprojection)},
+        {"curve_constant", curve(ee.constant)},
+        {"ms_per_estimate", 1e3 * ee.estimate_seconds / std::max(1, ee.estimated)},
+        {"ms_per_record", 1e3 * ee.record_seconds / std::max(1, ee.created)}};
+  }
+  write_file(o.out + "/summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace trc
