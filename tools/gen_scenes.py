@@ -383,11 +383,12 @@ def moving_light(out):
     cube = box_quads(-h, h, -h, h, -h, h, inward=False)
     b.node("cube", mesh=b.mesh("cube", list(cube.values()), block), translation=[0.0, h, -0.2],
            rotation=quat_y(0.5))
-    # A point light circling twice in 16 s (400 frames at 25 fps) at 1.5 m.
-    lamp = b.light("lamp", "point", [1.0, 0.85, 0.6], 2500.0, translation=[0.6, 1.5, 0.0])
-    times = [16.0 * k / 64 for k in range(65)]
+    # A point light circling eight times in 16 s (400 frames at 25 fps, 7.2 degrees a
+    # frame) at 1.2 m, 0.75 m from the axis: all indirect light changes every frame.
+    lamp = b.light("lamp", "point", [1.0, 0.85, 0.6], 2000.0, translation=[0.75, 1.2, 0.0])
+    times = [16.0 * k / 256 for k in range(257)]
     b.animate(lamp, "translation", times,
-              [[0.6 * math.cos(4 * math.pi * t / 16), 1.5, 0.6 * math.sin(4 * math.pi * t / 16)] for t in times])
+              [[0.75 * math.cos(16 * math.pi * t / 16), 1.2, 0.75 * math.sin(16 * math.pi * t / 16)] for t in times])
     b.camera("camera", 0.8, [0.0, 1.0, 3.4])
     b.write(os.path.join(out, "moving_light"), {
         "resolution": [320, 240], "frames": {"start": 0, "end": 399}, "fps": 25,

@@ -245,12 +245,12 @@ BenchPreset bench_preset(const std::string& name) {
   p.scenes = paper_scenes();
   p.sweep_scene = "cube_in_a_box";
   if (name == "quick") {
-    p.width = 64, p.height = 48, p.frames = 8, p.ref_spp = 256, p.a = 0.3f, p.hemisphere = 16;
+    p.width = 96, p.height = 72, p.frames = 16, p.ref_spp = 512, p.a = 0.3f, p.hemisphere = 24, p.ic_spp = 16;
     p.path_spp = {4, 16, 64};
     p.ic_a = {0.15f};
     p.trc_at = {{0.1f, 20}, {0.05f, 5}};
   } else if (name == "full") {
-    p.width = 320, p.height = 240, p.frames = 40, p.ref_spp = 1024, p.a = 0.2f, p.hemisphere = 32;
+    p.width = 320, p.height = 240, p.frames = 40, p.ref_spp = 1024, p.a = 0.2f, p.hemisphere = 32, p.ic_spp = 16;
     p.path_spp = {16, 64, 256};
     p.ic_a = {0.1f, 0.4f};
     p.trc_at = {{0.02f, 20}, {0.1f, 20}, {0.05f, 5}};
@@ -476,6 +476,7 @@ json run_bench(const BenchOptions& o) {
     s.set("/ic/a", p.a, "bench");
     s.set("/ic/hemisphere_m", p.hemisphere, "bench");
     s.set("/ic/hemisphere_n", p.hemisphere, "bench");
+    s.set("/ic/spp", p.ic_spp, "bench");
     s.set("/trc/a_t", p.a_t, "bench");
     s.set("/trc/delta_max", bs.delta_max, "bench");
     Job job = Job::from(s);

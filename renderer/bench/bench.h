@@ -36,6 +36,7 @@ struct BenchPreset {
   float a = 0.3f;       // /ic/a of ic and trc
   float a_t = 0.05f;    // /trc/a_t
   int hemisphere = 16;  // /ic/hemisphere_m and _n
+  int ic_spp = 16;      // /ic/spp: pixel samples of ic and trc (their direct light)
   std::vector<BenchScene> scenes;
   std::string sweep_scene;                    // where speed_error and estimate run
   std::vector<int> path_spp;                  // path tracer points
