@@ -37,7 +37,9 @@ fi
 eval "$conf"
 # The final job encodes the previews with ffmpeg where it is installed.
 if ! command -v ffmpeg >/dev/null && [ "$(id -u)" = 0 ]; then
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q ffmpeg >"$WORK/ffmpeg_install.log" 2>&1 || true
+  { DEBIAN_FRONTEND=noninteractive apt-get install -y -q ffmpeg ||
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -q ffmpeg; }; } \
+    >"$WORK/ffmpeg_install.log" 2>&1 || true
 fi
 
 cd "$WORK"

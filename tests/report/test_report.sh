@@ -15,7 +15,9 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 if ! command -v chromium >/dev/null; then
   if [ "$(id -u)" = 0 ]; then
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium >"$WORK/chromium_install.log" 2>&1 || true
+    { DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium ||
+      { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; }; } \
+      >"$WORK/chromium_install.log" 2>&1 || true
   fi
   if ! command -v chromium >/dev/null; then
     [ "${CI:-}" = true ] && fail "chromium could not be installed under CI"

@@ -48,7 +48,10 @@ start() {
   if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! command -v munged >/dev/null ||
      ! command -v sbatch >/dev/null; then
     if [ "${3:-}" = "--install" ]; then
-      DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge >"${TMPDIR:-/tmp}/trc_slurm_install.log" 2>&1 ||
+      # The package lists may be stale or absent on a fresh machine: update once on failure.
+      { DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge ||
+        { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge; }; } \
+        >"${TMPDIR:-/tmp}/trc_slurm_install.log" 2>&1 ||
         skip "apt-get install slurm-wlm munge failed (see ${TMPDIR:-/tmp}/trc_slurm_install.log)"
     else
       skip "slurm-wlm and munge are not installed (pass --install)"
