@@ -385,7 +385,9 @@ std::vector<TaskView> task_views(const FarmJob& job, const json& sub) {
       v.state = q->state == "PENDING" ? "pending (" + q->reason + ")" : "running";
       if (q->state != "PENDING" && q->state != "RUNNING") v.state = q->state;
     } else if (fs::exists(marker_path(job, marker, "failed"))) {
-      v.state = "failed (" + slurp(marker_path(job, marker, "failed")) + ")";
+      std::string why = slurp(marker_path(job, marker, "failed"));
+      while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+      v.state = "failed (" + why + ")";
     } else if (fs::exists(marker_path(job, marker, "ok"))) {
       v.state = stage == "final" ? "done" : "failed (finished, but its frames are missing)";
     } else if (fs::exists(marker_path(job, marker, "started"))) {
@@ -394,8 +396,6 @@ std::vector<TaskView> task_views(const FarmJob& job, const json& sub) {
       auto [st, why] = id.empty() ? std::pair<std::string, std::string>() : slurm::job_state(id);
       v.state = "did not run" + (st.empty() ? std::string() : " (" + st + ", " + why + ")");
     }
-    while (!v.state.empty() && v.state[v.state.size() - 2] == '\n')
-      v.state.erase(v.state.size() - 2, 1);
     return v;
   };
   std::vector<TaskView> out;
