@@ -109,6 +109,8 @@ RecordVersion get_version(Reader& rd) {
 
 }  // namespace
 
+uint64_t bytes_hash(const std::string& bytes) { return fnv1a(bytes.data(), bytes.size()); }
+
 uint64_t file_hash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return 0;

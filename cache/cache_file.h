@@ -44,6 +44,8 @@ struct CacheFileData {
 // version, truncated or corrupt (checksum).
 CacheFileData read_cache_file(const std::string& path);
 
+// FNV-1a of bytes (names and keys).
+uint64_t bytes_hash(const std::string& bytes);
 // FNV-1a of a file's bytes (the scene's identity in the header); 0 when unreadable.
 uint64_t file_hash(const std::string& path);
 

@@ -22,6 +22,7 @@ add_library(trc_renderer STATIC
   film/texture.cpp
   film/color.cpp
   film/compare.cpp
+  film/video.cpp
   render/settings.cpp
   render/job.cpp
   render/camera.cpp

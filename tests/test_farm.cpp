@@ -165,7 +165,7 @@ TEST(FarmScripts, RunByHandTheyGiveTheFramesOfOneProcessPerSegment) {
     ImageData b = read_image(pattern_path(dir + "/one/f.####.exr", f));
     EXPECT_EQ(a.pixels, b.pixels) << "frame " << f;
   }
-  // A task whose frames are all there does nothing (resume), and says so.
+  // A task whose frames are all there rewrites none of them (resume).
   auto before = fs::last_write_time(dir + "/out/f.0006.exr");
   ASSERT_EQ(sh("SLURM_ARRAY_TASK_ID=2 bash " + jobs + "shade.sbatch > /dev/null 2>&1"), 0);
   EXPECT_EQ(fs::last_write_time(dir + "/out/f.0006.exr"), before);

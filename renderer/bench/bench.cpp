@@ -14,6 +14,7 @@
 #include "renderer/core/parallel.h"
 #include "renderer/film/compare.h"
 #include "renderer/film/image_io.h"
+#include "renderer/film/video.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
@@ -93,20 +94,7 @@ std::string reference_key(const std::string& scene_file, const Settings& s, int 
                      std::to_string(first) + "-" + std::to_string(last) + " " + std::to_string(w) +
                      "x" + std::to_string(h) + " spp " + std::to_string(spp) + " bounces " +
                      s.at("/path/max_bounces").dump() + " seed " + s.at("/seed").dump();
-  uint64_t hsh = 1469598103934665603ull;
-  for (unsigned char c : text) hsh = (hsh ^ c) * 1099511628211ull;
-  return hex(hsh);
-}
-
-void write_file(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::string tmp = temporary_name(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw RenderError("cannot write " + tmp);
-  }
-  publish_file(tmp, path);
+  return hex(bytes_hash(text));
 }
 
 // The Pareto front of (x, y), lower better in both.
@@ -135,10 +123,6 @@ bool lifespan_png(const std::string& exr, const std::string& png) {
     }
   write_png(png, rgb, d.width, d.height);
   return true;
-}
-
-std::string printf_pattern(const std::string& dir, const std::string& stem) {
-  return dir + "/" + stem + ".%04d.png";
 }
 
 std::string num(double v) {
@@ -245,12 +229,14 @@ BenchPreset bench_preset(const std::string& name) {
   p.scenes = paper_scenes();
   p.sweep_scene = "cube_in_a_box";
   if (name == "quick") {
-    p.width = 96, p.height = 72, p.frames = 16, p.ref_spp = 512, p.a = 0.3f, p.hemisphere = 24, p.ic_spp = 16;
+    p.width = 96, p.height = 72, p.frames = 16, p.ref_spp = 512, p.a = 0.3f, p.hemisphere = 24,
+    p.ic_spp = 16;
     p.path_spp = {4, 16, 64};
     p.ic_a = {0.15f};
     p.trc_at = {{0.1f, 20}, {0.05f, 5}};
   } else if (name == "full") {
-    p.width = 320, p.height = 240, p.frames = 40, p.ref_spp = 1024, p.a = 0.2f, p.hemisphere = 32, p.ic_spp = 16;
+    p.width = 320, p.height = 240, p.frames = 40, p.ref_spp = 1024, p.a = 0.2f, p.hemisphere = 32,
+    p.ic_spp = 16;
     p.path_spp = {16, 64, 256};
     p.ic_a = {0.1f, 0.4f};
     p.trc_at = {{0.02f, 20}, {0.1f, 20}, {0.05f, 5}};
@@ -286,7 +272,7 @@ json run_bench(const BenchOptions& o) {
           "scene not found: generate it with /usr/bin/python3 tools/gen_scenes.py " + s.name);
   bool sweep = std::any_of(scenes.begin(), scenes.end(),
                            [&](const BenchScene& s) { return s.name == p.sweep_scene; });
-  bool ffmpeg = std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
+  bool ffmpeg = video_encoder_available();
 
   json summary;
   summary["preset"] = {{"name", p.name},
@@ -328,10 +314,10 @@ json run_bench(const BenchOptions& o) {
     rs.push_back({"/integrator", "path"});
     rs.push_back({"/path/spp", p.ref_spp});
     Run refrun = run_job(file, rs, ref, true, o.threads);
-    write_file(ref_dir + "/key.txt", file + " frames " + std::to_string(first) + "-" +
-                                         std::to_string(last) + " " + std::to_string(p.width) +
-                                         "x" + std::to_string(p.height) + " path " +
-                                         std::to_string(p.ref_spp) + " spp\n");
+    write_text_file(ref_dir + "/key.txt", file + " frames " + std::to_string(first) + "-" +
+                                              std::to_string(last) + " " + std::to_string(p.width) +
+                                              "x" + std::to_string(p.height) + " path " +
+                                              std::to_string(p.ref_spp) + " spp\n");
     summary["references"][bs.name] = {{"folder", ref_dir}, {"reused", reused}, {"spp", p.ref_spp}};
 
     std::vector<Run> runs;
@@ -421,22 +407,10 @@ json run_bench(const BenchOptions& o) {
                 {"diff_ic", cmp + "/ic/diff." + fnum + ".png"}};
     std::string life = "images/" + bs.name + "_lifespan." + fnum + ".png";
     if (lifespan_png(pattern_path(tr.pattern, mid), o.out + "/" + life)) img["lifespan"] = life;
-    if (ffmpeg) {
-      std::string mp4 = "images/" + bs.name + "_trc_vs_reference.mp4";
-      std::string tmp = o.out + "/images/." + bs.name + ".tmp.mp4";
-      std::string cmd = "ffmpeg -y -loglevel error -framerate 8 -start_number " +
-                        std::to_string(first) + " -i '" +
-                        printf_pattern(o.out + "/" + cmp + "/trc", "side") + "' -frames:v " +
-                        std::to_string(p.frames) +
-                        " -vf 'scale=trunc(iw*2/2)*2:trunc(ih*2/2)*2:flags=neighbor' -c:v libx264 "
-                        "-pix_fmt yuv420p"
-                        " -f mp4 '" +
-                        tmp + "' < /dev/null";
-      if (std::system(cmd.c_str()) == 0) {
-        publish_file(tmp, o.out + "/" + mp4);
-        img["video"] = mp4;
-      }
-    }
+    std::string mp4 = "images/" + bs.name + "_trc_vs_reference.mp4";
+    if (ffmpeg && encode_mp4(o.out + "/" + cmp + "/trc/side.####.png", first, p.frames, 8, 2,
+                             o.out + "/" + mp4))
+      img["video"] = mp4;
     summary["images"][bs.name] = img;
 
     if (is_sweep) {
@@ -509,7 +483,7 @@ json run_bench(const BenchOptions& o) {
         {"ms_per_estimate", 1e3 * ee.estimate_seconds / std::max(1, ee.estimated)},
         {"ms_per_record", 1e3 * ee.record_seconds / std::max(1, ee.created)}};
   }
-  write_file(o.out + "/summary.json", summary.dump(2) + "\n");
+  write_text_file(o.out + "/summary.json", summary.dump(2) + "\n");
   return summary;
 }
 

@@ -8,6 +8,7 @@
 
 #include "renderer/bench/svg_plot.h"
 #include "renderer/core/error.h"
+#include "renderer/core/html.h"
 #include "renderer/film/image_io.h"
 
 namespace trc {
@@ -15,17 +16,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s)
-    o += c == '<'   ? "&lt;"
-         : c == '>' ? "&gt;"
-         : c == '&' ? "&amp;"
-         : c == '"' ? "&quot;"
-                    : std::string(1, c);
-  return o;
-}
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -64,8 +54,8 @@ std::string cell(const json& summary, const std::string& pointer, double scale =
                  const std::string& suffix = "") {
   const json& v = summary.at(json::json_pointer(pointer));
   if (!v.is_number())
-    return "<td>" + esc(v.is_string() ? v.get<std::string>() : v.dump()) + "</td>";
-  std::string attrs = " data-key=\"" + esc(pointer) + "\"";
+    return "<td>" + html_escape(v.is_string() ? v.get<std::string>() : v.dump()) + "</td>";
+  std::string attrs = " data-key=\"" + html_escape(pointer) + "\"";
   if (scale != 1) attrs += " data-scale=\"" + fmt(scale) + "\"";
   return "<td" + attrs + ">" + fmt(v.get<double>() * scale) + suffix + "</td>";
 }
@@ -78,14 +68,14 @@ const char* kColors[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd",
 void write_report(const json& s, const std::string& out) {
   auto image = [&](const json& img, const std::string& key, const std::string& alt) -> std::string {
     if (!img.contains(key)) return "";
-    return "<figure><img alt=\"" + esc(alt) + "\" src=\"" +
+    return "<figure><img alt=\"" + html_escape(alt) + "\" src=\"" +
            data_uri(out + "/" + img[key].get<std::string>(), "image/png") + "\"><figcaption>" +
-           esc(alt) + "</figcaption></figure>\n";
+           html_escape(alt) + "</figcaption></figure>\n";
   };
   std::ostringstream h;
   const json& pr = s["preset"];
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>trc bench: "
-    << esc(pr["name"].get<std::string>())
+    << html_escape(pr["name"].get<std::string>())
     << "</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px}"
     << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px "
        "6px;text-align:right}"
@@ -93,8 +83,8 @@ void write_report(const json& s, const std::string& out) {
        "5em}"
     << "img{image-rendering:pixelated;min-width:192px}figcaption{font-size:small}.front{font-"
        "weight:bold}</style>"
-    << "</head><body>\n<h1>trc bench, preset " << esc(pr["name"].get<std::string>()) << "</h1>\n<p>"
-    << pr["resolution"][0] << "x" << pr["resolution"][1] << ", " << pr["frames"]
+    << "</head><body>\n<h1>trc bench, preset " << html_escape(pr["name"].get<std::string>())
+    << "</h1>\n<p>" << pr["resolution"][0] << "x" << pr["resolution"][1] << ", " << pr["frames"]
     << " frames per scene, a = " << fmt(pr["a"]) << ", a_t = " << fmt(pr["a_t"])
     << ", reference: path tracer at " << pr["reference_spp"]
     << " spp (kept on disk, made once). RMSE and flicker on the beauty against the reference "
@@ -114,7 +104,7 @@ void write_report(const json& s, const std::string& out) {
     << "<th>paper: speedup</th></tr>\n";
   for (const auto& [name, row] : s["table2"].items()) {
     std::string k = "/table2/" + name + "/";
-    h << "<tr><td>" << esc(name) << "</td>";
+    h << "<tr><td>" << html_escape(name) << "</td>";
     for (const char* f :
          {"triangles", "frames", "per_frame_s", "temporal_s", "speedup", "records_per_frame",
           "records_temporal", "record_mb_per_frame", "record_mb_temporal", "rmse_per_frame",
@@ -135,7 +125,7 @@ void write_report(const json& s, const std::string& out) {
   if (s.contains("estimate")) {
     const json& e = s["estimate"];
     h << "<h2>E(t+1) estimate error (Table 1, Fig. 7)</h2>\n<p>" << e["records"] << " records of "
-      << esc(e["scene"].get<std::string>())
+      << html_escape(e["scene"].get<std::string>())
       << "; |error of luminance| relative to a fresh gather at t+1 (same samples and estimator), "
          "floored at 5 % of"
       << " the median. Reprojection: " << fmt(e["ms_per_estimate"]) << " ms an estimate against "
@@ -166,7 +156,7 @@ void write_report(const json& s, const std::string& out) {
   // Speed against error.
   if (s.contains("speed_error")) {
     const json& se = s["speed_error"];
-    h << "<h2>Speed against error (" << esc(se["scene"].get<std::string>()) << ")</h2>\n"
+    h << "<h2>Speed against error (" << html_escape(se["scene"].get<std::string>()) << ")</h2>\n"
       << "<table id=\"speed_error\"><tr><th>run</th><th>s per frame</th><th>RMSE</th><th>RMSE "
          "indirect</th>"
       << "<th>flicker</th><th>Pareto (RMSE)</th><th>Pareto (RMSE indirect)</th><th>Pareto "
@@ -174,7 +164,7 @@ void write_report(const json& s, const std::string& out) {
     for (size_t i = 0; i < se["points"].size(); ++i) {
       const json& p = se["points"][i];
       std::string k = "/speed_error/points/" + std::to_string(i) + "/";
-      h << "<tr><td>" << esc(p["label"].get<std::string>()) << "</td>"
+      h << "<tr><td>" << html_escape(p["label"].get<std::string>()) << "</td>"
         << cell(s, k + "seconds_per_frame") << cell(s, k + "rmse") << cell(s, k + "rmse_indirect")
         << cell(s, k + "flicker") << "<td>" << (p["pareto_rmse"].get<bool>() ? "yes" : "")
         << "</td><td>" << (p["pareto_rmse_indirect"].get<bool>() ? "yes" : "") << "</td><td>"
@@ -210,7 +200,7 @@ void write_report(const json& s, const std::string& out) {
 
   // Over time, and the images.
   for (const auto& [name, ot] : s["over_time"].items()) {
-    h << "<h2>" << esc(name) << "</h2>\n";
+    h << "<h2>" << html_escape(name) << "</h2>\n";
     for (const char* m : {"rmse", "flicker"}) {
       std::vector<PlotSeries> ser;
       int c = 0;
@@ -253,14 +243,7 @@ void write_report(const json& s, const std::string& out) {
     << "    plots: plots.length, empty_plots: empty, cells: "
        "document.querySelectorAll('td[data-key]').length});\n"
     << "});\n</script>\n</body></html>\n";
-  std::string path = out + "/report.html";
-  std::string tmp = temporary_name(path);
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << h.str();
-    if (!f) throw RenderError("cannot write " + tmp);
-  }
-  publish_file(tmp, path);
+  write_text_file(out + "/report.html", h.str());
 }
 
 }  // namespace trc

@@ -5,15 +5,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include "renderer/core/html.h"
+
 namespace trc {
 namespace {
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s)
-    o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-  return o;
-}
 
 std::string fmt(double v) {
   char b[32];
@@ -44,12 +39,12 @@ std::string svg_plot(const std::string& id, const std::string& title, const std:
   auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * pw; };
   auto Y = [&](double y) { return T + ph - (y - y0) / (y1 - y0) * ph; };
   std::ostringstream o;
-  o << "<svg data-plot=\"" << esc(id) << "\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width
-    << "\" height=\"" << height << "\" viewBox=\"0 0 " << width << " " << height
+  o << "<svg data-plot=\"" << html_escape(id) << "\" xmlns=\"http://www.w3.org/2000/svg\" width=\""
+    << width << "\" height=\"" << height << "\" viewBox=\"0 0 " << width << " " << height
     << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
     << "<rect x=\"0\" y=\"0\" width=\"" << width << "\" height=\"" << height
     << "\" fill=\"white\"/>\n"
-    << "<text x=\"" << L << "\" y=\"18\" font-size=\"13\">" << esc(title) << "</text>\n"
+    << "<text x=\"" << L << "\" y=\"18\" font-size=\"13\">" << html_escape(title) << "</text>\n"
     << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"none\" stroke=\"#888\"/>\n";
   for (int k = 0; k <= 4; ++k) {
@@ -62,8 +57,8 @@ std::string svg_plot(const std::string& id, const std::string& title, const std:
       << "\" stroke=\"#eee\"/>\n";
   }
   o << "<text x=\"" << L + pw / 2 << "\" y=\"" << height - 8 << "\" text-anchor=\"middle\">"
-    << esc(xlabel) << "</text>\n<text transform=\"translate(14," << T + ph / 2
-    << ") rotate(-90)\" text-anchor=\"middle\">" << esc(ylabel) << "</text>\n";
+    << html_escape(xlabel) << "</text>\n<text transform=\"translate(14," << T + ph / 2
+    << ") rotate(-90)\" text-anchor=\"middle\">" << html_escape(ylabel) << "</text>\n";
   int row = 0;
   for (const PlotSeries& s : series) {
     std::string pts;
@@ -79,7 +74,7 @@ std::string svg_plot(const std::string& id, const std::string& title, const std:
     double ly = T + 10 + 16 * row++;
     o << "<rect x=\"" << L + pw + 10 << "\" y=\"" << ly - 8
       << "\" width=\"10\" height=\"10\" fill=\"" << s.color << "\"/><text x=\"" << L + pw + 24
-      << "\" y=\"" << ly + 1 << "\">" << esc(s.name) << "</text>\n";
+      << "\" y=\"" << ly + 1 << "\">" << html_escape(s.name) << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();

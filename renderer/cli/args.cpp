@@ -12,6 +12,20 @@ namespace trc {
   throw InputError("command line", flag, what);
 }
 
+int parse_whole(const std::string& flag, const std::string& v, int min) {
+  try {
+    size_t used = 0;
+    int n = std::stoi(v, &used);
+    if (used == v.size() && n >= min) return n;
+  } catch (const std::exception&) {
+  }
+  bad_flag(flag, std::string(min == 1 ? "expected a positive whole number"
+                             : min == std::numeric_limits<int>::min()
+                                 ? "expected a whole number"
+                                 : "expected a whole number >= " + std::to_string(min)) +
+                     ", got '" + v + "'");
+}
+
 std::pair<int, int> parse_frame_range(const std::string& flag, const std::string& v) {
   size_t dash = v.find('-', 1);
   try {

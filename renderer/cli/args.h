@@ -2,6 +2,7 @@
 // each flag is a settings override, applied on top of the settings file.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +22,10 @@ struct RenderArgs {
 
 // a[start..]: SCENE and render flags (see trc --help). InputError on a bad flag.
 RenderArgs parse_render_args(const std::vector<std::string>& a, size_t start);
+
+// A whole number (all of v), at least `min`; InputError naming `flag` otherwise.
+int parse_whole(const std::string& flag, const std::string& v,
+                int min = std::numeric_limits<int>::min());
 
 // "A-B" or "A" into a range; InputError naming `flag` otherwise.
 std::pair<int, int> parse_frame_range(const std::string& flag, const std::string& v);

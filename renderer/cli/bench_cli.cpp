@@ -20,14 +20,8 @@ int cmd_bench(const std::vector<std::string>& a) {
       if (i + 1 >= a.size()) bad_flag(a[i], "needs a value");
       return a[++i];
     };
-    auto whole = [&](const std::string& flag, const std::string& v) {
-      try {
-        size_t used = 0;
-        int n = std::stoi(v, &used);
-        if (used == v.size() && n > 0) return n;
-      } catch (const std::exception&) {
-      }
-      bad_flag(flag, "expected a positive whole number, got '" + v + "'");
+    auto whole = [](const std::string& flag, const std::string& v) {
+      return parse_whole(flag, v, 1);
     };
     const std::string& f = a[i];
     if (f == "--out")

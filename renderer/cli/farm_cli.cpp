@@ -14,10 +14,12 @@
 #include "cache/cache_file.h"
 #include "renderer/cli/args.h"
 #include "renderer/core/error.h"
+#include "renderer/core/html.h"
 #include "renderer/core/log.h"
 #include "renderer/farm/farm_job.h"
 #include "renderer/farm/slurm.h"
 #include "renderer/film/image_io.h"
+#include "renderer/film/video.h"
 #include "renderer/render/job.h"
 
 namespace trc {
@@ -51,17 +53,6 @@ const char* kFarmUsage = R"(usage:
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::string tmp = temporary_name(path);
-  fs::create_directories(fs::path(path).parent_path());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw RenderError("cannot write " + tmp);
-  }
-  publish_file(tmp, path);
 }
 
 std::string farm_file(const std::string& dir) {
@@ -144,15 +135,10 @@ int farm_submit(const std::vector<std::string>& a) {
     return a[++i];
   };
   auto number = [&](size_t& i) {
-    std::string f = a[i], v = value(i);
-    try {
-      size_t used = 0;
-      int n = std::stoi(v, &used);
-      if (used == v.size()) return n;
-    } catch (const std::exception&) {
-    }
-    bad_flag(f, "expected a whole number, got '" + v + "'");
+    const std::string& f = a[i];
+    return parse_whole(f, value(i));
   };
+
   bool record_cpus_set = false;
   for (size_t i = 2; i < a.size(); ++i) {
     const std::string& f = a[i];
@@ -262,9 +248,9 @@ int farm_submit(const std::vector<std::string>& a) {
   }
   for (const char* stage : {"record", "shade", "final"}) {
     std::string path = script_path(job, stage);
-    write_text(path, stage == std::string("record")  ? record_script(job)
-                     : stage == std::string("shade") ? shade_script(job)
-                                                     : final_script(job));
+    write_text_file(path, stage == std::string("record")  ? record_script(job)
+                          : stage == std::string("shade") ? shade_script(job)
+                                                          : final_script(job));
     fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                     fs::perm_options::add);
   }
@@ -317,7 +303,7 @@ int farm_submit(const std::vector<std::string>& a) {
     if (!dry) sub["final"]["job"] = slurm::submit(script_path(job, "final"), o);
   }
   if (!dry) state["submissions"].push_back(sub);
-  write_text(farm_file(job.dir), state.dump(2) + "\n");
+  write_text_file(farm_file(job.dir), state.dump(2) + "\n");
   int frames_total = job.last - job.first + 1;
   log::info(std::string(dry ? "planned: " : "submitted: ") + std::to_string(record_tasks.size()) +
             " record task(s), " + std::to_string(shade_tasks.size()) + " of " +
@@ -468,21 +454,6 @@ double marker_time(const std::string& path) {
   return t;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s)
-    o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-  return o;
-}
-
-// printf-style pattern for ffmpeg from a '#' pattern.
-std::string printf_pattern(const std::string& p) {
-  size_t a = p.find('#'), b = a;
-  if (a == std::string::npos) return p;
-  while (b < p.size() && p[b] == '#') ++b;
-  return p.substr(0, a) + "%0" + std::to_string(b - a) + "d" + p.substr(b);
-}
-
 int farm_check(const std::vector<std::string>& a) {
   if (a.size() != 3) throw InputError("command line", "", "usage: trc farm check DIR");
   json state = load_farm(a[2]);
@@ -524,27 +495,17 @@ int farm_check(const std::vector<std::string>& a) {
   }
   // The preview: the PNGs through ffmpeg, when both are there.
   std::string preview_note;
-  bool ffmpeg = std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
   if (!job.preview) {
     preview_note = "no PNG previews (/output/preview is false): no MP4 preview";
-  } else if (!ffmpeg) {
+  } else if (!video_encoder_available()) {
     preview_note =
         "ffmpeg not found on this machine (Debian: apt-get install ffmpeg): no MP4 preview";
   } else if (missing.empty()) {
-    std::string tmp = job.dir + "/.preview.tmp.mp4";
-    std::string png = printf_pattern(job.output);
-    png = png.substr(0, png.size() - 4) + ".png";  // as Job::preview_path
-    std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(job.fps) +
-                      " -start_number " + std::to_string(job.first) + " -i " + shell_quote(png) +
-                      " -frames:v " + std::to_string(job.last - job.first + 1) + " -vf " +
-                      shell_quote("pad=ceil(iw/2)*2:ceil(ih/2)*2") +  // yuv420p needs even sizes
-                      " -c:v libx264 -pix_fmt yuv420p -f mp4 " + shell_quote(tmp) + " < /dev/null";
-    if (std::system(cmd.c_str()) == 0) {
-      publish_file(tmp, job.dir + "/preview.mp4");
-      preview_note = "preview.mp4";
-    } else {
-      preview_note = "ffmpeg failed to encode the previews";
-    }
+    std::string png = job.output.substr(0, job.output.size() - 4) + ".png";  // as Job::preview_path
+    preview_note =
+        encode_mp4(png, job.first, job.last - job.first + 1, job.fps, 1, job.dir + "/preview.mp4")
+            ? "preview.mp4"
+            : "ffmpeg failed to encode the previews";
   } else {
     preview_note = "frames are missing: no MP4 preview";
   }
@@ -560,7 +521,7 @@ int farm_check(const std::vector<std::string>& a) {
                  {"tasks", tasks},
                  {"preview", preview_note},
                  {"submissions", state["submissions"].size()}};
-  write_text(job.dir + "/report.json", report.dump(2) + "\n");
+  write_text_file(job.dir + "/report.json", report.dump(2) + "\n");
   std::ostringstream h;
   h << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>trc farm "
        "report</title></head><body>\n"
@@ -580,7 +541,7 @@ int farm_check(const std::vector<std::string>& a) {
       << (t.contains("frame_seconds") ? t["frame_seconds"].dump() : "-") << "</td><td>"
       << (t.contains("overhead_seconds") ? t["overhead_seconds"].dump() : "-") << "</td></tr>\n";
   h << "</table>\n</body></html>\n";
-  write_text(job.dir + "/report.html", h.str());
+  write_text_file(job.dir + "/report.html", h.str());
   if (!unreadable.empty()) log::error("unreadable frames: " + unreadable.front());
   if (!missing.empty()) {
     log::error(std::to_string(missing.size()) + " frame(s) missing: " + range_text(missing) +

@@ -70,15 +70,6 @@ std::vector<float> heat(const std::vector<Color>& x, const std::vector<Color>& r
   return rgb;
 }
 
-void write_json(const std::string& path, const nlohmann::json& j) {
-  std::string tmp = temporary_name(path);
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw RenderError("cannot write " + tmp);
-  }
-  publish_file(tmp, path);
-}
 
 }  // namespace
 
@@ -181,7 +172,7 @@ nlohmann::json compare_sequences(const CompareJob& job) {
       std::snprintf(name, sizeof name, "/side.%04d.png", f);
       write_png(job.out + name, side, 3 * w, h);
     }
-    write_json(job.out + "/summary.json", summary);
+    write_text_file(job.out + "/summary.json", summary.dump(2) + "\n");
   }
   return summary;
 }

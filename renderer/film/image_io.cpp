@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "renderer/core/error.h"
 
@@ -64,6 +65,17 @@ void write_with(const char* format, const std::string& path, const OIIO::ImageSp
 }
 
 }  // namespace
+
+void write_text_file(const std::string& path, const std::string& text) {
+  ensure_folder(path);
+  std::string tmp = temporary_name(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw RenderError("cannot write " + tmp);
+  }
+  publish_file(tmp, path);
+}
 
 void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
   std::string bad = film.find_non_finite();

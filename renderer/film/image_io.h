@@ -43,6 +43,10 @@ ImageData read_image(const std::string& path);
 // zero-padded frame number (wider numbers are kept whole); no '#': the pattern.
 std::string pattern_path(const std::string& pattern, int frame);
 
+// A text file (JSON, HTML, scripts) written to a temporary name and renamed,
+// its folder created when needed; RenderError when it cannot be written.
+void write_text_file(const std::string& path, const std::string& text);
+
 // Renames `tmp` to `path` (same folder), creating the folder first when needed.
 void publish_file(const std::string& tmp, const std::string& path);
 std::string temporary_name(const std::string& path);
