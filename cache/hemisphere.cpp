@@ -2,6 +2,12 @@
 
 namespace trc {
 
+Color hemisphere_irradiance(const HemisphereSamples& s) {
+  Color sum(0);
+  for (const Color& L : s.L) sum += L;
+  return sum * (kPi / float(s.M * s.N));
+}
+
 HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s) {
   HemisphereIntegral out;
   const int M = s.M, N = s.N;

@@ -26,6 +26,7 @@ struct HemisphereSamples {
   std::vector<int> hit_prim;
   std::vector<V2f> hit_uv;        // barycentrics: the same surface point on the moved object
   std::vector<Color> direct;
+  std::vector<V3f> shadow_end;    // where the direct light's emitter sample landed (NaN: none; inf: unknown)
 
   void resize(int m, int n) {
     M = m;
@@ -38,7 +39,7 @@ struct HemisphereSamples {
   size_t hit_bytes() const {
     return hit_point.capacity() * sizeof(V3f) + hit_instance.capacity() * sizeof(int) +
            hit_prim.capacity() * sizeof(int) + hit_uv.capacity() * sizeof(V2f) +
-           direct.capacity() * sizeof(Color);
+           direct.capacity() * sizeof(Color) + shadow_end.capacity() * sizeof(V3f);
   }
   void free_hits() {
     hit_point = {};
@@ -46,6 +47,7 @@ struct HemisphereSamples {
     hit_prim = {};
     hit_uv = {};
     direct = {};
+    shadow_end = {};
   }
 };
 
@@ -65,5 +67,7 @@ struct HemisphereIntegral {
 };
 
 HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s);
+// Its E alone (the same sum, so the same bits), for the temporal ratio.
+Color hemisphere_irradiance(const HemisphereSamples& s);
 
 }  // namespace trc

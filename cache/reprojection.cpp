@@ -1,5 +1,7 @@
 #include "cache/reprojection.h"
 
+#include <algorithm>
+
 namespace trc {
 
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& s,
@@ -41,15 +43,22 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     out.dir[c] = local;
     filled[c] = 1;
   }
-  // Holes: the farthest neighbour (8-connected, azimuth wraps), pass after pass.
-  for (bool changed = true; changed;) {
-  changed = false;
-  HemisphereSamples before = out;
-  std::vector<char> was = filled;
-  for (int j = 0; j < M; ++j)
-    for (int k = 0; k < N; ++k) {
-      size_t c = out.cell(j, k);
-      if (filled[c]) continue;
+  // Holes: the farthest neighbour (8-connected, azimuth wraps), pass after
+  // pass; each pass reads only cells filled before it (kept in a work list).
+  std::vector<size_t> holes, left;
+  for (size_t c = 0; c < filled.size(); ++c)
+    if (!filled[c]) holes.push_back(c);
+  struct Fill {
+    size_t c;
+    Color L;
+    float dist;
+  };
+  std::vector<Fill> fills;
+  while (!holes.empty()) {
+    fills.clear();
+    left.clear();
+    for (size_t c : holes) {
+      int j = int(c / size_t(N)), k = int(c % size_t(N));
       // The farthest layer among the filled neighbours (the local background),
       // averaged over its members: on one continuous surface that is a plain
       // average, behind a moving object it is what was uncovered.
@@ -61,24 +70,31 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
           int jj = j + dj, kk = (k + dk + N) % N;
           if (jj < 0 || jj >= M || (dj == 0 && dk == 0)) continue;
           size_t q = out.cell(jj, kk);
-          if (!was[q]) continue;
+          if (!filled[q]) continue;
           q_n[count++] = q;
-          best = std::max(best, std::isfinite(before.dist[q]) ? before.dist[q] : 1e30f);
+          best = std::max(best, std::isfinite(out.dist[q]) ? out.dist[q] : 1e30f);
         }
-      if (count == 0) continue;
+      if (count == 0) {
+        left.push_back(c);
+        continue;
+      }
       Color sum(0);
       int used = 0;
       for (int i = 0; i < count; ++i) {
-        float d = std::isfinite(before.dist[q_n[i]]) ? before.dist[q_n[i]] : 1e30f;
+        float d = std::isfinite(out.dist[q_n[i]]) ? out.dist[q_n[i]] : 1e30f;
         if (d < 0.8f * best) continue;
-        sum += before.L[q_n[i]];
+        sum += out.L[q_n[i]];
         ++used;
       }
-      out.L[c] = sum / float(used);
-      out.dist[c] = best >= 1e30f ? INFINITY : best;
-      filled[c] = 1;
-      changed = true;
+      fills.push_back({c, sum / float(used), best >= 1e30f ? INFINITY : best});
     }
+    if (fills.empty()) break;  // nothing filled anywhere near (cannot happen with any filled cell)
+    for (const Fill& f : fills) {
+      out.L[f.c] = f.L;
+      out.dist[f.c] = f.dist;
+      filled[f.c] = 1;
+    }
+    holes.swap(left);
   }
   return out;
 }

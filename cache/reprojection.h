@@ -21,6 +21,7 @@ struct MovedHit {
   bool valid = false;
   V3f x;         // the cell's hit point, next frame; equal to the kept one when it did not move
   Color direct;  // its direct light toward the record, next frame
+  V3f emitter_point{NAN, NAN, NAN};  // where that estimate's emitter sample landed (NaN: none)
 };
 // For a cell of the t_K grid with a hit: where that point is next frame.
 using NextHit = std::function<MovedHit(size_t cell)>;

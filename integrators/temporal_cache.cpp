@@ -81,15 +81,24 @@ MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSa
   SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
   Sampler s(hash_key(key ^ 0x6469726563ull, cell));
   RayCount count;
-  m.direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false);
+  m.direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false, &m.emitter_point);
   m.x = sp.p;
   m.valid = std::isfinite(m.direct.x + m.direct.y + m.direct.z);
   return m;
 }
 
+// Whether a kept hit's direct light cannot have changed: by its own shadow
+// rays where restate_direct noted where they end, else for any light sample.
+bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_t cell) {
+  if (hits.shadow_end.empty() || hits.shadow_end[cell].x == INFINITY)
+    return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell]);
+  return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell], hits.shadow_end[cell]);
+}
+
 // Replaces the gather's direct part of every hit by the estimator that
 // reprojection will use next frame (same stream), so the two compare alike.
 void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hits, uint64_t key) {
+  hits.shadow_end.assign(hits.dir.size(), V3f(INFINITY));  // not known (yet)
   for (size_t c = 0; c < hits.dir.size(); ++c) {
     if (hits.hit_instance[c] < 0) continue;
     MovedHit m = direct_at_hit(ctx, p, hits, c, key);
@@ -98,6 +107,7 @@ void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hi
     hits.L[c] = Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
     hits.direct[c] = m.direct;
     hits.hit_point[c] = m.x;  // the barycentric point: bit-equal next frame if it did not move
+    hits.shadow_end[c] = m.emitter_point;
   }
 }
 }  // namespace
@@ -107,9 +117,46 @@ TemporalCacheIntegrator::TemporalCacheIntegrator(const IcParams& ic, const Tempo
 
 HemisphereIntegral TemporalCacheIntegrator::estimate_next(const FrameContext& next, const IrradianceRecord& r,
                                                           const V3f&, const HemisphereSamples& hits,
-                                                          uint64_t key) const {
-  NextHit moved = [&](size_t cell) { return direct_at_hit(next, r.p, hits, cell, key); };
+                                                          uint64_t key, const FrameChange* change) const {
+  NextHit moved = [&](size_t cell) {
+    if (change && direct_kept(*change, hits, cell)) {
+      MovedHit m;  // what direct_at_hit would give again: same point, lights and shadow rays
+      m.valid = true;
+      m.x = hits.hit_point[cell];
+      m.direct = hits.direct[cell];
+      return m;
+    }
+    return direct_at_hit(next, r.p, hits, cell, key);
+  };
   return integrate_hemisphere(reproject(r.p, r.n, hits, moved));
+}
+
+Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const IrradianceRecord& r,
+                                               const HemisphereSamples& hits, uint64_t key,
+                                               const FrameChange& change) const {
+  if (!change.usable) return hemisphere_irradiance(reproject(r.p, r.n, hits, [&](size_t cell) {
+      return direct_at_hit(next, r.p, hits, cell, key);
+    }));
+  for (int inst : hits.hit_instance)
+    if (inst >= 0 && change.moved[size_t(inst)]) return estimate_next(next, r, r.n, hits, key, &change).E;
+  // Every cell stays where it was: the same sum, with the direct light of the
+  // hits a mover may have shadowed (or unshadowed) estimated again.
+  Color sum(0);
+  for (size_t c = 0; c < hits.L.size(); ++c) {
+    int inst = hits.hit_instance[c];
+    if (inst < 0 || direct_kept(change, hits, c)) {
+      sum += hits.L[c];
+      continue;
+    }
+    MovedHit m = direct_at_hit(next, r.p, hits, c, key);
+    if (!m.valid) {
+      sum += hits.L[c];
+      continue;
+    }
+    Color L = hits.L[c] - hits.direct[c] + m.direct;
+    sum += Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
+  }
+  return sum * (kPi / float(hits.M * hits.N));
 }
 
 HemisphereSamples TemporalCacheIntegrator::gather_restated(const FrameContext& ctx, const V3f& p, const V3f& n,
@@ -174,18 +221,19 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (uint32_t id : pending) frame_stats_.hit_bytes_peak += life_[id].hits.hit_bytes();
   // E(t_K) is taken again from the kept grid, whose direct parts use the same
   // estimator (and samples) as the reprojection: unchanged light gives tau = 1.
-  std::vector<HemisphereIntegral> next(pending.size()), now(pending.size());
+  std::vector<Color> next(pending.size()), now(pending.size());
   auto te = std::chrono::steady_clock::now();
+  FrameChange change = frame_change(prev_, ctx);
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
-    next[i] = estimate_next(ctx, l.base, l.ng, l.hits, record_key_of(l));
-    now[i] = integrate_hemisphere(l.hits);
+    next[i] = next_irradiance(ctx, l.base, l.hits, record_key_of(l), change);
+    now[i] = hemisphere_irradiance(l.hits);
   });
   frame_stats_.estimate_seconds = since(te);
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
-    const HemisphereIntegral &e = next[i], &e0 = now[i];
-    l.tau = temporal_ratio(luminance(e0.E), luminance(e.E));
+    const Color &E1 = next[i], &E0 = now[i];
+    l.tau = temporal_ratio(luminance(E0), luminance(E1));
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
     // Paper eq. 15: the change of E from t_K to t_K + 1, per frame. In
@@ -194,7 +242,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // (eqs. 16-17) is not extrapolated: taken from a reprojected grid it is
     // noise, and multiplied by ages up to delta_max it made the indirect
     // light's RMSE 17 times worse on cube_in_a_box.
-    if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = e.E - e0.E;
+    if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = E1 - E0;
     l.hits.free_hits();
     l.hits = HemisphereSamples();
     ++frame_stats_.estimated;
@@ -324,6 +372,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   record_seconds_ = since(t0);
   record_rays_ = rays;
   last_frame_ = ctx.frame;
+  if (t_.delta_max > 1) prev_ = snapshot(ctx);
 }
 
 void TemporalCacheIntegrator::count_coverage(const FrameContext& ctx) {

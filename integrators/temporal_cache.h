@@ -22,6 +22,7 @@
 #include "cache/cache_file.h"
 #include "cache/temporal.h"
 #include "integrators/irradiance_cache.h"
+#include "renderer/render/frame_change.h"
 
 namespace trc {
 
@@ -70,9 +71,20 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   const std::vector<Life>& lives() const { return life_; }
 
   // E(t_K + 1) of a record from its kept hits, with the accel at frame t_K + 1
-  // (exposed for tests: the reprojection's accuracy).
+  // (exposed for tests: the reprojection's accuracy). With `change`, hits
+  // whose direct light cannot have changed keep it (no shadow rays); without,
+  // every hit's direct light is estimated again (the same values).
   HemisphereIntegral estimate_next(const FrameContext& next, const IrradianceRecord& r, const V3f& ng,
-                                   const HemisphereSamples& hits, uint64_t key) const;
+                                   const HemisphereSamples& hits, uint64_t key,
+                                   const FrameChange* change = nullptr) const;
+  // E(t_K + 1) alone, as the record keeping needs it: when no hit's object
+  // moved, the grid keeps its cells and only the direct light of hits near a
+  // mover is estimated again; otherwise estimate_next's reprojection. Equal to
+  // hemisphere_irradiance(hits) bit for bit when nothing changed.
+  Color next_irradiance(const FrameContext& next, const IrradianceRecord& r, const HemisphereSamples& hits,
+                        uint64_t key, const FrameChange& change) const;
+  // What changed from the last frame prepared to `next`.
+  FrameChange change_to(const FrameContext& next) const { return frame_change(prev_, next); }
   // A record's grid gathered afresh at ctx, with its direct parts estimated as
   // the reprojection does (tests: the true E(t+1) on the same estimator).
   HemisphereSamples gather_restated(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,
@@ -91,6 +103,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::vector<Life> life_;
   std::vector<RecordVersion> versions_;  // interpolated mode: every record's life
   std::vector<int64_t> open_;            // per id, its version being recorded (-1: none)
+  FrameSnapshot prev_;  // the last frame advanced, for the reprojection's shortcut
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;

@@ -29,6 +29,7 @@ add_library(trc_renderer STATIC
   render/surface.cpp
   render/lights.cpp
   render/direct.cpp
+  render/frame_change.cpp
   render/session.cpp
 )
 target_include_directories(trc_renderer PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

@@ -4,6 +4,7 @@
 // where they were; hit buffers are freed; long runs do not grow.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cache/hemisphere.h"
@@ -146,6 +147,98 @@ TEST(TemporalCache, ReprojectionBeatsConstantLighting) {
   std::printf("E(t+1), %d records near the cube: mean relative error %.2f %% (reprojection) vs %.2f %% (constant)\n",
               n, 100 * err_rep / n, 100 * err_const / n);
   EXPECT_LT(err_rep, err_const);
+}
+
+TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
+  // Hits whose direct light cannot have changed keep it instead of tracing
+  // shadow rays again; the estimates must be the very same numbers, and the
+  // shortcut must skip most hits (the cube is small) but not those near it.
+  Seq seq(kCube, small("trc"));
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  size_t kept = 0, hits = 0;
+  int records = 0;
+  for (int f = 0; f < 6; ++f) {
+    FrameContext ctx0 = seq.session->frame(f);
+    seq.integrator->prepare_frame(ctx0);
+    std::vector<TemporalCacheIntegrator::Life> lives = tc.lives();
+    FrameContext ctx1 = seq.session->frame(f + 1);
+    FrameChange change = tc.change_to(ctx1);
+    ASSERT_TRUE(change.usable);
+    ASSERT_EQ(std::count(change.moved.begin(), change.moved.end(), 1), 1);  // the cube
+    for (const auto& l : lives) {
+      if (l.born != f || l.hits.hit_instance.empty()) continue;
+      HemisphereIntegral slow = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key);
+      HemisphereIntegral fast = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key, &change);
+      ASSERT_EQ(slow.E, fast.E);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(slow.grad_p[c], fast.grad_p[c]);
+      // E alone, as the record keeping takes it: the same up to rounding.
+      Color e = tc.next_irradiance(ctx1, l.base, l.hits, l.key, change);
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(e[c], slow.E[c], 1e-5f * (1.f + slow.E[c]));
+      for (size_t c = 0; c < l.hits.hit_instance.size(); ++c) {
+        if (l.hits.hit_instance[c] < 0) continue;
+        ++hits;
+        ASSERT_EQ(l.hits.shadow_end.size(), l.hits.hit_instance.size());
+        kept += change.direct_unchanged(l.hits.hit_instance[c], l.hits.hit_point[c], l.hits.shadow_end[c]);
+      }
+      ++records;
+    }
+    seq.session->frame(f);
+  }
+  ASSERT_GT(records, 20);
+  double share = double(kept) / double(hits);
+  std::printf("reprojection shortcut: %.1f %% of %zu hits keep their direct light\n", 100 * share, hits);
+  EXPECT_GT(share, 0.5);
+  EXPECT_LT(share, 0.99);
+}
+
+TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
+  FrameChange c;
+  c.usable = true;
+  c.moved = {0, 1};
+  c.lights = {V3f(0, 2, 0), 0.25f};
+  c.movers = {{V3f(1, 0.2f, 0), 0.3f}};
+  EXPECT_TRUE(c.direct_unchanged(0, V3f(-1, 0, 0)));      // far from the mover
+  EXPECT_FALSE(c.direct_unchanged(0, V3f(1, 0, 0)));      // under it
+  EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0)));  // its shadow ray passes within 0.25 + 0.3
+  EXPECT_TRUE(c.direct_unchanged(0, V3f(3.5f, -1, 0)));   // passes 0.72 away
+  EXPECT_FALSE(c.direct_unchanged(1, V3f(-1, 0, 0)));     // on the mover itself
+  c.usable = false;
+  EXPECT_FALSE(c.direct_unchanged(0, V3f(-1, 0, 0)));
+  // Conservative: whenever it says unchanged, no segment from x to any point
+  // of the lights' ball comes within the mover's radius (random trials).
+  Sampler rng(7);
+  auto in_ball = [&](const V3f& c, float r) {
+    for (;;) {
+      V3f d(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1);
+      if (d.length2() <= 1) return c + d * r;
+    }
+  };
+  c.usable = true;
+  int said_unchanged = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    c.lights = {in_ball(V3f(0), 2), 0.05f + rng.next()};
+    c.movers = {{in_ball(V3f(0), 2), 0.05f + rng.next()}};
+    V3f x = in_ball(V3f(0), 3);
+    if (!c.direct_unchanged(0, x)) continue;
+    ++said_unchanged;
+    for (int k = 0; k < 200; ++k) {
+      V3f y = in_ball(c.lights.c, c.lights.r), d = y - x;
+      float s = std::clamp((c.movers[0].c - x).dot(d) / d.length2(), 0.f, 1.f);
+      ASSERT_GT((c.movers[0].c - (x + d * s)).length(), c.movers[0].r) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(said_unchanged, 200);
+  // With the one estimate's shadow ray known: tested against that segment only.
+  c.lights = {V3f(0, 2, 0), 0.25f};
+  c.movers = {{V3f(1, 0.2f, 0), 0.3f}};
+  c.punctual = {};
+  EXPECT_TRUE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(2.5f, 2, 0)));   // its ray passes the mover's side
+  EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(0, 2, 0)));     // through it
+  EXPECT_TRUE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));          // no shadow ray at all
+  c.punctual = {V3f(0.5f, 3, 0)};
+  EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));         // a point light's ray through it
+  FrameLights none;
+  EXPECT_TRUE(same_lights(none, none));
 }
 
 TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {

@@ -96,9 +96,11 @@ int main(int argc, char** argv) {
                 100 * sw.median);
     std::printf("| none (constant) | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * so.min, 100 * so.max,
                 100 * so.mean, 100 * so.median);
-    std::printf("\nreprojection: %.2f ms a record (%d estimates); records (placement, gathers, estimates): "
-                "%.2f ms a record created (%d)\n",
-                1e3 * est_seconds / std::max(1, estimated), estimated, 1e3 * rec_seconds / std::max(1, created), created);
+    std::printf("\nreprojection: %.2f ms a record (%d estimates, one thread) against %.2f ms for the record's own "
+                "gather (one thread): %.1f %% of a record's cost; records (placement, gathers, estimates, all "
+                "threads): %.2f ms a record created (%d)\n",
+                1e3 * est_seconds / std::max(1, estimated), estimated, 1e3 * ee.gather_seconds / std::max(1, estimated),
+                100 * est_seconds / std::max(1e-9, ee.gather_seconds), 1e3 * rec_seconds / std::max(1, created), created);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "trc_bench_trc: %s\n", e.what());

@@ -481,7 +481,8 @@ json run_bench(const BenchOptions& o) {
         {"curve_reprojection", curve(ee.reprojection)},
         {"curve_constant", curve(ee.constant)},
         {"ms_per_estimate", 1e3 * ee.estimate_seconds / std::max(1, ee.estimated)},
-        {"ms_per_record", 1e3 * ee.record_seconds / std::max(1, ee.created)}};
+        // Both on one thread: an estimate against the gather it saves a record from.
+        {"ms_per_record", 1e3 * ee.gather_seconds / std::max(1, ee.estimated)}};
   }
   write_text_file(o.out + "/summary.json", summary.dump(2) + "\n");
   return summary;

@@ -28,20 +28,24 @@ EstimateErrors estimate_errors(const Settings& settings, Session& session, int f
     std::vector<TemporalCacheIntegrator::Life> lives = trc.lives();
     out.record_seconds += now() - t0;
     FrameContext c1 = session.frame(f + 1);
+    FrameChange change = trc.change_to(c1);
     for (const auto& l : lives) {
       if (l.born != f || l.hits.hit_instance.empty()) continue;
       ++out.created;
       double te = now();
-      HemisphereIntegral est = trc.estimate_next(c1, l.base, l.ng, l.hits, l.key);
+      // Timed as trc runs it: E(t+1) alone (what tau needs), then E(t).
+      Color est = trc.next_irradiance(c1, l.base, l.hits, l.key, change);
+      Color e0 = hemisphere_irradiance(l.hits);
       out.estimate_seconds += now() - te;
       ++out.estimated;
+      double tg = now();
       HemisphereIntegral truth =
           integrate_hemisphere(trc.gather_restated(c1, l.base.p, l.base.n, l.ng, l.key));
-      HemisphereIntegral before = integrate_hemisphere(l.hits);
+      out.gather_seconds += now() - tg;
       double t = luminance(truth.E);
       truths.push_back(t);
-      out.reprojection.push_back(std::abs(luminance(est.E) - t));
-      out.constant.push_back(std::abs(luminance(before.E) - t));
+      out.reprojection.push_back(std::abs(luminance(est) - t));
+      out.constant.push_back(std::abs(luminance(e0) - t));
     }
     session.frame(f);  // back to f: the next prepare_frame continues the sequence
     Film film(job.width, job.height);

@@ -14,8 +14,9 @@ struct EstimateErrors {
   // Per record: |luminance error| relative to the true E(t+1), floored at 5 %
   // of the median (dark records would otherwise give meaningless ratios).
   std::vector<double> reprojection, constant;
-  double estimate_seconds = 0;  // the reprojections
-  double record_seconds = 0;    // placing, gathering and estimating records
+  double estimate_seconds = 0;  // the reprojections, one thread
+  double gather_seconds = 0;    // a fresh record's hemisphere for each (the truth), one thread
+  double record_seconds = 0;    // placing, gathering and estimating records (all threads, wall)
   int estimated = 0, created = 0;
 };
 

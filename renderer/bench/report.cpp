@@ -130,7 +130,7 @@ void write_report(const json& s, const std::string& out) {
          "floored at 5 % of"
       << " the median. Reprojection: " << fmt(e["ms_per_estimate"]) << " ms an estimate against "
       << fmt(e["ms_per_record"])
-      << " ms a record.</p>\n<table id=\"estimate\"><tr><th>estimate</th><th>min</th>"
+      << " ms a record's gather (each on one thread).</p>\n<table id=\"estimate\"><tr><th>estimate</th><th>min</th>"
       << "<th>max</th><th>mean</th><th>median</th></tr>\n";
     for (const char* m : {"reprojection", "constant"}) {
       h << "<tr><td>" << m << "</td>";

@@ -5,7 +5,8 @@
 namespace trc {
 
 Color direct_light(const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
-                   const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count, bool mis) {
+                   const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count, bool mis,
+                   V3f* emitter_point) {
   Color L(0);
   if (bsdf.is_black()) {
     sampler.set_dimension(sampler.dimension() + 3);
@@ -44,6 +45,7 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   const Emitter& em = lights.emitters()[size_t(e)];
   V2f b = warp::uniform_triangle(u1, u2);
   V3f q = em.p0 + b.x * em.e1 + b.y * em.e2;
+  if (emitter_point) *emitter_point = q;
   V3f d = q - sp.p;
   float dist2 = d.length2();
   if (dist2 <= 0.f) return L;

@@ -18,10 +18,12 @@ struct RayCount {
 };
 
 // Uses three sampler values. `mis` = false takes the emitter sample alone
-// (for callers that do not add BSDF-sampled emission).
+// (for callers that do not add BSDF-sampled emission). With `emitter_point`,
+// where the emitter sample landed (left as it was when none was drawn): with
+// the punctual lights, every place a shadow ray of this call may end.
 Color direct_light(const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count,
-                   bool mis = true);
+                   bool mis = true, V3f* emitter_point = nullptr);
 
 // Solid-angle pdf with which direct_light() would have sampled the emitter
 // point `hit` (distance t along unit direction wi from the shading point).

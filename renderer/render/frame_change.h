@@ -1,0 +1,48 @@
+// What changed from one frame to the next, for the reprojection's shortcut:
+// the direct light leaving a static surface point x is the same next frame
+// when the lights are the same and no moving object came near any of x's
+// shadow rays. Conservative: a shadow ray from x ends at some point of the
+// lights' bounding sphere (c, r), so at a fraction s of the way it is within
+// s r of the segment [x, c]; a moving object whose bounding sphere (at either
+// frame) clears that cone cannot have touched it.
+#pragma once
+
+#include <vector>
+
+#include "renderer/render/integrator.h"
+
+namespace trc {
+
+struct BoundingSphere {
+  V3f c{0};
+  float r = 0;
+};
+
+// What of a frame the next one is compared with (copies: the accel moves on).
+struct FrameSnapshot {
+  int frame = -1;
+  SceneState state;
+  FrameLights lights;
+  std::vector<BoundingSphere> animated;  // per instance; r < 0 for static ones
+};
+FrameSnapshot snapshot(const FrameContext& ctx);
+
+struct FrameChange {
+  bool usable = false;                 // consecutive frames, same lights, none directional
+  std::vector<char> moved;             // per instance: its transform changed
+  BoundingSphere lights;               // every light position and emitter
+  std::vector<V3f> punctual;           // the punctual lights' positions
+  std::vector<BoundingSphere> movers;  // moved instances, at both frames
+  // True when the direct light leaving point x of `instance` cannot differ,
+  // for any light sample (the cone to the lights' ball).
+  bool direct_unchanged(int instance, const V3f& x) const;
+  // The same for the one estimate whose emitter sample landed at
+  // `emitter_point` (NaN: none drawn): only its own shadow rays are tested,
+  // to that point and to each punctual light.
+  bool direct_unchanged(int instance, const V3f& x, const V3f& emitter_point) const;
+};
+FrameChange frame_change(const FrameSnapshot& before, const FrameContext& after);
+
+bool same_lights(const FrameLights& a, const FrameLights& b);
+
+}  // namespace trc
