@@ -18,6 +18,10 @@ void add_path_settings(SettingsRegistry& reg) {
            1024});
   reg.add({"/path/rr_start", T::Int, 3,
            "path tracer: bounces before Russian roulette may end a path", 0, 1024});
+  reg.add({"/path/same_samples_every_frame", T::Bool, false,
+           "path tracer: every frame draws the same random numbers per pixel (common random numbers), so a "
+           "region that does not change is the same from frame to frame and the reference's own noise stays "
+           "out of the flicker metric; each frame alone is as accurate"});
 }
 
 PathParams path_params(const Settings& s) {
@@ -26,6 +30,7 @@ PathParams path_params(const Settings& s) {
   p.max_bounces = s.get_int("/path/max_bounces");
   p.rr_start = s.get_int("/path/rr_start");
   p.seed = uint64_t(s.get_int("/seed"));
+  p.same_samples_every_frame = s.get_bool("/path/same_samples_every_frame");
   return p;
 }
 
@@ -119,7 +124,7 @@ void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStat
         float depth = 0;
         int kept = 0;
         for (int s = 0; s < p_.spp; ++s) {
-          Sampler sampler(p_.seed, uint32_t(ctx.frame), pix, uint32_t(s));
+          Sampler sampler(p_.seed, p_.same_samples_every_frame ? 0u : uint32_t(ctx.frame), pix, uint32_t(s));
           float jx = sampler.next(), jy = sampler.next();
           Ray r = ctx.camera.generate(float(x) + jx, float(y) + jy);
           PathSample ps = trace(ctx, r, sampler, local_rays);

@@ -16,6 +16,7 @@ struct PathParams {
   int max_bounces = 4;  // 0: direct light only
   int rr_start = 3;     // bounces before Russian roulette may end a path
   uint64_t seed = 0;
+  bool same_samples_every_frame = false;  // common random numbers across frames (flicker references)
 };
 
 void add_path_settings(SettingsRegistry& reg);

@@ -54,7 +54,6 @@ namespace {
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
-constexpr uint64_t kReplaceStream = 0x7265706c616365ull;  // "replace"
 
 // Direct light leaving a gather hit (instance, triangle, barycentrics) toward
 // the record at p, with the accel at whatever frame it is: light sampling with
@@ -185,8 +184,8 @@ void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
   if (id >= open_.size() || open_[id] < 0) return;
   RecordVersion& v = versions_[size_t(open_[id])];
   v.end = end;
-  const Life& l = life_[id];  // extrapolated gradients (or none): the default
-  v.gE = l.gE;
+  const Life& l = life_[id];  // no successor: no temporal gradient of E (see the header)
+  v.gE = t_.gradients == TemporalGradients::Interpolated ? Color(0) : l.gE;
   for (int c = 0; c < 3; ++c) v.g_r[c] = l.g_r[c], v.g_p[c] = l.g_p[c];
   open_[id] = -1;
 }
@@ -265,7 +264,9 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   parallel_for(replace.size(), [&](size_t i) {
     const Life& l = life_[replace[i]];
     uint64_t local = 0;
-    uint64_t key = hash_key(hash_key(p_.path.seed ^ kReplaceStream, uint64_t(ctx.frame)), replace[i]);
+    // The predecessor's own sample stream: where nothing changed, the
+    // replacement has the very same value, so a replacement alone never pops.
+    uint64_t key = l.key;
     fresh[i] = compute_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, key, local,
                               t_.delta_max > 1 ? &fresh_hits[i] : nullptr);
     if (t_.delta_max > 1) restate_direct(ctx, l.base.p, fresh_hits[i], key);
@@ -292,7 +293,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.lifespan = t_.delta_max;
     l.ng = life_[id].ng;
     l.footprint = life_[id].footprint;
-    l.key = hash_key(hash_key(p_.path.seed ^ kReplaceStream, uint64_t(ctx.frame)), id);
+    l.key = life_[id].key;
     l.base = fresh[i];
     l.hits = std::move(fresh_hits[i]);
     store_->replace(id, fresh[i]);

@@ -15,7 +15,11 @@
 // over the whole job range (or loads it from a cache file) and writes the
 // cache file; prepare_frame() then rebuilds any frame's records from the
 // record versions alone. A record that is deleted, or alive at the end of the
-// range, has no successor and keeps its extrapolated gradients.
+// range, has no successor and keeps its value: its extrapolated gradient,
+// from one reprojected frame and multiplied by ages up to delta_max, added
+// flicker (measured, tests/test_temporal_passes.cpp).
+// A replacement draws its predecessor's samples: where the light did not
+// change it has the very same value, so replacing alone never pops.
 // Not here yet: radiance records across time.
 #pragma once
 

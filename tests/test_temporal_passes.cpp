@@ -94,15 +94,41 @@ TEST(TemporalPasses, BadCacheFilesAreRefusedAndNothingIsOverwritten) {
   EXPECT_THROW(read_cache_file(dir + "/missing.trccache"), InputError);
 }
 
+TEST(TemporalPasses, ReferenceWithTheSameSamplesEveryFrameIsStillWhereTheSceneIs) {
+  // Two frames of cube_in_a_box: with common random numbers, a pixel whose
+  // paths never meet the moving cube is bit-equal in both; without, none is.
+  auto equal_share = [](bool same) {
+    TestJob j(kCube, {{"/integrator", "path"}, {"/resolution", Json::array({16, 12})}, {"/path/spp", 4},
+                      {"/frames/start", 0}, {"/frames/end", 1}, {"/path/same_samples_every_frame", same}});
+    auto pt = create_integrator(j.settings);
+    std::vector<Film> f = j.render_all(*pt);
+    int equal = 0, lit = 0;  // among pixels with indirect light (not the background or the lamp)
+    for (size_t i = 0; i < f[0].indirect.size(); ++i) {
+      if (is_black(f[0].indirect[i])) continue;
+      ++lit;
+      equal += f[0].indirect[i] == f[1].indirect[i];
+    }
+    return double(equal) / double(std::max(1, lit));
+  };
+  double with = equal_share(true), without = equal_share(false);
+  std::printf("pixels equal in frames 0 and 1: %.0f %% with the same samples, %.0f %% without\n", 100 * with,
+              100 * without);
+  EXPECT_GT(with, 0.3);
+  EXPECT_LT(without, 0.05);
+}
+
 TEST(TemporalPasses, TemporalCachingLowersFlicker) {
-  // 16 frames of cube_in_a_box at 10 fps (the cube moves 2.5x faster per frame),
-  // against a 2048-spp path-traced reference; flicker on the indirect AOV.
+  // 40 frames of cube_in_a_box at the paper's settings (25 fps, a_t 0.05,
+  // delta_max 20), against a 512-spp path-traced reference drawn with the same
+  // random numbers every frame (a still region is then still in the
+  // reference, so its own noise does not swamp the metric); flicker on the
+  // indirect AOV.
   std::vector<std::pair<std::string, Json>> base = {
-      {"/resolution", Json::array({40, 30})}, {"/frames/start", 40}, {"/frames/end", 55}, {"/fps", 10},
-      {"/ic/spp", 1}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/trc/delta_max", 6},
-      {"/trc/cache_file", temp_dir("trc_flicker") + "/r.trccache"}};
-  // Indirect AOV averaged over 4x4 blocks: the reference's own pixel noise would
-  // otherwise dominate the frame-to-frame differences that flicker measures.
+      {"/resolution", Json::array({40, 30})}, {"/frames/start", 100}, {"/frames/end", 139},
+      {"/ic/spp", 1}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/trc/delta_max", 20},
+      {"/trc/a_t", 0.05}, {"/trc/cache_file", temp_dir("trc_flicker") + "/r.trccache"}};
+  // Indirect AOV averaged over 4x4 blocks: what is left of the reference's
+  // noise where the cube changes the light.
   auto ind = [](const std::vector<Film>& films) {
     std::vector<std::vector<Color>> out;
     for (const Film& f : films) {
@@ -119,12 +145,13 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
     return out;
   };
   auto sets = base;
-  sets.push_back({"/path/spp", 2048});
+  sets.push_back({"/path/spp", 512});
+  sets.push_back({"/path/same_samples_every_frame", true});
   TestJob ref(kCube, sets);
   auto pt = create_integrator(ref.settings);
   auto r = ind(ref.render_all(*pt));
   std::map<std::string, double> flick;
-  for (const char* mode : {"none", "interpolated"}) {
+  for (const char* mode : {"none", "extrapolated", "interpolated"}) {
     auto s2 = base;
     s2.push_back({"/integrator", "trc"});
     s2.push_back({"/trc/gradients", mode});
@@ -140,12 +167,13 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
     flick["per-frame ic"] = metrics::flicker(ind(j.render_all(*in)), r);
   }
   for (auto& [k, v] : flick) std::printf("flicker %-14s %.4f\n", k.c_str(), v);
-  // Records that live across frames flicker less than records made anew every
-  // frame. Interpolated gradients against none: measured equal here (0.0128
-  // and 0.0127): the popping that remains comes from records appearing and
-  // disappearing near the cube, which gradients do not smooth. Not asserted.
-  EXPECT_LT(flick["interpolated"], 0.97 * flick["per-frame ic"]);
-  EXPECT_LT(flick["none"], 0.97 * flick["per-frame ic"]);
+  // Measured: ic 0.0117, none 0.0034, extrapolated 0.0045, interpolated 0.0031
+  // (the same ordering over frames 40-79 and 200-239, and at 1024 spp).
+  // Records that live across frames flicker far less than records made anew
+  // every frame; interpolated gradients follow the light between a record and
+  // its replacement, and flicker less than none.
+  EXPECT_LT(flick["none"], 0.5 * flick["per-frame ic"]);
+  EXPECT_LT(flick["interpolated"], 0.96 * flick["none"]);
 }
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
     b.base.set("/trc/cache_file", "/tmp/trc_bench.trccache", "bench");
     Settings rs = b.base;
     rs.set("/path/spp", ref_spp, "bench");
+    rs.set("/path/same_samples_every_frame", true, "bench");  // its noise stays out of the flicker metric
     PathIntegrator reference(path_params(rs));
     Run ref = b.run(reference);
     std::fprintf(stderr, "  reference done\n");

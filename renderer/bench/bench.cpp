@@ -93,7 +93,7 @@ std::string reference_key(const std::string& scene_file, const Settings& s, int 
   std::string text = hex(file_hash(scene_file)) + hex(file_hash(job.scene)) + " " +
                      std::to_string(first) + "-" + std::to_string(last) + " " + std::to_string(w) +
                      "x" + std::to_string(h) + " spp " + std::to_string(spp) + " bounces " +
-                     s.at("/path/max_bounces").dump() + " seed " + s.at("/seed").dump();
+                     s.at("/path/max_bounces").dump() + " seed " + s.at("/seed").dump() + " same samples every frame";
   return hex(bytes_hash(text));
 }
 
@@ -313,11 +313,14 @@ json run_bench(const BenchOptions& o) {
     Sets rs = common;
     rs.push_back({"/integrator", "path"});
     rs.push_back({"/path/spp", p.ref_spp});
+    // The same random numbers every frame: the reference's noise is then
+    // still where the scene is, and stays out of the flicker metric.
+    rs.push_back({"/path/same_samples_every_frame", true});
     Run refrun = run_job(file, rs, ref, true, o.threads);
     write_text_file(ref_dir + "/key.txt", file + " frames " + std::to_string(first) + "-" +
                                               std::to_string(last) + " " + std::to_string(p.width) +
                                               "x" + std::to_string(p.height) + " path " +
-                                              std::to_string(p.ref_spp) + " spp\n");
+                                              std::to_string(p.ref_spp) + " spp, the same samples every frame\n");
     summary["references"][bs.name] = {{"folder", ref_dir}, {"reused", reused}, {"spp", p.ref_spp}};
 
     std::vector<Run> runs;
