@@ -21,6 +21,13 @@ IrradianceRecord RecordVersion::at(int f) const {
   return r;
 }
 
+RadianceRecord RadianceVersion::at(int f) const {
+  RadianceRecord r = record;
+  float age = float(f - born);
+  for (size_t k = 0; k < g_lambda.size() && k < r.lambda.size(); ++k) r.lambda[k] += g_lambda[k] * age;
+  return r;
+}
+
 namespace {
 
 uint64_t fnv1a(const char* data, size_t n, uint64_t h = 0xcbf29ce484222325ull) {
@@ -107,6 +114,43 @@ RecordVersion get_version(Reader& rd) {
   return v;
 }
 
+void put_radiance(Writer& w, const RadianceVersion& v) {
+  w.put(v.slot), w.put(v.born), w.put(v.end), w.put(uint8_t(v.replaces));
+  const RadianceRecord& r = v.record;
+  w.put_v3(r.p), w.put_v3(r.n), w.put_v3(r.t), w.put(r.R), w.put(uint32_t(r.order));
+  for (const Color& c : r.lambda) w.put_v3(V3f(c.x, c.y, c.z));
+  for (const V3f& g : r.grad) w.put_v3(g);
+  w.put(uint8_t(!v.g_lambda.empty()));
+  for (const Color& c : v.g_lambda) w.put_v3(V3f(c.x, c.y, c.z));
+}
+
+RadianceVersion get_radiance(Reader& rd, const std::string& file) {
+  RadianceVersion v;
+  v.slot = rd.get<uint32_t>();
+  v.born = rd.get<int32_t>();
+  v.end = rd.get<int32_t>();
+  v.replaces = rd.get<uint8_t>() != 0;
+  RadianceRecord& r = v.record;
+  r.p = rd.get_v3();
+  r.n = rd.get_v3();
+  r.t = rd.get_v3();
+  r.R = rd.get<float>();
+  uint32_t order = rd.get<uint32_t>();
+  if (order > 16) throw InputError(file, "", "cache file: radiance record with " + std::to_string(order) + " bands");
+  r.order = int(order);
+  r.frame = v.born;
+  size_t K = size_t(order) * order;
+  r.lambda.resize(K);
+  for (Color& c : r.lambda) c = rd.get_v3();
+  r.grad.resize(K * 3);
+  for (V3f& g : r.grad) g = rd.get_v3();
+  if (rd.get<uint8_t>()) {
+    v.g_lambda.resize(K);
+    for (Color& c : v.g_lambda) c = rd.get_v3();
+  }
+  return v;
+}
+
 }  // namespace
 
 uint64_t bytes_hash(const std::string& bytes) { return fnv1a(bytes.data(), bytes.size()); }
@@ -121,7 +165,8 @@ uint64_t file_hash(const std::string& path) {
 }
 
 void write_cache_file(const std::string& path, const nlohmann::json& header,
-                      const std::vector<RecordVersion>& versions) {
+                      const std::vector<RecordVersion>& versions,
+                      const std::vector<RadianceVersion>& radiance) {
   Writer w;
   w.bytes("TRCCACHE");
   w.put(kCacheFileVersion);
@@ -130,6 +175,8 @@ void write_cache_file(const std::string& path, const nlohmann::json& header,
   w.bytes(h);
   w.put(uint64_t(versions.size()));
   for (const RecordVersion& v : versions) put_version(w, v);
+  w.put(uint64_t(radiance.size()));
+  for (const RadianceVersion& v : radiance) put_radiance(w, v);
   w.put(fnv1a(w.data().data(), w.data().size()));
   std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::error_code ec;
@@ -171,6 +218,8 @@ CacheFileData read_cache_file(const std::string& path) {
   uint64_t n = rd.get<uint64_t>();
   out.versions.reserve(size_t(n));
   for (uint64_t i = 0; i < n; ++i) out.versions.push_back(get_version(rd));
+  uint64_t nr = rd.get<uint64_t>();
+  for (uint64_t i = 0; i < nr; ++i) out.radiance.push_back(get_radiance(rd, path));
   return out;
 }
 

@@ -5,9 +5,11 @@
 //
 // Layout (little-endian): "TRCCACHE", u32 version, u64 header length, the
 // header (JSON: scene, its content hash, settings, frame range, record
-// count), u64 record count, the records (fixed 209-byte layout), and a
-// 64-bit FNV-1a checksum of everything before it. Written to a temporary
-// name, then renamed.
+// count), u64 record count, the irradiance records (fixed 209-byte layout),
+// u64 count, the radiance records (slot, life, p, n, t, R, u32 bands n, n^2
+// coefficients, n^2 x 3 gradients, n^2 temporal gradients), and a 64-bit
+// FNV-1a checksum of everything before it. Written to a temporary name, then
+// renamed. Version 2 added the radiance records.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cache/radiance_record.h"
 #include "cache/record.h"
 
 namespace trc {
@@ -31,14 +34,27 @@ struct RecordVersion {
   IrradianceRecord at(int f) const;
 };
 
-constexpr uint32_t kCacheFileVersion = 1;
+// A radiance record's life: its coefficients change linearly by g_lambda a
+// frame (eq. 14 per coefficient); its translation gradients stay as at birth.
+struct RadianceVersion {
+  uint32_t slot = 0;
+  int32_t born = 0, end = 0;
+  bool replaces = false;
+  RadianceRecord record;         // at birth
+  std::vector<Color> g_lambda;   // per coefficient, per frame (empty: none)
+  RadianceRecord at(int f) const;
+};
+
+constexpr uint32_t kCacheFileVersion = 2;
 
 void write_cache_file(const std::string& path, const nlohmann::json& header,
-                      const std::vector<RecordVersion>& versions);
+                      const std::vector<RecordVersion>& versions,
+                      const std::vector<RadianceVersion>& radiance = {});
 
 struct CacheFileData {
   nlohmann::json header;
   std::vector<RecordVersion> versions;
+  std::vector<RadianceVersion> radiance;
 };
 // Throws InputError naming the file: unreadable, not a cache file, another
 // version, truncated or corrupt (checksum).

@@ -2,7 +2,9 @@
 add_library(trc_integrators STATIC
   path.cpp
   irradiance_cache.cpp
+  reprojected_hits.cpp
   temporal_cache.cpp
+  temporal_radiance.cpp
   registry.cpp
 )
 target_link_libraries(trc_integrators PUBLIC trc_renderer trc_cache)

@@ -86,6 +86,11 @@ uint64_t IrradianceCacheIntegrator::record_key(const FrameContext& ctx, size_t p
   return hash_key(hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0), pixel);
 }
 
+uint64_t IrradianceCacheIntegrator::radiance_record_key(const FrameContext& ctx, size_t pixel) const {
+  uint64_t frame_key = hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0);
+  return hash_key(hash_key(frame_key, 0x676c6f737379ull), pixel);  // "glossy"
+}
+
 void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, const V3f& n,
                                        const V3f& ng, uint64_t key, HemisphereSamples& out,
                                        uint64_t& rays, bool keep_hits) const {
@@ -104,9 +109,10 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
 RadianceRecord IrradianceCacheIntegrator::compute_radiance_record(const FrameContext& ctx,
                                                                  const V3f& p, const V3f& n,
                                                                  const V3f& ng, float footprint,
-                                                                 uint64_t key, uint64_t& rays) const {
+                                                                 uint64_t key, uint64_t& rays,
+                                                                 HemisphereSamples* keep) const {
   HemisphereSamples hs;
-  gather(ctx, p, n, ng, key, hs, rays);
+  gather(ctx, p, n, ng, key, hs, rays, keep != nullptr);
   HshProjection proj = project_hsh(hs, p_.rc_order);
   HemisphereIntegral hi = integrate_hemisphere(hs);
   Frame frame(n);
@@ -125,6 +131,7 @@ RadianceRecord IrradianceCacheIntegrator::compute_radiance_record(const FrameCon
   r.lambda = proj.lambda;
   r.grad.resize(proj.grad.size());
   for (size_t i = 0; i < proj.grad.size(); ++i) r.grad[i] = frame.to_world(proj.grad[i]) * rr.gradient_scale;
+  if (keep) *keep = std::move(hs);
   return r;
 }
 
@@ -201,7 +208,6 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
   store_ = std::make_unique<RecordStore>(bounds, p_.a);
   t0 = std::chrono::steady_clock::now();
   std::atomic<uint64_t> rays{0};
-  uint64_t frame_key = hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0);
   using P = Placement<RecordStore>;
   P::Make make = [&](size_t pixel, IrradianceRecord& out) {
     uint64_t local = 0;
@@ -221,11 +227,10 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     t0 = std::chrono::steady_clock::now();
     rstore_ = std::make_unique<RadianceStore>(bounds, p_.rc_a);
     using Q = Placement<RadianceStore>;
-    uint64_t rkey = hash_key(frame_key, 0x676c6f737379ull);  // "glossy"
     Q::Make rmake = [&](size_t pixel, RadianceRecord& out) {
       uint64_t local = 0;
       out = compute_radiance_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel],
-                                    hash_key(rkey, pixel), local);
+                                    radiance_record_key(ctx, pixel), local);
       rays += local;
       return true;
     };
@@ -293,6 +298,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       value = std::move(s.value);
     } else {
       value.assign(gb_.size(), Color(0));
+      std::vector<std::atomic<uint32_t>> coverage(rstore_->id_bound());  // as the splat counts it
       parallel_for(size_t(gb_.height), [&](size_t y) {
         std::vector<std::pair<uint32_t, float>> scratch;
         for (int x = 0; x < gb_.width; ++x) {
@@ -300,8 +306,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
           if (!gb_.glossy[i]) continue;
           value[i] = interpolate(*rstore_, gb_.p[i], gb_.n[i], [&](const RadianceRecord& r) { return contrib(r, i); },
                                  scratch).value;
+          for (const auto& [id, w] : scratch) ++coverage[id];
         }
       });
+      for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
+        if (rstore_->alive(id)) rstore_->at(id).coverage = coverage[id];
     }
     for (size_t i = 0; i < gb_.size(); ++i)
       glossy_cached[i] = Color(std::max(value[i].x, 0.f), std::max(value[i].y, 0.f), std::max(value[i].z, 0.f));

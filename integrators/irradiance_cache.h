@@ -63,7 +63,7 @@ class IrradianceCacheIntegrator : public Integrator {
   // A radiance record at (p, n).
   RadianceRecord compute_radiance_record(const FrameContext& ctx, const V3f& p, const V3f& n,
                                          const V3f& ng, float footprint, uint64_t key,
-                                         uint64_t& rays) const;
+                                         uint64_t& rays, HemisphereSamples* keep = nullptr) const;
   // The raw hemisphere of a record (tests, benchmarks).
   void gather(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
               HemisphereSamples& out, uint64_t& rays, bool keep_hits = false) const;
@@ -78,6 +78,7 @@ class IrradianceCacheIntegrator : public Integrator {
   void fill_gbuffer(const FrameContext& ctx);
   // The sample stream of the record a frame places at a pixel (the same for ic and trc).
   uint64_t record_key(const FrameContext& ctx, size_t pixel) const;
+  uint64_t radiance_record_key(const FrameContext& ctx, size_t pixel) const;  // likewise, radiance records
   void prepare_tables(const Scene& scene);
   IcParams p_;
   std::vector<std::pair<float, std::unique_ptr<PhongHshTable>>> tables_;  // per cached exponent

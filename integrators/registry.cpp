@@ -17,9 +17,11 @@ const std::vector<IntegratorEntry>& integrator_entries() {
        add_rc_settings,
        [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); },
        "/ic/spp"},
-      {"trc", "temporal irradiance caching: records live across frames (E(t+1) by reprojection)",
+      {"trc", "temporal radiance caching: records live across frames (E(t+1) by reprojection); glossy lobes "
+               "from temporal radiance records with /trc/radiance",
        add_trc_settings,
-       [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s), trc_params(s, Job::from(s))); },
+       [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s, s.get_bool("/trc/radiance")),
+                                                                    trc_params(s, Job::from(s))); },
        "/ic/spp"},
   };
   return entries;

@@ -4,7 +4,7 @@
 #include <map>
 #include <mutex>
 
-#include "cache/reprojection.h"
+#include "integrators/reprojected_hits.h"
 #include "cache/splat.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
@@ -28,6 +28,9 @@ void add_trc_settings(SettingsRegistry& reg) {
   reg.add({"/trc/cache_file", T::String, "",
            "temporal cache, interpolated: the record pass's cache file (\"\" = records.trccache beside the "
            "frames)"});
+  reg.add({"/trc/radiance", T::Bool, false,
+           "temporal cache: radiance records for glossy lobes (exponent <= 2 n^2, /rc/a, /rc/bands) that live "
+           "across frames like the irradiance records; false traces glossy lobes, as ic"});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record pass"});
 }
@@ -47,6 +50,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
     t.cache_out = (slash == std::string::npos ? std::string(".") : out.substr(0, slash)) + "/records.trccache";
   }
   t.cache_in = s.get_string("/trc/cache_in");
+  t.radiance = s.get_bool("/trc/radiance");
   return t;
 }
 
@@ -55,60 +59,6 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-// Direct light leaving a gather hit (instance, triangle, barycentrics) toward
-// the record at p, with the accel at whatever frame it is: light sampling with
-// the cell's own stream, so an unchanged scene gives the same value again.
-MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSamples& hits, size_t cell,
-                       uint64_t key) {
-  MovedHit m;
-  int inst = hits.hit_instance[cell];
-  Hit h;
-  h.instance = inst;
-  h.prim = hits.hit_prim[cell];
-  h.u = hits.hit_uv[cell].x;
-  h.v = hits.hit_uv[cell].y;
-  const Mesh& mesh = ctx.scene->meshes[size_t(ctx.scene->instances[size_t(inst)].mesh)];
-  const std::vector<V3f>& v = ctx.accel->vertices(inst);
-  size_t t = size_t(h.prim) * 3;
-  V3f x = (1 - h.u - h.v) * v[mesh.indices[t]] + h.u * v[mesh.indices[t + 1]] + h.v * v[mesh.indices[t + 2]];
-  V3f d = x - p;
-  float len = d.length();
-  if (!(len > 0.f)) return m;
-  Ray ray;
-  ray.o = p;
-  ray.d = d / len;
-  SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
-  Sampler s(hash_key(key ^ 0x6469726563ull, cell));
-  RayCount count;
-  m.direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false, &m.emitter_point);
-  m.x = sp.p;
-  m.valid = std::isfinite(m.direct.x + m.direct.y + m.direct.z);
-  return m;
-}
-
-// Whether a kept hit's direct light cannot have changed: by its own shadow
-// rays where restate_direct noted where they end, else for any light sample.
-bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_t cell) {
-  if (hits.shadow_end.empty() || hits.shadow_end[cell].x == INFINITY)
-    return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell]);
-  return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell], hits.shadow_end[cell]);
-}
-
-// Replaces the gather's direct part of every hit by the estimator that
-// reprojection will use next frame (same stream), so the two compare alike.
-void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hits, uint64_t key) {
-  hits.shadow_end.assign(hits.dir.size(), V3f(INFINITY));  // not known (yet)
-  for (size_t c = 0; c < hits.dir.size(); ++c) {
-    if (hits.hit_instance[c] < 0) continue;
-    MovedHit m = direct_at_hit(ctx, p, hits, c, key);
-    if (!m.valid) continue;
-    Color L = hits.L[c] - hits.direct[c] + m.direct;
-    hits.L[c] = Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
-    hits.direct[c] = m.direct;
-    hits.hit_point[c] = m.x;  // the barycentric point: bit-equal next frame if it did not move
-    hits.shadow_end[c] = m.emitter_point;
-  }
-}
 }  // namespace
 
 TemporalCacheIntegrator::TemporalCacheIntegrator(const IcParams& ic, const TemporalParams& t)
@@ -117,25 +67,13 @@ TemporalCacheIntegrator::TemporalCacheIntegrator(const IcParams& ic, const Tempo
 HemisphereIntegral TemporalCacheIntegrator::estimate_next(const FrameContext& next, const IrradianceRecord& r,
                                                           const V3f&, const HemisphereSamples& hits,
                                                           uint64_t key, const FrameChange* change) const {
-  NextHit moved = [&](size_t cell) {
-    if (change && direct_kept(*change, hits, cell)) {
-      MovedHit m;  // what direct_at_hit would give again: same point, lights and shadow rays
-      m.valid = true;
-      m.x = hits.hit_point[cell];
-      m.direct = hits.direct[cell];
-      return m;
-    }
-    return direct_at_hit(next, r.p, hits, cell, key);
-  };
-  return integrate_hemisphere(reproject(r.p, r.n, hits, moved));
+  return integrate_hemisphere(reproject_hits(next, r.p, r.n, hits, key, change));
 }
 
 Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const IrradianceRecord& r,
                                                const HemisphereSamples& hits, uint64_t key,
                                                const FrameChange& change) const {
-  if (!change.usable) return hemisphere_irradiance(reproject(r.p, r.n, hits, [&](size_t cell) {
-      return direct_at_hit(next, r.p, hits, cell, key);
-    }));
+  if (!change.usable) return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr));
   for (int inst : hits.hit_instance)
     if (inst >= 0 && change.moved[size_t(inst)]) return estimate_next(next, r, r.n, hits, key, &change).E;
   // Every cell stays where it was: the same sum, with the direct light of the
@@ -170,7 +108,7 @@ HemisphereSamples TemporalCacheIntegrator::gather_restated(const FrameContext& c
 void TemporalCacheIntegrator::reset(const FrameContext&) {
   Imath::Box3f bounds;
   for (size_t i = 0; i < gb_.size(); ++i)
-    if (gb_.diffuse[i]) bounds.extendBy(gb_.p[i]);
+    if (gb_.diffuse[i] || gb_.glossy[i]) bounds.extendBy(gb_.p[i]);
   if (!bounds.isEmpty()) {  // room for motion; records beyond go to the octree's overflow list
     V3f grow = bounds.size() * 0.25f + V3f(1e-3f);
     bounds.min -= grow;
@@ -178,6 +116,8 @@ void TemporalCacheIntegrator::reset(const FrameContext&) {
   }
   store_ = std::make_unique<RecordStore>(bounds, p_.a);
   life_.clear();
+  if (p_.radiance) rstore_ = std::make_unique<RadianceStore>(bounds, p_.rc_a);
+  rlife_.clear();
 }
 
 void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
@@ -199,6 +139,7 @@ void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
 }
 
 void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
+  prepare_tables(*ctx.scene);
   auto t0 = std::chrono::steady_clock::now();
   fill_gbuffer(ctx);
   gbuffer_seconds_ = since(t0);
@@ -207,8 +148,10 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   bool sequential = store_ && ctx.frame == last_frame_ + 1 && t_.delta_max > 1;
   if (!sequential) {
     for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last_frame_ + 1);
+    for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last_frame_ + 1);
     reset(ctx);
     open_.clear();
+    ropen_.clear();
   }
   std::atomic<uint64_t> rays{0};
   t0 = std::chrono::steady_clock::now();
@@ -270,6 +213,9 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     fresh[i] = compute_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, key, local,
                               t_.delta_max > 1 ? &fresh_hits[i] : nullptr);
     if (t_.delta_max > 1) restate_direct(ctx, l.base.p, fresh_hits[i], key);
+    // No larger than its predecessor, whose radius its neighbours clamped: in
+    // a place where nothing changed, the replacement is the same record.
+    fresh[i].R = std::min(fresh[i].R, (*store_)[replace[i]].R);
     rays += local;
   });
   for (size_t i = 0; i < replace.size(); ++i) {
@@ -370,8 +316,9 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       r.grad_p[c] = l.base.grad_p[c] + l.g_p[c] * age;
     }
   }
-  record_seconds_ = since(t0);
   record_rays_ = rays;
+  if (p_.radiance) advance_radiance(ctx, change);
+  record_seconds_ = since(t0);
   last_frame_ = ctx.frame;
   if (t_.delta_max > 1) prev_ = snapshot(ctx);
 }
@@ -391,6 +338,7 @@ void TemporalCacheIntegrator::count_coverage(const FrameContext& ctx) {
   (void)ctx;
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
     if (store_->alive(id)) store_->at(id).coverage = cov[id];
+  if (p_.radiance) count_radiance_coverage();
 }
 
 nlohmann::json TemporalCacheIntegrator::header(const FrameContext& any) const {
@@ -403,6 +351,12 @@ nlohmann::json TemporalCacheIntegrator::header(const FrameContext& any) const {
   h["delta_max"] = t_.delta_max;
   h["resolution"] = {any.camera.width(), any.camera.height()};
   h["records"] = versions_.size();
+  h["radiance"] = p_.radiance;
+  if (p_.radiance) {
+    h["rc_a"] = p_.rc_a;
+    h["bands"] = p_.rc_order;
+    h["radiance_records"] = rversions_.size();
+  }
   return h;
 }
 
@@ -410,6 +364,8 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
                                           const std::function<FrameContext(int)>& frame_at) {
   versions_.clear();
   open_.clear();
+  rversions_.clear();
+  ropen_.clear();
   store_.reset();
   last_frame_ = -2;
   range_first_ = first;
@@ -421,7 +377,8 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
     count_coverage(ctx);
   }
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
-  if (!t_.cache_out.empty() && last >= first) write_cache_file(t_.cache_out, header(ctx), versions_);
+  for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);
+  if (!t_.cache_out.empty() && last >= first) write_cache_file(t_.cache_out, header(ctx), versions_, rversions_);
 }
 
 void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
@@ -437,6 +394,10 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
       bad("made for another scene (" + h["scene"].get<std::string>() + "), not " + any.scene->file);
     if (h["a"].get<float>() != p_.a || h["delta_max"].get<int>() != t_.delta_max || h["a_t"].get<float>() != t_.a_t)
       bad("made with other cache settings (/ic/a, /trc/a_t, /trc/delta_max)");
+    bool radiance = h.contains("radiance") && h["radiance"].get<bool>();
+    if (radiance != p_.radiance ||
+        (radiance && (h["rc_a"].get<float>() != p_.rc_a || h["bands"].get<int>() != p_.rc_order)))
+      bad("made with other radiance settings (/trc/radiance, /rc/a, /rc/bands)");
     range_first_ = h["frames"][0].get<int>();
     range_last_ = h["frames"][1].get<int>();
     for (int f : frames)
@@ -444,6 +405,7 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
         bad("covers frames " + std::to_string(range_first_) + "-" + std::to_string(range_last_) + ", not frame " +
             std::to_string(f));
     versions_ = std::move(d.versions);
+    rversions_ = std::move(d.radiance);
   } else {
     // The record pass covers the job's whole range, so that any split of its
     // frames shades from the same records.
@@ -457,6 +419,7 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
 }
 
 void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
+  prepare_tables(*ctx.scene);
   auto t0 = std::chrono::steady_clock::now();
   fill_gbuffer(ctx);
   gbuffer_seconds_ = since(t0);
@@ -475,6 +438,7 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
   }
   placement_ = PlacementStats();
   placement_.created = frame_stats_.created;
+  if (p_.radiance) load_radiance_versions(ctx);
   record_seconds_ = since(t0) - gbuffer_seconds_;
   record_rays_ = 0;
 }
@@ -500,6 +464,13 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   stats.add("estimates", frame_stats_.estimated);
   stats.add("estimate_seconds", frame_stats_.estimate_seconds);
   stats.add("reprojection_hit_bytes", double(frame_stats_.hit_bytes_peak));
+  if (p_.radiance) {
+    stats.add("radiance_records_replaced", rstats_.replaced);
+    stats.add("radiance_records_deleted", rstats_.deleted);
+    stats.add("radiance_records_reused", rstats_.reused);
+    stats.add("radiance_estimates", rstats_.estimated);
+    stats.add("radiance_reprojection_hit_bytes", double(rstats_.hit_bytes_peak));
+  }
   for (size_t b = 0; b < histogram.size(); ++b)
     stats.add("lifespan_" + std::to_string(1 << b) + "_" + std::to_string((2 << b) - 1), histogram[b]);
 }

@@ -20,7 +20,11 @@
 // flicker (measured, tests/test_temporal_passes.cpp).
 // A replacement draws its predecessor's samples: where the light did not
 // change it has the very same value, so replacing alone never pops.
-// Not here yet: radiance records across time.
+//
+// Radiance records (glossy lobes, with /trc/radiance) live across frames the
+// same way (temporal_radiance.cpp): reprojected hits give the coefficients at
+// t_K + 1, tau is the bounded variant of eq. 21 (cache/temporal.h) on their
+// luminance, and temporal gradients are per coefficient.
 #pragma once
 
 #include "cache/cache_file.h"
@@ -38,6 +42,7 @@ struct TemporalParams {
   TemporalGradients gradients = TemporalGradients::Interpolated;
   std::string cache_out;  // interpolated mode: where the record pass writes its file ("" = none)
   std::string cache_in;   // interpolated mode: shade from this file instead of a record pass
+  bool radiance = false;  // radiance records for glossy lobes, across frames (else traced, as ic)
 };
 
 void add_trc_settings(SettingsRegistry& reg);
@@ -74,6 +79,26 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   };
   const std::vector<Life>& lives() const { return life_; }
 
+  // A radiance record's life (temporal_radiance.cpp).
+  struct RadianceLife {
+    int32_t born = 0;
+    int lifespan = 1;
+    float tau = 1;
+    bool estimated = false;
+    RadianceRecord base;   // at t_K
+    std::vector<Color> g;  // temporal gradient per coefficient (empty: none)
+    V3f ng{0, 0, 1};
+    float footprint = 0;
+    uint64_t key = 0;
+    HemisphereSamples hits;  // transient
+  };
+  const std::vector<RadianceLife>& radiance_lives() const { return rlife_; }
+  const std::vector<RadianceVersion>& radiance_versions() const { return rversions_; }
+  // Coefficients at t_K + 1 of a radiance record from its kept hits (tests).
+  std::vector<Color> estimate_next_radiance(const FrameContext& next, const RadianceRecord& r,
+                                            const HemisphereSamples& hits, uint64_t key,
+                                            const FrameChange* change = nullptr) const;
+
   // E(t_K + 1) of a record from its kept hits, with the accel at frame t_K + 1
   // (exposed for tests: the reprojection's accuracy). With `change`, hits
   // whose direct light cannot have changed keep it (no shadow rays); without,
@@ -99,6 +124,11 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // One frame of record keeping: estimates, ends of life, new records.
   void advance(const FrameContext& ctx);
   void close_version(uint32_t id, int end);
+  // The radiance half of advance(), load_versions() and count_coverage().
+  void advance_radiance(const FrameContext& ctx, const FrameChange& change);
+  void close_radiance_version(uint32_t id, int end);
+  void load_radiance_versions(const FrameContext& ctx);
+  void count_radiance_coverage();
   void count_coverage(const FrameContext& ctx);
   void load_versions(const FrameContext& ctx);
   nlohmann::json header(const FrameContext& any) const;
@@ -107,6 +137,14 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::vector<Life> life_;
   std::vector<RecordVersion> versions_;  // interpolated mode: every record's life
   std::vector<int64_t> open_;            // per id, its version being recorded (-1: none)
+  std::vector<RadianceLife> rlife_;
+  std::vector<RadianceVersion> rversions_;
+  std::vector<int64_t> ropen_;
+  struct {
+    int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
+    size_t hit_bytes_peak = 0;
+    double seconds = 0;
+  } rstats_;
   FrameSnapshot prev_;  // the last frame advanced, for the reprojection's shortcut
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;

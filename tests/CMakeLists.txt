@@ -20,6 +20,7 @@ add_executable(trc_tests
   test_temporal.cpp
   test_temporal_cache.cpp
   test_temporal_passes.cpp
+  test_temporal_radiance.cpp
   test_compare.cpp
   test_farm.cpp
 )

@@ -2,7 +2,8 @@
 // same frames: time, records, memory, RMSE and flicker against a path-traced
 // reference; and the E(t+1) estimate's error with and without reprojection
 // (the paper's Table 1) over every record of the run. One run, two tables.
-//   trc_bench_trc [SETTINGS first frames width height reference_spp a_t delta_max]
+//   trc_bench_trc [SETTINGS first frames width height reference_spp a_t delta_max [radiance]]
+// With `radiance`, glossy lobes come from radiance records: rc against trc with /trc/radiance.
 #include <algorithm>
 
 #include "integrators/irradiance_cache.h"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   int ref_spp = argc > 6 ? std::atoi(argv[6]) : 1024;
   double a_t = argc > 7 ? std::atof(argv[7]) : 0.05;
   int delta_max = argc > 8 ? std::atoi(argv[8]) : 20;
+  // "radiance": glossy lobes from radiance records, per frame (rc) against temporal (/trc/radiance).
+  bool radiance = argc > 9 && std::string(argv[9]) == "radiance";
   try {
     Bench b(file, first, count, w, h);
     ThreadLimit limit(b.job().threads);
@@ -52,15 +55,16 @@ int main(int argc, char** argv) {
     };
     std::vector<Row> rows;
     {
-      IrradianceCacheIntegrator ic(ic_params(b.base));
+      IrradianceCacheIntegrator ic(ic_params(b.base, radiance));
       double t0 = now();
       Run r = b.run(ic);
-      rows.push_back({"ic (per frame)", std::move(r), now() - t0});
+      rows.push_back({radiance ? "rc (per frame)" : "ic (per frame)", std::move(r), now() - t0});
     }
     for (const char* mode : {"none", "extrapolated", "interpolated"}) {
       Settings s = b.base;
       s.set("/trc/gradients", mode, "bench");
-      TemporalCacheIntegrator trc(ic_params(s), trc_params(s, Job::from(s)));
+      s.set("/trc/radiance", radiance, "bench");
+      TemporalCacheIntegrator trc(ic_params(s, radiance), trc_params(s, Job::from(s)));
       double t0 = now();
       std::vector<int> frames;
       for (int f = first; f < first + count; ++f) frames.push_back(f);
@@ -82,6 +86,14 @@ int main(int argc, char** argv) {
       std::printf("| %s | %.1f | %.2f | %.0f | %.0f | %.2f | %.5f | %.4f |\n", r.name.c_str(), r.total_seconds,
                   base_time / r.total_seconds, created, r.run.stat("records_alive"),
                   r.run.stat("record_bytes") / 1e6, rmse, metrics::flicker(indirect(r.run), ref_ind));
+    }
+    if (radiance) {
+      std::printf("\n| integrator | radiance records created/frame | radiance records alive | radiance record MB |\n");
+      std::printf("|---|---|---|---|\n");
+      for (const Row& r : rows)
+        std::printf("| %s | %.0f | %.0f | %.2f |\n", r.name.c_str(),
+                    r.run.stat("radiance_records_created") + std::max(0.0, r.run.stat("radiance_records_replaced")),
+                    r.run.stat("radiance_records_alive"), r.run.stat("radiance_record_bytes") / 1e6);
     }
 
     // E(t+1): each record of a trc run, estimated by reprojection, against a fresh

@@ -1,0 +1,81 @@
+#include "integrators/reprojected_hits.h"
+
+#include "renderer/render/direct.h"
+#include "renderer/render/surface.h"
+
+namespace trc {
+
+// Direct light leaving a gather hit (instance, triangle, barycentrics) toward
+// the record at p, with the accel at whatever frame it is: light sampling with
+// the cell's own stream, so an unchanged scene gives the same value again.
+MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSamples& hits,
+                       size_t cell, uint64_t key) {
+  MovedHit m;
+  int inst = hits.hit_instance[cell];
+  Hit h;
+  h.instance = inst;
+  h.prim = hits.hit_prim[cell];
+  h.u = hits.hit_uv[cell].x;
+  h.v = hits.hit_uv[cell].y;
+  const Mesh& mesh = ctx.scene->meshes[size_t(ctx.scene->instances[size_t(inst)].mesh)];
+  const std::vector<V3f>& v = ctx.accel->vertices(inst);
+  size_t t = size_t(h.prim) * 3;
+  V3f x = (1 - h.u - h.v) * v[mesh.indices[t]] + h.u * v[mesh.indices[t + 1]] +
+          h.v * v[mesh.indices[t + 2]];
+  V3f d = x - p;
+  float len = d.length();
+  if (!(len > 0.f)) return m;
+  Ray ray;
+  ray.o = p;
+  ray.d = d / len;
+  SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
+  Sampler s(hash_key(key ^ 0x6469726563ull, cell));
+  RayCount count;
+  m.direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false,
+                          &m.emitter_point);
+  m.x = sp.p;
+  m.valid = std::isfinite(m.direct.x + m.direct.y + m.direct.z);
+  return m;
+}
+
+// Whether a kept hit's direct light cannot have changed: by its own shadow
+// rays where restate_direct noted where they end, else for any light sample.
+bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_t cell) {
+  if (hits.shadow_end.empty() || hits.shadow_end[cell].x == INFINITY)
+    return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell]);
+  return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell],
+                                 hits.shadow_end[cell]);
+}
+
+// Replaces the gather's direct part of every hit by the estimator that
+// reprojection will use next frame (same stream), so the two compare alike.
+void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hits, uint64_t key) {
+  hits.shadow_end.assign(hits.dir.size(), V3f(INFINITY));  // not known (yet)
+  for (size_t c = 0; c < hits.dir.size(); ++c) {
+    if (hits.hit_instance[c] < 0) continue;
+    MovedHit m = direct_at_hit(ctx, p, hits, c, key);
+    if (!m.valid) continue;
+    Color L = hits.L[c] - hits.direct[c] + m.direct;
+    hits.L[c] = Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
+    hits.direct[c] = m.direct;
+    hits.hit_point[c] = m.x;  // the barycentric point: bit-equal next frame if it did not move
+    hits.shadow_end[c] = m.emitter_point;
+  }
+}
+HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
+                                 const HemisphereSamples& hits, uint64_t key,
+                                 const FrameChange* change) {
+  NextHit moved = [&](size_t cell) {
+    if (change && direct_kept(*change, hits, cell)) {
+      MovedHit m;  // what direct_at_hit would give again: same point, lights and shadow rays
+      m.valid = true;
+      m.x = hits.hit_point[cell];
+      m.direct = hits.direct[cell];
+      return m;
+    }
+    return direct_at_hit(next, p, hits, cell, key);
+  };
+  return reproject(p, n, hits, moved);
+}
+
+}  // namespace trc

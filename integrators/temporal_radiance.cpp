@@ -1,0 +1,230 @@
+// The radiance half of the temporal cache: radiance records (glossy lobes)
+// kept across frames with the same policy as irradiance records
+// (temporal_cache.cpp): E(t_K + 1) becomes the coefficients at t_K + 1, from
+// the reprojected hits projected on the HSH basis; tau is the bounded eq. 21
+// variant on the coefficients' luminance; a replacement takes its
+// predecessor's samples at the same location; a record that covered no pixel
+// is deleted; interpolated mode keeps every version for the cache file.
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+
+#include "cache/hsh_projection.h"
+#include "cache/splat.h"
+#include "integrators/reprojected_hits.h"
+#include "integrators/temporal_cache.h"
+#include "renderer/core/parallel.h"
+
+namespace trc {
+
+namespace {
+std::vector<float> luminances(const std::vector<Color>& c) {
+  std::vector<float> out(c.size());
+  for (size_t k = 0; k < c.size(); ++k) out[k] = luminance(c[k]);
+  return out;
+}
+}  // namespace
+
+std::vector<Color> TemporalCacheIntegrator::estimate_next_radiance(
+    const FrameContext& next, const RadianceRecord& r, const HemisphereSamples& hits, uint64_t key,
+    const FrameChange* change) const {
+  return project_hsh(reproject_hits(next, r.p, r.n, hits, key, change), r.order).lambda;
+}
+
+void TemporalCacheIntegrator::close_radiance_version(uint32_t id, int end) {
+  if (id >= ropen_.size() || ropen_[id] < 0) return;
+  RadianceVersion& v = rversions_[size_t(ropen_[id])];
+  v.end = end;
+  // No successor: in interpolated mode no temporal gradient (as for irradiance).
+  v.g_lambda =
+      t_.gradients == TemporalGradients::Interpolated ? std::vector<Color>() : rlife_[id].g;
+  ropen_[id] = -1;
+}
+
+void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const FrameChange& change) {
+  auto t0 = std::chrono::steady_clock::now();
+  rstats_ = {};
+  bool recording = t_.gradients == TemporalGradients::Interpolated;
+  bool keep = t_.delta_max > 1;
+  std::atomic<uint64_t> rays{0};
+
+  // 1. The coefficients at t_K + 1 of last frame's records.
+  std::vector<uint32_t> pending;
+  for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
+    if (rstore_->alive(id) && !rlife_[id].estimated && rlife_[id].born == ctx.frame - 1)
+      pending.push_back(id);
+  for (uint32_t id : pending) rstats_.hit_bytes_peak += rlife_[id].hits.hit_bytes();
+  std::vector<std::vector<Color>> l0(pending.size()), l1(pending.size());
+  parallel_for(pending.size(), [&](size_t i) {
+    const RadianceLife& l = rlife_[pending[i]];
+    l1[i] = estimate_next_radiance(ctx, l.base, l.hits, l.key, &change);
+    l0[i] = project_hsh(l.hits, l.base.order).lambda;  // on the restated grid, like l1
+  });
+  for (size_t i = 0; i < pending.size(); ++i) {
+    RadianceLife& l = rlife_[pending[i]];
+    l.tau = radiance_temporal_ratio(luminances(l0[i]), luminances(l1[i]));
+    l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
+    l.estimated = true;
+    if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) {
+      l.g.resize(l0[i].size());
+      for (size_t k = 0; k < l.g.size(); ++k) l.g[k] = l1[i][k] - l0[i][k];
+    }
+    l.hits.free_hits();
+    l.hits = HemisphereSamples();
+    ++rstats_.estimated;
+  }
+
+  // 2. Ends of life: replaced where they were seen, else deleted.
+  std::vector<uint32_t> replace;
+  for (uint32_t id = 0; id < rstore_->id_bound(); ++id) {
+    if (!rstore_->alive(id) || ctx.frame - rlife_[id].born < rlife_[id].lifespan) continue;
+    if ((*rstore_)[id].coverage > 0) {
+      replace.push_back(id);
+    } else {
+      close_radiance_version(id, ctx.frame);
+      rstore_->remove(id);
+      ++rstats_.deleted;
+    }
+  }
+  std::vector<RadianceRecord> fresh(replace.size());
+  std::vector<HemisphereSamples> fresh_hits(replace.size());
+  parallel_for(replace.size(), [&](size_t i) {
+    const RadianceLife& l = rlife_[replace[i]];
+    uint64_t local = 0;
+    fresh[i] = compute_radiance_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, l.key, local,
+                                       keep ? &fresh_hits[i] : nullptr);
+    if (keep) restate_direct(ctx, l.base.p, fresh_hits[i], l.key);
+    fresh[i].R = std::min(fresh[i].R, (*rstore_)[replace[i]].R);  // see the irradiance replacement
+    rays += local;
+  });
+  for (size_t i = 0; i < replace.size(); ++i) {
+    uint32_t id = replace[i];
+    if (recording && ropen_[id] >= 0) {
+      int64_t vi = ropen_[id];
+      close_radiance_version(id, ctx.frame);
+      RadianceVersion& v = rversions_[size_t(vi)];  // interpolated: from K to its replacement L
+      float dt = float(ctx.frame - v.born);
+      v.g_lambda.resize(fresh[i].lambda.size());
+      for (size_t k = 0; k < v.g_lambda.size(); ++k)
+        v.g_lambda[k] = (fresh[i].lambda[k] - v.record.lambda[k]) / dt;
+    }
+    RadianceLife l;
+    l.born = ctx.frame;
+    l.lifespan = t_.delta_max;
+    l.ng = rlife_[id].ng;
+    l.footprint = rlife_[id].footprint;
+    l.key = rlife_[id].key;
+    l.base = fresh[i];
+    l.hits = std::move(fresh_hits[i]);
+    rstore_->replace(id, fresh[i]);
+    rlife_[id] = std::move(l);
+    if (recording) {
+      ropen_[id] = int64_t(rversions_.size());
+      RadianceVersion v;
+      v.slot = id;
+      v.born = ctx.frame;
+      v.end = ctx.frame + 1;
+      v.record = fresh[i];
+      v.replaces = true;
+      rversions_.push_back(std::move(v));
+    }
+    ++rstats_.replaced;
+  }
+
+  // 3. New records where no radiance record covers a glossy pixel.
+  std::mutex stash_mutex;
+  std::map<size_t, HemisphereSamples> stash;
+  using Q = Placement<RadianceStore>;
+  Q::Make make = [&](size_t pixel, RadianceRecord& out) {
+    uint64_t local = 0;
+    HemisphereSamples hs;
+    uint64_t key = radiance_record_key(ctx, pixel);
+    out = compute_radiance_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel],
+                                  gb_.footprint[pixel], key, local, keep ? &hs : nullptr);
+    if (keep) restate_direct(ctx, gb_.p[pixel], hs, key);
+    rays += local;
+    std::lock_guard<std::mutex> lock(stash_mutex);
+    stash[pixel] = std::move(hs);
+    return true;
+  };
+  Q::Inserted inserted = [&](size_t pixel, uint32_t id) {
+    if (rlife_.size() <= id) rlife_.resize(size_t(id) + 1);
+    RadianceLife l;
+    l.born = ctx.frame;
+    l.lifespan = t_.delta_max;
+    l.ng = gb_.ng[pixel];
+    l.footprint = gb_.footprint[pixel];
+    l.key = radiance_record_key(ctx, pixel);
+    l.base = (*rstore_)[id];
+    l.hits = std::move(stash[pixel]);
+    rlife_[id] = std::move(l);
+    if (recording) {
+      if (ropen_.size() <= id) ropen_.resize(size_t(id) + 1, -1);
+      ropen_[id] = int64_t(rversions_.size());
+      RadianceVersion v;
+      v.slot = id;
+      v.born = ctx.frame;
+      v.end = ctx.frame + 1;
+      v.record = (*rstore_)[id];
+      rversions_.push_back(std::move(v));
+    }
+  };
+  Q::Coverage coverage = p_.splat ? splat_coverage<RadianceStore>(ctx.camera, gb_, gb_.glossy)
+                                  : Q::octree_coverage(gb_);
+  rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, make, coverage, inserted, t_.delta_max == 1);
+  rstats_.created = rplacement_.created;
+
+  // 4. Every record's coefficients extrapolated to this frame (eq. 14 per coefficient).
+  for (uint32_t id = 0; id < rstore_->id_bound(); ++id) {
+    if (!rstore_->alive(id)) continue;
+    const RadianceLife& l = rlife_[id];
+    float age = float(ctx.frame - l.born);
+    if (age > 0) ++rstats_.reused;
+    RadianceRecord& r = rstore_->at(id);
+    for (size_t k = 0; k < r.lambda.size(); ++k)
+      r.lambda[k] = l.base.lambda[k] + (k < l.g.size() ? l.g[k] * age : Color(0));
+  }
+  record_rays_ += rays;
+  rstats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rrecord_seconds_ = rstats_.seconds;
+}
+
+void TemporalCacheIntegrator::count_radiance_coverage() {
+  // The record pass does not shade: coverage (for deletion) from the weights alone.
+  std::vector<std::atomic<uint32_t>> cov(rstore_->id_bound());
+  parallel_for(size_t(gb_.height), [&](size_t y) {
+    std::vector<std::pair<uint32_t, float>> scratch;
+    for (int x = 0; x < gb_.width; ++x) {
+      size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
+      if (!gb_.glossy[i]) continue;
+      interpolate(
+          *rstore_, gb_.p[i], gb_.n[i], [](const RadianceRecord&) { return Color(0); }, scratch);
+      for (const auto& [id, w] : scratch) ++cov[id];
+    }
+  });
+  for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
+    if (rstore_->alive(id)) rstore_->at(id).coverage = cov[id];
+}
+
+void TemporalCacheIntegrator::load_radiance_versions(const FrameContext& ctx) {
+  rlife_.clear();
+  rstats_ = {};
+  for (const RadianceVersion& v : rversions_) {
+    if (v.born > ctx.frame || ctx.frame >= v.end) continue;
+    rstore_->insert_at(v.slot, v.at(ctx.frame));
+    if (rlife_.size() <= v.slot) rlife_.resize(size_t(v.slot) + 1);
+    rlife_[v.slot].born = v.born;
+    rlife_[v.slot].lifespan = v.end - v.born;
+    if (v.born != ctx.frame)
+      ++rstats_.reused;
+    else if (v.replaces)
+      ++rstats_.replaced;
+    else
+      ++rstats_.created;
+  }
+  rplacement_ = PlacementStats();
+  rplacement_.created = rstats_.created;
+}
+
+}  // namespace trc
