@@ -75,7 +75,8 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
                                                const FrameChange& change) const {
   if (!change.usable) return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr));
   for (int inst : hits.hit_instance)
-    if (inst >= 0 && change.moved[size_t(inst)]) return estimate_next(next, r, r.n, hits, key, &change).E;
+    if (inst >= 0 && change.moved[size_t(inst)])
+      return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change));
   // Every cell stays where it was: the same sum, with the direct light of the
   // hits a mover may have shadowed (or unshadowed) estimated again.
   Color sum(0);
@@ -118,6 +119,18 @@ void TemporalCacheIntegrator::reset(const FrameContext&) {
   life_.clear();
   if (p_.radiance) rstore_ = std::make_unique<RadianceStore>(bounds, p_.rc_a);
   rlife_.clear();
+}
+
+bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const {
+  float x, y;
+  if (!ctx.camera.project(p, x, y)) return false;
+  int px = int(x), py = int(y);
+  if (px < 0 || py < 0 || px >= gb_.width || py >= gb_.height) return false;
+  size_t i = size_t(py) * size_t(gb_.width) + size_t(px);
+  if (!gb_.diffuse[i] && !gb_.glossy[i]) return false;
+  // The surface seen there is the record's: within two pixel footprints (the
+  // record sat at some pixel's centre), facing the same way.
+  return (gb_.p[i] - p).length() <= 2.f * gb_.footprint[i] + 1e-5f && gb_.n[i].dot(n) > 0.9f;
 }
 
 void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
@@ -194,7 +207,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   std::vector<uint32_t> replace;
   for (uint32_t id = 0; id < store_->id_bound(); ++id) {
     if (!store_->alive(id) || ctx.frame - life_[id].born < life_[id].lifespan) continue;
-    if ((*store_)[id].coverage > 0) {
+    if ((*store_)[id].coverage > 0 && location_visible(ctx, (*store_)[id].p, (*store_)[id].n)) {
       replace.push_back(id);
     } else {
       close_version(id, ctx.frame);

@@ -79,7 +79,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   std::vector<uint32_t> replace;
   for (uint32_t id = 0; id < rstore_->id_bound(); ++id) {
     if (!rstore_->alive(id) || ctx.frame - rlife_[id].born < rlife_[id].lifespan) continue;
-    if ((*rstore_)[id].coverage > 0) {
+    if ((*rstore_)[id].coverage > 0 && location_visible(ctx, (*rstore_)[id].p, (*rstore_)[id].n)) {
       replace.push_back(id);
     } else {
       close_radiance_version(id, ctx.frame);

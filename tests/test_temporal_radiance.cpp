@@ -228,3 +228,18 @@ TEST(TemporalRadiance, ShadingFromTheCacheFileMatchesTheOneProcessRun) {
   auto c = create_integrator(other.settings);
   EXPECT_THROW(other.render_all(*c), InputError);
 }
+
+TEST(TemporalRadiance, SamePixelsOnOneOrTwoThreads) {
+  auto sets = small_trc();
+  std::vector<Film> films[2];
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    GlossyRun run(kGlossy, sets);
+    FrameStats st;
+    for (int f = 40; f < 44; ++f) films[threads - 1].push_back(run.frame(f, st));
+  }
+  for (size_t f = 0; f < films[0].size(); ++f) {
+    EXPECT_EQ(films[0][f].beauty, films[1][f].beauty) << "frame " << 40 + f;
+    EXPECT_EQ(films[0][f].indirect, films[1][f].indirect) << "frame " << 40 + f;
+  }
+}
