@@ -112,6 +112,10 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // hemisphere_irradiance(hits) bit for bit when nothing changed.
   Color next_irradiance(const FrameContext& next, const IrradianceRecord& r, const HemisphereSamples& hits,
                         uint64_t key, const FrameChange& change) const;
+  // Whether the surface at a record's location is what the camera sees there
+  // in the frame last prepared (the paper's occlusion query): else an ending
+  // record is deleted, not replaced, and placement covers its pixels afresh.
+  bool location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const;
   // What changed from the last frame prepared to `next`.
   FrameChange change_to(const FrameContext& next) const { return frame_change(prev_, next); }
   // A record's grid gathered afresh at ctx, with its direct parts estimated as
@@ -130,10 +134,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   void load_radiance_versions(const FrameContext& ctx);
   void count_radiance_coverage();
   void count_coverage(const FrameContext& ctx);
-  // Whether the surface at a record's location is what the camera sees there
-  // this frame (the paper's occlusion query): else an ending record is
-  // deleted, not replaced, and placement covers its pixels afresh.
-  bool location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const;
+
   void load_versions(const FrameContext& ctx);
   nlohmann::json header(const FrameContext& any) const;
   static uint64_t record_key_of(const Life& l) { return l.key; }

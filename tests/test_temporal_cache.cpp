@@ -241,6 +241,34 @@ TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
   EXPECT_TRUE(same_lights(none, none));
 }
 
+TEST(TemporalCache, RecordsWhoseSurfaceMovedAwayAreDeletedNotReplaced) {
+  // cube_in_a_box at 2.5 fps: the cube leaves the places of its records each
+  // frame. A record ending there is deleted (its point is empty space now);
+  // every record born in a frame, new or a replacement, sits on a surface
+  // the camera sees in that frame.
+  auto sets = small("trc");
+  sets.push_back({"/fps", 2.5});
+  sets.push_back({"/trc/gradients", "extrapolated"});
+  Seq seq(kCube, sets);
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  int born = 0, deleted = 0, replaced = 0;
+  for (int f = 0; f < 12; ++f) {
+    FrameStats st;
+    seq.frame(f, &st);
+    FrameContext ctx = seq.session->frame(f);
+    deleted += int(stat(st, "records_deleted"));
+    replaced += int(stat(st, "records_replaced"));
+    for (uint32_t id = 0; id < tc.store().id_bound(); ++id) {
+      if (!tc.store().alive(id) || tc.lives()[id].born != f) continue;
+      ++born;
+      EXPECT_TRUE(tc.location_visible(ctx, tc.store()[id].p, tc.store()[id].n)) << "record " << id << " frame " << f;
+    }
+  }
+  std::printf("%d records born, %d replaced, %d deleted\n", born, replaced, deleted);
+  EXPECT_GT(replaced, 20);
+  EXPECT_GT(deleted, 5);
+}
+
 TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
   Seq seq(kCube, small("trc"));
   const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
