@@ -82,7 +82,7 @@ class Reader {
 };
 
 void put_version(Writer& w, const RecordVersion& v) {
-  w.put(v.slot), w.put(v.born), w.put(v.end), w.put(uint8_t(v.replaces));
+  w.put(v.slot), w.put(v.born), w.put(v.end), w.put(uint8_t((v.replaces ? 1 : 0) | (v.continues ? 2 : 0)));
   const IrradianceRecord& r = v.record;
   w.put_v3(r.p), w.put_v3(r.n), w.put_v3(V3f(r.E.x, r.E.y, r.E.z)), w.put(r.R);
   for (int c = 0; c < 3; ++c) w.put_v3(r.grad_r[c]);
@@ -97,7 +97,9 @@ RecordVersion get_version(Reader& rd) {
   v.slot = rd.get<uint32_t>();
   v.born = rd.get<int32_t>();
   v.end = rd.get<int32_t>();
-  v.replaces = rd.get<uint8_t>() != 0;
+  uint8_t flags = rd.get<uint8_t>();
+  v.replaces = (flags & 1) != 0;
+  v.continues = (flags & 2) != 0;
   IrradianceRecord& r = v.record;
   r.p = rd.get_v3();
   r.n = rd.get_v3();

@@ -26,6 +26,7 @@ struct RecordVersion {
   uint32_t slot = 0;          // the record's id in the store (sums run in id order)
   int32_t born = 0, end = 0;  // used at frames born .. end - 1
   bool replaces = false;      // took over from the slot's previous version, at its location
+  bool continues = false;     // the same life as the slot's previous version, with a smaller radius
   IrradianceRecord record;    // at birth (frame = born)
   Color gE{0};                // temporal gradients, per frame (paper eqs. 15-20)
   V3f g_r[3] = {V3f(0), V3f(0), V3f(0)};

@@ -53,8 +53,8 @@ struct Placement {
   // Told which id each inserted record got, by pixel.
   using Inserted = std::function<void(size_t pixel, uint32_t id)>;
 
-  // `shrink`: neighbour clamping may shrink records already placed (ic); the
-  // temporal cache keeps a record's radius for its whole life, so it does not.
+  // `shrink`: neighbour clamping may shrink records already placed (ic, and
+  // trc's irradiance records); trc's radiance records keep their radius for life.
   static PlacementStats place(Store& store, const GBuffer& gb, const std::vector<uint8_t>& mask,
                               const Make& make, const Coverage& coverage, const Inserted& inserted = {},
                               bool shrink = true, int coarsest_step = 32, int batch = 32) {

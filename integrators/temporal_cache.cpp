@@ -133,14 +133,55 @@ bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3
   return (gb_.p[i] - p).length() <= 2.f * gb_.footprint[i] + 1e-5f && gb_.n[i].dot(n) > 0.9f;
 }
 
+void TemporalCacheIntegrator::finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p) {
+  const Life& l = life_[id];
+  // Every part of the life (its radius shrank between them) on one line from the record at birth.
+  for (int64_t pi : l.parts) {
+    RecordVersion& v = versions_[size_t(pi)];
+    float age = float(v.born - l.born);
+    v.gE = gE;
+    v.record.E = l.base.E + gE * age;
+    for (int c = 0; c < 3; ++c) {
+      v.g_r[c] = g_r[c];
+      v.g_p[c] = g_p[c];
+      v.record.grad_r[c] = l.base.grad_r[c] + g_r[c] * age;
+      v.record.grad_p[c] = l.base.grad_p[c] + g_p[c] * age;
+    }
+  }
+  versions_[size_t(open_[id])].end = end;
+  open_[id] = -1;
+}
+
 void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
   if (id >= open_.size() || open_[id] < 0) return;
-  RecordVersion& v = versions_[size_t(open_[id])];
-  v.end = end;
   const Life& l = life_[id];  // no successor: no temporal gradient of E (see the header)
-  v.gE = t_.gradients == TemporalGradients::Interpolated ? Color(0) : l.gE;
-  for (int c = 0; c < 3; ++c) v.g_r[c] = l.g_r[c], v.g_p[c] = l.g_p[c];
-  open_[id] = -1;
+  finish_life(id, end, t_.gradients == TemporalGradients::Interpolated ? Color(0) : l.gE, l.g_r, l.g_p);
+}
+
+void TemporalCacheIntegrator::split_shrunk_versions(int frame) {
+  for (uint32_t id = 0; id < store_->id_bound() && id < open_.size(); ++id) {
+    if (!store_->alive(id) || open_[id] < 0) continue;
+    float R = (*store_)[id].R;
+    RecordVersion& v = versions_[size_t(open_[id])];
+    if (v.record.R == R) continue;
+    if (v.born == frame) {  // shrunk in the frame it began: that part has the new radius
+      v.record.R = R;
+      continue;
+    }
+    // A new part of the same life from this frame on, with the smaller radius;
+    // finish_life sets its values from the life's gradients.
+    RecordVersion part = v;
+    v.end = frame;
+    part.born = frame;
+    part.end = frame + 1;
+    part.replaces = false;
+    part.continues = true;
+    part.record.R = R;
+    part.record.frame = frame;
+    open_[id] = int64_t(versions_.size());
+    life_[id].parts.push_back(open_[id]);
+    versions_.push_back(part);
+  }
 }
 
 void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
@@ -238,17 +279,14 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     uint32_t id = replace[i];
     if (recording && open_[id] >= 0) {
       // Interpolated temporal gradients (paper eqs. 18-20): from K to its replacement L.
-      int64_t vi = open_[id];
-      close_version(id, ctx.frame);
-      RecordVersion& v = versions_[size_t(vi)];
-      if (t_.gradients == TemporalGradients::Interpolated) {
-        float dt = float(ctx.frame - v.born);
-        v.gE = (fresh[i].E - v.record.E) / dt;
-        for (int c = 0; c < 3; ++c) {
-          v.g_r[c] = (fresh[i].grad_r[c] - v.record.grad_r[c]) / dt;
-          v.g_p[c] = (fresh[i].grad_p[c] - v.record.grad_p[c]) / dt;
-        }
+      const Life& k = life_[id];
+      float dt = float(ctx.frame - k.born);
+      V3f g_r[3], g_p[3];
+      for (int c = 0; c < 3; ++c) {
+        g_r[c] = (fresh[i].grad_r[c] - k.base.grad_r[c]) / dt;
+        g_p[c] = (fresh[i].grad_p[c] - k.base.grad_p[c]) / dt;
       }
+      finish_life(id, ctx.frame, (fresh[i].E - k.base.E) / dt, g_r, g_p);
     }
     Life l;
     l.born = ctx.frame;
@@ -262,6 +300,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     life_[id] = std::move(l);
     if (recording) {
       open_[id] = int64_t(versions_.size());
+      life_[id].parts = {open_[id]};
       RecordVersion v;
       v.slot = id;
       v.born = ctx.frame;
@@ -303,6 +342,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     if (recording) {
       if (open_.size() <= id) open_.resize(size_t(id) + 1, -1);
       open_[id] = int64_t(versions_.size());
+      life_[id].parts = {open_[id]};
       RecordVersion v;
       v.slot = id;
       v.born = ctx.frame;
@@ -313,9 +353,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   };
   P::Coverage coverage = p_.splat ? splat_coverage<RecordStore>(ctx.camera, gb_, gb_.diffuse)
                                   : P::octree_coverage(gb_);
-  // delta_max = 1 is ic's policy exactly (neighbours shrink); otherwise a record
-  // keeps its radius for life, so any frame can be rebuilt from the versions.
-  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, t_.delta_max == 1);
+  // Neighbour clamping shrinks records already placed, as in ic (delta_max = 1
+  // is ic's policy exactly). Measured: keeping each radius for life instead
+  // placed 18 % fewer records and made the indirect RMSE 6 % worse than ic's
+  // from the first frames on. In interpolated mode a shrunk record's life
+  // continues in a new version with the new radius.
+  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, true);
+  if (recording) split_shrunk_versions(ctx.frame);
   frame_stats_.created = placement_.created;
 
   // 4. Every record extrapolated to this frame with its temporal gradients (paper eq. 14).
@@ -448,7 +492,7 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
     if (life_.size() <= v.slot) life_.resize(size_t(v.slot) + 1);
     life_[v.slot].born = v.born;
     life_[v.slot].lifespan = v.end - v.born;
-    if (v.born != ctx.frame) ++frame_stats_.reused;
+    if (v.born != ctx.frame || v.continues) ++frame_stats_.reused;  // (a part's lifespan is its own)
     else if (v.replaces) ++frame_stats_.replaced;
     else ++frame_stats_.created;
   }

@@ -75,6 +75,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
 
     float footprint = 0;
     uint64_t key = 0;       // the record's sample stream
+    std::vector<int64_t> parts;  // interpolated mode: its versions (a new one each time its radius shrank)
     HemisphereSamples hits; // transient: until E(t_K + 1) is estimated
   };
   const std::vector<Life>& lives() const { return life_; }
@@ -128,6 +129,9 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // One frame of record keeping: estimates, ends of life, new records.
   void advance(const FrameContext& ctx);
   void close_version(uint32_t id, int end);
+  // Ends a life's versions at `end` with these temporal gradients (per frame).
+  void finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p);
+  void split_shrunk_versions(int frame);
   // The radiance half of advance(), load_versions() and count_coverage().
   void advance_radiance(const FrameContext& ctx, const FrameChange& change);
   void close_radiance_version(uint32_t id, int end);

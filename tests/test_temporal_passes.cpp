@@ -177,19 +177,30 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
 }
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
-  TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({32, 24})}, {"/frames/start", 0},
-                 {"/frames/end", 11}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
+  TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({64, 48})}, {"/frames/start", 0},
+                 {"/frames/end", 23}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
                  {"/trc/delta_max", 3}, {"/trc/cache_file", ""}, {"/output/path", temp_dir("trc_loc") + "/f.####.exr"}});
   TemporalCacheIntegrator trc(ic_params(j.settings), trc_params(j.settings, j.job));
   Session session(j.scene, j.job, j.settings);
-  trc.record_pass(0, 11, [&](int f) { return session.frame(f); });
+  trc.record_pass(0, 23, [&](int f) { return session.frame(f); });
   // Versions of one slot follow each other end to end, at one location (paper Fig. 5).
   std::map<uint32_t, std::vector<const RecordVersion*>> by_slot;
   for (const RecordVersion& v : trc.versions()) by_slot[v.slot].push_back(&v);
-  int chains = 0;
+  int chains = 0, parts = 0;
   for (auto& [slot, vs] : by_slot) {
     std::sort(vs.begin(), vs.end(), [](auto* a, auto* b) { return a->born < b->born; });
     for (size_t i = 1; i < vs.size(); ++i) {
+      EXPECT_GE(vs[i]->born, vs[i - 1]->end);  // one version of a slot at a time
+      if (vs[i]->continues) {
+        EXPECT_EQ(vs[i]->born, vs[i - 1]->end);
+        EXPECT_EQ(vs[i]->record.p, vs[i - 1]->record.p);
+        // The same life after neighbour clamping shrank it: smaller, and on the same line.
+        EXPECT_LT(vs[i]->record.R, vs[i - 1]->record.R);
+        EXPECT_NEAR(vs[i - 1]->at(vs[i]->born).E.x, vs[i]->record.E.x, 1e-5f + 1e-5f * vs[i]->record.E.x);
+        EXPECT_EQ(vs[i]->gE, vs[i - 1]->gE);
+        ++parts;
+        continue;
+      }
       if (!vs[i]->replaces) continue;  // the slot was freed and reused elsewhere
       EXPECT_EQ(vs[i]->born, vs[i - 1]->end);
       EXPECT_EQ(vs[i]->record.p, vs[i - 1]->record.p);
@@ -204,6 +215,7 @@ TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
     for (auto* v : vs) EXPECT_LE(v->end - v->born, 3);
   }
   EXPECT_GT(chains, 10);
+  std::printf("%d replacement chains, %d lives continued after shrinking\n", chains, parts);
 }
 
 TEST(TemporalPasses, SevenHundredFiftyFramesStayBounded) {
