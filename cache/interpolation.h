@@ -6,8 +6,12 @@
 #include <algorithm>
 #include <vector>
 
+#include <atomic>
+
+#include "cache/gbuffer.h"
 #include "cache/record_store.h"
 #include "cache/weighting.h"
+#include "renderer/core/parallel.h"
 
 namespace trc {
 
@@ -57,6 +61,25 @@ bool covered(const Store& store, const V3f& p, const V3f& n) {
     if (!any && record_weight(store[id], p, n, a, w)) any = true;
   });
   return any;
+}
+
+// Each record's coverage (pixels of `mask` whose S(p) holds it) from the
+// weights alone: for frames that are not shaded (the temporal record pass).
+template <class Store>
+void count_coverage_by_weight(Store& store, const GBuffer& gb, const std::vector<uint8_t>& mask) {
+  using Rec = typename Store::Record;
+  std::vector<std::atomic<uint32_t>> cov(store.id_bound());
+  parallel_for(size_t(gb.height), [&](size_t y) {
+    std::vector<std::pair<uint32_t, float>> scratch;
+    for (int x = 0; x < gb.width; ++x) {
+      size_t i = size_t(y) * size_t(gb.width) + size_t(x);
+      if (!mask[i]) continue;
+      interpolate(store, gb.p[i], gb.n[i], [](const Rec&) { return Color(0); }, scratch);
+      for (const auto& [id, w] : scratch) ++cov[id];
+    }
+  });
+  for (uint32_t id = 0; id < store.id_bound(); ++id)
+    if (store.alive(id)) store.at(id).coverage = cov[id];
 }
 
 }  // namespace trc

@@ -37,12 +37,7 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
       c = out.cell(j, k);
     }
     if (filled[c] && out.dist[c] <= dist) continue;  // nearest wins
-    if (m.direct == s.direct[i]) {
-      out.L[c] = s.L[i];  // its light did not change: exactly, not up to rounding
-    } else {
-      Color L = s.L[i] - s.direct[i] + m.direct;
-      out.L[c] = Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
-    }
+    out.L[c] = with_direct(s.L[i], s.direct[i], m.direct);
     out.dist[c] = dist;
     out.dir[c] = local;
     filled[c] = 1;

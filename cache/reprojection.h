@@ -11,6 +11,7 @@
 // Integrating the grid gives E(t_K + 1) and its gradients.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 
 #include "cache/hemisphere.h"
@@ -23,6 +24,14 @@ struct MovedHit {
   Color direct;  // its direct light toward the record, next frame
   V3f emitter_point{NAN, NAN, NAN};  // where that estimate's emitter sample landed (NaN: none)
 };
+// A cell's radiance with its direct part replaced, clamped at >= 0; exactly
+// L when the direct part did not change (not L up to rounding).
+inline Color with_direct(const Color& L, const Color& old_direct, const Color& new_direct) {
+  if (new_direct == old_direct) return L;
+  Color x = L - old_direct + new_direct;
+  return Color(std::max(x.x, 0.f), std::max(x.y, 0.f), std::max(x.z, 0.f));
+}
+
 // For a cell of the t_K grid with a hit: where that point is next frame.
 using NextHit = std::function<MovedHit(size_t cell)>;
 

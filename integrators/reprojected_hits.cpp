@@ -55,8 +55,7 @@ void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hi
     if (hits.hit_instance[c] < 0) continue;
     MovedHit m = direct_at_hit(ctx, p, hits, c, key);
     if (!m.valid) continue;
-    Color L = hits.L[c] - hits.direct[c] + m.direct;
-    hits.L[c] = Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
+    hits.L[c] = with_direct(hits.L[c], hits.direct[c], m.direct);
     hits.direct[c] = m.direct;
     hits.hit_point[c] = m.x;  // the barycentric point: bit-equal next frame if it did not move
     hits.shadow_end[c] = m.emitter_point;

@@ -87,12 +87,7 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
       continue;
     }
     MovedHit m = direct_at_hit(next, r.p, hits, c, key);
-    if (!m.valid) {
-      sum += hits.L[c];
-      continue;
-    }
-    Color L = hits.L[c] - hits.direct[c] + m.direct;
-    sum += Color(std::max(L.x, 0.f), std::max(L.y, 0.f), std::max(L.z, 0.f));
+    sum += m.valid ? with_direct(hits.L[c], hits.direct[c], m.direct) : hits.L[c];
   }
   return sum * (kPi / float(hits.M * hits.N));
 }
@@ -219,7 +214,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // estimator (and samples) as the reprojection: unchanged light gives tau = 1.
   std::vector<Color> next(pending.size()), now(pending.size());
   auto te = std::chrono::steady_clock::now();
-  FrameChange change = frame_change(prev_, ctx);
+  FrameSnapshot now_state = t_.delta_max > 1 ? snapshot(ctx) : FrameSnapshot();  // taken once a frame
+  FrameChange change = frame_change(prev_, now_state, *ctx.scene);
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
     next[i] = next_irradiance(ctx, l.base, l.hits, record_key_of(l), change);
@@ -380,25 +376,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   if (p_.radiance) advance_radiance(ctx, change);
   record_seconds_ = since(t0);
   last_frame_ = ctx.frame;
-  if (t_.delta_max > 1) prev_ = snapshot(ctx);
+  prev_ = std::move(now_state);
 }
 
-void TemporalCacheIntegrator::count_coverage(const FrameContext& ctx) {
+void TemporalCacheIntegrator::count_coverage() {
   // The record pass does not shade: coverage (for deletion) from the weights alone.
-  std::vector<std::atomic<uint32_t>> cov(store_->id_bound());
-  parallel_for(size_t(gb_.height), [&](size_t y) {
-    std::vector<std::pair<uint32_t, float>> scratch;
-    for (int x = 0; x < gb_.width; ++x) {
-      size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
-      if (!gb_.diffuse[i]) continue;
-      interpolate(*store_, gb_.p[i], gb_.n[i], [](const IrradianceRecord&) { return Color(0); }, scratch);
-      for (const auto& [id, w] : scratch) ++cov[id];
-    }
-  });
-  (void)ctx;
-  for (uint32_t id = 0; id < store_->id_bound(); ++id)
-    if (store_->alive(id)) store_->at(id).coverage = cov[id];
-  if (p_.radiance) count_radiance_coverage();
+  count_coverage_by_weight(*store_, gb_, gb_.diffuse);
+  if (p_.radiance) count_coverage_by_weight(*rstore_, gb_, gb_.glossy);
 }
 
 nlohmann::json TemporalCacheIntegrator::header(const FrameContext& any) const {
@@ -434,7 +418,7 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
   for (int f = first; f <= last; ++f) {
     ctx = frame_at(f);
     advance(ctx);
-    count_coverage(ctx);
+    count_coverage();
   }
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
   for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);

@@ -118,7 +118,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // record is deleted, not replaced, and placement covers its pixels afresh.
   bool location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const;
   // What changed from the last frame prepared to `next`.
-  FrameChange change_to(const FrameContext& next) const { return frame_change(prev_, next); }
+  FrameChange change_to(const FrameContext& next) const { return frame_change(prev_, snapshot(next), *next.scene); }
   // A record's grid gathered afresh at ctx, with its direct parts estimated as
   // the reprojection does (tests: the true E(t+1) on the same estimator).
   HemisphereSamples gather_restated(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,
@@ -132,12 +132,11 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // Ends a life's versions at `end` with these temporal gradients (per frame).
   void finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p);
   void split_shrunk_versions(int frame);
-  // The radiance half of advance(), load_versions() and count_coverage().
+  // The radiance half of advance() and load_versions().
   void advance_radiance(const FrameContext& ctx, const FrameChange& change);
   void close_radiance_version(uint32_t id, int end);
   void load_radiance_versions(const FrameContext& ctx);
-  void count_radiance_coverage();
-  void count_coverage(const FrameContext& ctx);
+  void count_coverage();
 
   void load_versions(const FrameContext& ctx);
   nlohmann::json header(const FrameContext& any) const;

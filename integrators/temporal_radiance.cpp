@@ -190,23 +190,6 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   rrecord_seconds_ = rstats_.seconds;
 }
 
-void TemporalCacheIntegrator::count_radiance_coverage() {
-  // The record pass does not shade: coverage (for deletion) from the weights alone.
-  std::vector<std::atomic<uint32_t>> cov(rstore_->id_bound());
-  parallel_for(size_t(gb_.height), [&](size_t y) {
-    std::vector<std::pair<uint32_t, float>> scratch;
-    for (int x = 0; x < gb_.width; ++x) {
-      size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
-      if (!gb_.glossy[i]) continue;
-      interpolate(
-          *rstore_, gb_.p[i], gb_.n[i], [](const RadianceRecord&) { return Color(0); }, scratch);
-      for (const auto& [id, w] : scratch) ++cov[id];
-    }
-  });
-  for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
-    if (rstore_->alive(id)) rstore_->at(id).coverage = cov[id];
-}
-
 void TemporalCacheIntegrator::load_radiance_versions(const FrameContext& ctx) {
   rlife_.clear();
   rstats_ = {};

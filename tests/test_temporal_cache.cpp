@@ -237,8 +237,18 @@ TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
   EXPECT_TRUE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));          // no shadow ray at all
   c.punctual = {V3f(0.5f, 3, 0)};
   EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));         // a point light's ray through it
-  FrameLights none;
-  EXPECT_TRUE(same_lights(none, none));
+  // Between real frames: consecutive frames of a still light are comparable;
+  // a light that moved, frames that are not consecutive, or no frame, are not.
+  Seq cube(kCube, small("trc"));
+  Seq lamp(std::string(TRC_SOURCE_DIR) + "/scenes/moving_light/moving_light.trc.json", small("trc"));
+  FrameSnapshot c3 = snapshot(cube.session->frame(3)), c4 = snapshot(cube.session->frame(4));
+  EXPECT_TRUE(same_lights(c3.lights, c4.lights));
+  EXPECT_TRUE(frame_change(c3, c4, cube.scene).usable);
+  EXPECT_FALSE(frame_change(c4, c3, cube.scene).usable);
+  EXPECT_FALSE(frame_change(FrameSnapshot(), snapshot(cube.session->frame(0)), cube.scene).usable);
+  FrameSnapshot l3 = snapshot(lamp.session->frame(3)), l4 = snapshot(lamp.session->frame(4));
+  EXPECT_FALSE(same_lights(l3.lights, l4.lights));
+  EXPECT_FALSE(frame_change(l3, l4, lamp.scene).usable);
 }
 
 TEST(TemporalCache, RecordsWhoseSurfaceMovedAwayAreDeletedNotReplaced) {

@@ -105,7 +105,9 @@ TEST(TemporalRadiance, StillGlossySceneKeepsEveryRecordForDeltaMaxFrames) {
     EXPECT_EQ(frame_stat(st, "radiance_records_replaced"), 0) << f;
     EXPECT_EQ(frame_stat(st, "radiance_records_reused"), created) << f;
     for (const auto& l : run.trc().radiance_lives())
-      if (l.estimated) EXPECT_EQ(l.tau, 1.f);  // bit for bit the same coefficients next frame
+      if (l.estimated) {
+        EXPECT_EQ(l.tau, 1.f);  // bit for bit the same coefficients next frame
+      }
     // On the glossy wall's pixels (all of their indirect light is cached;
     // pixels at its edge trace the glossy lobe of samples that land on it).
     std::vector<Color> wall;

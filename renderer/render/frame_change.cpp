@@ -72,10 +72,12 @@ bool same_lights(const FrameLights& a, const FrameLights& b) {
   return true;
 }
 
-FrameChange frame_change(const FrameSnapshot& before, const FrameContext& after) {
+FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene) {
   FrameChange c;
-  const Scene& scene = *after.scene;
-  if (before.frame + 1 != after.frame || !same_lights(before.lights, after.lights)) return c;
+  // (A default snapshot, frame -1, is no frame: its instances are not there.)
+  if (before.frame + 1 != after.frame || before.animated.size() != scene.instances.size() ||
+      after.animated.size() != scene.instances.size() || !same_lights(before.lights, after.lights))
+    return c;
   Imath::Box3f lb;
   for (const WorldLight& l : after.lights.punctual()) {
     if (l.type == LightType::Directional) return c;  // its shadow rays have no end point
@@ -88,7 +90,7 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameContext& after)
     lb.extendBy(e.p0 + e.e2);
   }
   c.lights = sphere_of(lb);
-  FrameSnapshot now = snapshot(after);
+  const FrameSnapshot& now = after;
   c.moved.assign(scene.instances.size(), 0);
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     if (before.animated[i].r < 0.f) continue;

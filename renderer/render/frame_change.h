@@ -41,7 +41,8 @@ struct FrameChange {
   // to that point and to each punctual light.
   bool direct_unchanged(int instance, const V3f& x, const V3f& emitter_point) const;
 };
-FrameChange frame_change(const FrameSnapshot& before, const FrameContext& after);
+// Between two snapshots of `scene` (usable only for consecutive frames).
+FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene);
 
 bool same_lights(const FrameLights& a, const FrameLights& b);
 
