@@ -12,6 +12,7 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     out.hit_prim.assign(out.dir.size(), -1);
     out.hit_uv.assign(out.dir.size(), V2f(0));
     out.direct.assign(out.dir.size(), Color(0));
+    out.shadow_end.assign(out.dir.size(), V3f(INFINITY));
   }
   Frame frame(n);
   const size_t cells = out.dir.size();
@@ -45,10 +46,11 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
       size_t c = index[i];
       out.dist[c] = hits[i].t;
       Sampler s(hash_key(key, c + 1));
-      GatherSample g = shade(batch[i], hits[i], s);
+      GatherSample g = shade(batch[i], hits[i], c, s);
       out.L[c] = g.L;
       if (params.keep_hits) {
-        out.hit_point[c] = batch[i].o + batch[i].d * hits[i].t;
+        out.hit_point[c] = std::isfinite(g.x.x) ? g.x : batch[i].o + batch[i].d * hits[i].t;
+        out.shadow_end[c] = g.emitter_point;
         out.hit_instance[c] = hits[i].instance;
         out.hit_prim[c] = hits[i].prim;
         out.hit_uv[c] = V2f(hits[i].u, hits[i].v);

@@ -14,13 +14,24 @@
 namespace trc {
 
 // Radiance arriving at the record along `ray` whose first hit is `hit`
-// (valid), with a sampler private to the cell: the total, and its part that
-// is the hit's direct light (reprojection re-estimates that part).
+// (valid), in cell `cell`, with a sampler private to the cell: the total, and
+// its part that is the hit's direct light (reprojection re-estimates that
+// part). With kept hits, also the hit's surface point and where its direct
+// light's emitter sample landed (FrameChange's shadow-ray test).
 struct GatherSample {
   Color L{0};
   Color direct{0};
+  V3f x{NAN, NAN, NAN};                       // the hit point (NaN: take o + t d)
+  V3f emitter_point{INFINITY, INFINITY, INFINITY};  // NaN: no emitter sample; inf: not known
 };
-using GatherShader = std::function<GatherSample(const Ray& ray, const Hit& hit, Sampler& sampler)>;
+using GatherShader =
+    std::function<GatherSample(const Ray& ray, const Hit& hit, size_t cell, Sampler& sampler)>;
+
+// The stream of a kept hit's direct light: the gather draws it, and the next
+// frame's re-estimate at the same hit draws it again.
+inline uint64_t hit_direct_key(uint64_t record_key, size_t cell) {
+  return hash_key(record_key ^ 0x6469726563ull, cell);  // "direc"
+}
 
 struct GatherParams {
   int M = 64, N = 64;

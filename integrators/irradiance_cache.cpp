@@ -95,10 +95,19 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
                                        const V3f& ng, uint64_t key, HemisphereSamples& out,
                                        uint64_t& rays, bool keep_hits) const {
   uint64_t shade_rays = 0;
-  GatherShader shade = [&](const Ray& ray, const Hit& hit, Sampler& s) {
+  GatherShader shade = [&](const Ray& ray, const Hit& hit, size_t cell, Sampler& s) {
     // The hit is the path's first bounce; its emission belongs to the pixel's direct light.
-    PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit);
-    return GatherSample{r.reflected(), r.one_bounce};
+    if (!keep_hits) {
+      PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit);
+      return GatherSample{r.reflected(), r.one_bounce};
+    }
+    // Kept for reprojection: the hit's direct light by the estimator (and
+    // stream) that re-estimates it next frame, so unchanged light gives tau = 1.
+    Sampler ls(hit_direct_key(key, cell));
+    FirstHitLight fl;
+    fl.sampler = &ls;
+    PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit, &fl);
+    return GatherSample{r.reflected(), r.one_bounce, r.first.p, fl.emitter_point};
   };
   GatherParams gp = p_.gather;
   gp.keep_hits = keep_hits;

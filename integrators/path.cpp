@@ -42,7 +42,7 @@ bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) &&
 
 PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_ray, int first_bounce,
                                       float prev_pdf, Sampler& sampler, uint64_t& rays,
-                                      const Hit* first_hit) const {
+                                      const Hit* first_hit, FirstHitLight* first_light) const {
   PathRadiance out;
   RayCount count;
   Ray ray = first_ray;
@@ -62,7 +62,8 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       out.first = sp;
     }
     Color le = sp.emission();
-    if (!is_black(le)) {
+    bool light_sampled_all = first_light && bounce == first_bounce + 1;  // see FirstHitLight
+    if (!is_black(le) && !light_sampled_all) {
       float w = 1.f;
       if (prev_pdf > 0.f)  // found by BSDF sampling: the other half of direct_light()'s MIS
         w = warp::power_heuristic(prev_pdf, emitter_pdf(ctx.lights, sp, hit.t, ray.d));
@@ -74,7 +75,10 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     sampler.set_dimension(2 + kDimsPerBounce * uint32_t(bounce));
     V3f wo = -ray.d;
     Bsdf bsdf = sp.bsdf();
-    Color ld = direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
+    Color ld = first_light && bounce == first_bounce
+                   ? direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, *first_light->sampler, count, false,
+                                  &first_light->emitter_point)
+                   : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
     (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
     float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
     BsdfSample bs = bsdf.sample(wo, u0, u1, u2);

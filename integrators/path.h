@@ -41,6 +41,17 @@ struct PathRadiance {
   Color reflected() const { return one_bounce + multi; }
 };
 
+// Where a caller wants the first hit's direct light by light sampling alone
+// (no MIS), from a stream of its own: trc's kept gather hits, whose direct
+// light the next frame re-estimates with that very estimator and stream, so
+// the two agree bit for bit where nothing changed. Emission that BSDF
+// sampling finds at the next hit is then not counted (light sampling took
+// all of it).
+struct FirstHitLight {
+  Sampler* sampler = nullptr;
+  V3f emitter_point{NAN, NAN, NAN};  // where its emitter sample landed (NaN: none drawn)
+};
+
 class PathIntegrator : public Integrator {
  public:
   explicit PathIntegrator(const PathParams& p) : p_(p) {}
@@ -56,9 +67,11 @@ class PathIntegrator : public Integrator {
   // `bounce` of the path (0: a camera ray's hit). `prev_pdf` is the solid-angle
   // pdf of the BSDF sample that made the ray (0: not a BSDF sample, emission
   // unweighted). Bounce limits and roulette follow max_bounces and rr_start,
-  // counted from the camera; sampler dimensions are 2 + 8 per bounce.
+  // counted from the camera; sampler dimensions are 2 + 8 per bounce. With
+  // `first_light`, the first hit's direct light is taken as it says.
   PathRadiance radiance(const FrameContext& ctx, const Ray& ray, int bounce, float prev_pdf,
-                        Sampler& sampler, uint64_t& rays, const Hit* first_hit = nullptr) const;
+                        Sampler& sampler, uint64_t& rays, const Hit* first_hit = nullptr,
+                        FirstHitLight* first_light = nullptr) const;
 
  private:
   PathParams p_;

@@ -1,5 +1,6 @@
 #include "integrators/reprojected_hits.h"
 
+#include "cache/hemisphere_gather.h"
 #include "renderer/render/direct.h"
 #include "renderer/render/surface.h"
 
@@ -29,7 +30,7 @@ MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSa
   ray.o = p;
   ray.d = d / len;
   SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
-  Sampler s(hash_key(key ^ 0x6469726563ull, cell));
+  Sampler s(hit_direct_key(key, cell));
   RayCount count;
   m.direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false,
                           &m.emitter_point);
@@ -39,7 +40,7 @@ MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSa
 }
 
 // Whether a kept hit's direct light cannot have changed: by its own shadow
-// rays where restate_direct noted where they end, else for any light sample.
+// rays where the gather noted where they end, else for any light sample.
 bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_t cell) {
   if (hits.shadow_end.empty() || hits.shadow_end[cell].x == INFINITY)
     return change.direct_unchanged(hits.hit_instance[cell], hits.hit_point[cell]);
@@ -47,20 +48,6 @@ bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_
                                  hits.shadow_end[cell]);
 }
 
-// Replaces the gather's direct part of every hit by the estimator that
-// reprojection will use next frame (same stream), so the two compare alike.
-void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hits, uint64_t key) {
-  hits.shadow_end.assign(hits.dir.size(), V3f(INFINITY));  // not known (yet)
-  for (size_t c = 0; c < hits.dir.size(); ++c) {
-    if (hits.hit_instance[c] < 0) continue;
-    MovedHit m = direct_at_hit(ctx, p, hits, c, key);
-    if (!m.valid) continue;
-    hits.L[c] = with_direct(hits.L[c], hits.direct[c], m.direct);
-    hits.direct[c] = m.direct;
-    hits.hit_point[c] = m.x;  // the barycentric point: bit-equal next frame if it did not move
-    hits.shadow_end[c] = m.emitter_point;
-  }
-}
 HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
                                  const HemisphereSamples& hits, uint64_t key,
                                  const FrameChange* change) {

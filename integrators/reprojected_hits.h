@@ -1,8 +1,8 @@
 // The gather hits a temporal record keeps until E(t_K + 1) is known, and
 // their direct light at any frame: shared by trc's irradiance and radiance
-// records. The direct part of each hit is restated with the estimator the
-// reprojection uses next frame (same sample stream), so an unchanged scene
-// gives the same values again and tau = 1.
+// records. The gather took each hit's direct part with the estimator the
+// reprojection uses next frame (light sampling, same stream: FirstHitLight),
+// so an unchanged scene gives the same values again and tau = 1.
 #pragma once
 
 #include "cache/hemisphere.h"
@@ -15,8 +15,6 @@ namespace trc {
 // whatever frame `ctx` is.
 MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSamples& hits,
                        size_t cell, uint64_t key);
-// Replaces the gather's direct part of every hit by that estimator.
-void restate_direct(const FrameContext& ctx, const V3f& p, HemisphereSamples& hits, uint64_t key);
 // Whether a kept hit's direct light cannot have changed (see FrameChange).
 bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_t cell);
 // The grid of a record at (p, n) reprojected into frame `next` (with

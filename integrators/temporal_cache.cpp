@@ -92,12 +92,11 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
   return sum * (kPi / float(hits.M * hits.N));
 }
 
-HemisphereSamples TemporalCacheIntegrator::gather_restated(const FrameContext& ctx, const V3f& p, const V3f& n,
-                                                           const V3f& ng, uint64_t key) const {
+HemisphereSamples TemporalCacheIntegrator::gather_kept(const FrameContext& ctx, const V3f& p, const V3f& n,
+                                                       const V3f& ng, uint64_t key) const {
   HemisphereSamples hs;
   uint64_t rays = 0;
   gather(ctx, p, n, ng, key, hs, rays, true);
-  restate_direct(ctx, p, hs, key);
   return hs;
 }
 
@@ -124,8 +123,16 @@ bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3
   size_t i = size_t(py) * size_t(gb_.width) + size_t(px);
   if (!gb_.diffuse[i] && !gb_.glossy[i]) return false;
   // The surface seen there is the record's: within two pixel footprints (the
-  // record sat at some pixel's centre), facing the same way.
-  return (gb_.p[i] - p).length() <= 2.f * gb_.footprint[i] + 1e-5f && gb_.n[i].dot(n) > 0.9f;
+  // record sat at some pixel's centre), facing the same way, and the record's
+  // point still on it (within a tenth of a footprint of its tangent plane).
+  // A surface that moved along its normal by less than two footprints would
+  // otherwise have its replacement gather from inside the object or from the
+  // air: on cube_in_a_box's moving cube that made trc's indirect light darker
+  // there and the RMSE 3 % worse than ic's (measured; a tolerance of half a
+  // footprint does not help, a fiftieth does as well as a tenth).
+  const float d = gb_.footprint[i];
+  return (gb_.p[i] - p).length() <= 2.f * d + 1e-5f && gb_.n[i].dot(n) > 0.9f &&
+         std::abs(gb_.n[i].dot(gb_.p[i] - p)) <= 0.1f * d + 1e-5f;
 }
 
 void TemporalCacheIntegrator::finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p) {
@@ -262,7 +269,6 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     uint64_t key = l.key;
     fresh[i] = compute_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, key, local,
                               t_.delta_max > 1 ? &fresh_hits[i] : nullptr);
-    if (t_.delta_max > 1) restate_direct(ctx, l.base.p, fresh_hits[i], key);
     // No larger than its predecessor, whose radius its neighbours clamped: in
     // a place where nothing changed, the replacement is the same record; where
     // something came closer, it shrinks. Measured on cube_in_a_box (frames
@@ -318,7 +324,6 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     uint64_t key = record_key(ctx, pixel);
     out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel], key, local,
                          t_.delta_max > 1 ? &hs : nullptr);
-    if (t_.delta_max > 1) restate_direct(ctx, gb_.p[pixel], hs, key);
     rays += local;
     std::lock_guard<std::mutex> lock(stash_mutex);
     stash[pixel] = std::move(hs);

@@ -119,9 +119,9 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   bool location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const;
   // What changed from the last frame prepared to `next`.
   FrameChange change_to(const FrameContext& next) const { return frame_change(prev_, snapshot(next), *next.scene); }
-  // A record's grid gathered afresh at ctx, with its direct parts estimated as
-  // the reprojection does (tests: the true E(t+1) on the same estimator).
-  HemisphereSamples gather_restated(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,
+  // A record's grid gathered afresh at ctx with its hits kept, so its direct
+  // parts are the reprojection's estimator (tests: the true E(t+1) on the same estimator).
+  HemisphereSamples gather_kept(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,
                                     uint64_t key) const;
 
  private:

@@ -59,7 +59,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   parallel_for(pending.size(), [&](size_t i) {
     const RadianceLife& l = rlife_[pending[i]];
     l1[i] = estimate_next_radiance(ctx, l.base, l.hits, l.key, &change);
-    l0[i] = project_hsh(l.hits, l.base.order).lambda;  // on the restated grid, like l1
+    l0[i] = project_hsh(l.hits, l.base.order).lambda;  // on the kept grid, like l1
   });
   for (size_t i = 0; i < pending.size(); ++i) {
     RadianceLife& l = rlife_[pending[i]];
@@ -94,7 +94,6 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
     uint64_t local = 0;
     fresh[i] = compute_radiance_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, l.key, local,
                                        keep ? &fresh_hits[i] : nullptr);
-    if (keep) restate_direct(ctx, l.base.p, fresh_hits[i], l.key);
     fresh[i].R = std::min(fresh[i].R, (*rstore_)[replace[i]].R);  // see the irradiance replacement
     rays += local;
   });
@@ -142,7 +141,6 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
     uint64_t key = radiance_record_key(ctx, pixel);
     out = compute_radiance_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel],
                                   gb_.footprint[pixel], key, local, keep ? &hs : nullptr);
-    if (keep) restate_direct(ctx, gb_.p[pixel], hs, key);
     rays += local;
     std::lock_guard<std::mutex> lock(stash_mutex);
     stash[pixel] = std::move(hs);

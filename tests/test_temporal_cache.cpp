@@ -11,6 +11,7 @@
 #include "gltf_builder.h"
 #include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
+#include "integrators/reprojected_hits.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/core/parallel.h"
 #include "cache/hemisphere.h"
@@ -133,7 +134,7 @@ TEST(TemporalCache, ReprojectionBeatsConstantLighting) {
     for (const auto& l : lives) {
       if (l.born != f || (l.base.p - cube).length() > 0.7f || l.hits.hit_instance.empty()) continue;
       HemisphereIntegral est = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key);
-      HemisphereIntegral truth = integrate_hemisphere(tc.gather_restated(ctx1, l.base.p, l.base.n, l.ng, l.key));
+      HemisphereIntegral truth = integrate_hemisphere(tc.gather_kept(ctx1, l.base.p, l.base.n, l.ng, l.key));
       HemisphereIntegral before = integrate_hemisphere(l.hits);
       float t = luminance(truth.E);
       if (t <= 0) continue;
@@ -189,6 +190,57 @@ TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
   std::printf("reprojection shortcut: %.1f %% of %zu hits keep their direct light\n", 100 * share, hits);
   EXPECT_GT(share, 0.5);
   EXPECT_LT(share, 0.99);
+}
+
+TEST(TemporalCache, KeptGatherTakesDirectLightAsItsReestimate) {
+  // A gather that keeps its hits takes each hit's direct light with the
+  // estimator and stream that re-estimate it next frame (no separate pass
+  // restating it): in the same frame the re-estimate is the very same numbers,
+  // at the very same point, with the same emitter sample.
+  Seq seq(kCube, small("trc"));
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  FrameContext ctx = seq.session->frame(3);
+  V3f p(0.3f, 0.001f, 0.2f), n(0, 1, 0);  // on the floor beside the cube
+  HemisphereSamples hits = tc.gather_kept(ctx, p, n, n, 7);
+  int lit = 0;
+  for (size_t c = 0; c < hits.hit_instance.size(); ++c) {
+    if (hits.hit_instance[c] < 0) continue;
+    MovedHit m = direct_at_hit(ctx, p, hits, c, 7);
+    ASSERT_TRUE(m.valid);
+    ASSERT_EQ(m.x, hits.hit_point[c]) << "cell " << c;
+    ASSERT_EQ(m.direct, hits.direct[c]) << "cell " << c;
+    ASSERT_EQ(std::isnan(m.emitter_point.x), std::isnan(hits.shadow_end[c].x));
+    if (!std::isnan(m.emitter_point.x)) {
+      ASSERT_EQ(m.emitter_point, hits.shadow_end[c]);
+    }
+    lit += luminance(hits.direct[c]) > 0;
+  }
+  EXPECT_GT(lit, 50);  // most of the room sees the lamp
+}
+
+TEST(TemporalCache, KeptGatherIsUnbiasedAgainstIcGather) {
+  // The kept gather's first-hit direct light is light sampling alone where
+  // ic's is MIS with BSDF sampling; both estimate the same E. Mean over 400
+  // keys at a floor point, against each other, within 4 standard errors.
+  Seq seq(kCube, small("trc"));
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  FrameContext ctx = seq.session->frame(3);
+  V3f p(0.3f, 0.001f, 0.2f), n(0, 1, 0);
+  double s[2] = {0, 0}, s2[2] = {0, 0};
+  const int keys = 400;
+  for (int k = 0; k < keys; ++k) {
+    HemisphereSamples a = tc.gather_kept(ctx, p, n, n, uint64_t(1000 + k)), b;
+    uint64_t rays = 0;
+    tc.gather(ctx, p, n, n, uint64_t(1000 + k), b, rays, false);
+    double e[2] = {luminance(hemisphere_irradiance(a)), luminance(hemisphere_irradiance(b))};
+    for (int i = 0; i < 2; ++i) s[i] += e[i], s2[i] += e[i] * e[i];
+  }
+  double m[2], var[2];
+  for (int i = 0; i < 2; ++i) m[i] = s[i] / keys, var[i] = (s2[i] / keys - m[i] * m[i]) / keys;
+  std::printf("E: kept gather %.5f, ic gather %.5f (standard errors %.5f, %.5f)\n", m[0], m[1], std::sqrt(var[0]),
+              std::sqrt(var[1]));
+  EXPECT_GT(m[0], 0.0);
+  EXPECT_LT(std::abs(m[0] - m[1]), 4 * std::sqrt(var[0] + var[1]));
 }
 
 TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
@@ -271,7 +323,20 @@ TEST(TemporalCache, RecordsWhoseSurfaceMovedAwayAreDeletedNotReplaced) {
     for (uint32_t id = 0; id < tc.store().id_bound(); ++id) {
       if (!tc.store().alive(id) || tc.lives()[id].born != f) continue;
       ++born;
-      EXPECT_TRUE(tc.location_visible(ctx, tc.store()[id].p, tc.store()[id].n)) << "record " << id << " frame " << f;
+      const IrradianceRecord& r = tc.store()[id];
+      EXPECT_TRUE(tc.location_visible(ctx, r.p, r.n)) << "record " << id << " frame " << f;
+      // On the surface itself, not beside it: the camera's ray toward the
+      // point meets a surface within a tenth of a footprint of it, along its
+      // normal (a replacement off the moved cube's face gathered from inside it).
+      V3f eye = ctx.camera.position();
+      Ray ray;
+      ray.o = eye;
+      ray.d = (r.p - eye).normalized();
+      Hit h = ctx.accel->intersect(ray);
+      ASSERT_TRUE(h.valid());
+      V3f x = ray.o + ray.d * h.t;
+      EXPECT_LE(std::abs(r.n.dot(x - r.p)), 0.1f * tc.lives()[id].footprint + 1e-4f)
+          << "record " << id << " frame " << f;
     }
   }
   std::printf("%d records born, %d replaced, %d deleted\n", born, replaced, deleted);
@@ -329,13 +394,13 @@ TEST(TemporalCache, ReprojectedMovingPlaneMatchesDirectComputation) {
   for (int f : {2, 6, 10, 30}) {  // 5 cm of motion a frame; none after 10 s
     FrameContext c0 = seq.session->frame(f);
     V3f p(0.02f, 0, -0.03f), n(0, 1, 0);
-    HemisphereSamples hits = tc.gather_restated(c0, p, n, n, 42);
+    HemisphereSamples hits = tc.gather_kept(c0, p, n, n, 42);
     IrradianceRecord r;
     r.p = p;
     r.n = n;
     FrameContext c1 = seq.session->frame(f + 1);
     HemisphereIntegral est = tc.estimate_next(c1, r, n, hits, 42);
-    HemisphereIntegral truth = integrate_hemisphere(tc.gather_restated(c1, p, n, n, 42));
+    HemisphereIntegral truth = integrate_hemisphere(tc.gather_kept(c1, p, n, n, 42));
     HemisphereIntegral before = integrate_hemisphere(hits);
     worst = std::max(worst, double(std::abs(luminance(est.E) / luminance(truth.E) - 1)));
     change = std::max(change, double(std::abs(luminance(before.E) / luminance(truth.E) - 1)));

@@ -155,7 +155,7 @@ TEST(TemporalRadiance, ReprojectionPredictsTheNextCoefficients) {
       std::vector<Color> est = tc.estimate_next_radiance(c1, l.base, l.hits, l.key, &change);
       std::vector<Color> slow = tc.estimate_next_radiance(c1, l.base, l.hits, l.key);
       ASSERT_EQ(est, slow);  // the shortcut changes nothing
-      HemisphereSamples truth_hits = tc.gather_restated(c1, l.base.p, l.base.n, l.ng, l.key);
+      HemisphereSamples truth_hits = tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key);
       std::vector<Color> truth = project_hsh(truth_hits, l.base.order).lambda;
       std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
       double e_rep = 0, e_const = 0, norm = 0;

@@ -40,7 +40,7 @@ EstimateErrors estimate_errors(const Settings& settings, Session& session, int f
       ++out.estimated;
       double tg = now();
       HemisphereIntegral truth =
-          integrate_hemisphere(trc.gather_restated(c1, l.base.p, l.base.n, l.ng, l.key));
+          integrate_hemisphere(trc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key));
       out.gather_seconds += now() - tg;
       double t = luminance(truth.E);
       truths.push_back(t);
