@@ -76,8 +76,8 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     V3f wo = -ray.d;
     Bsdf bsdf = sp.bsdf();
     Color ld = first_light && bounce == first_bounce
-                   ? direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, *first_light->sampler, count, false,
-                                  &first_light->emitter_point)
+                   ? kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, wo, *first_light->sampler, count,
+                                     &first_light->emitter_point)
                    : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
     (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
     float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();

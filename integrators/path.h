@@ -41,15 +41,15 @@ struct PathRadiance {
   Color reflected() const { return one_bounce + multi; }
 };
 
-// Where a caller wants the first hit's direct light by light sampling alone
-// (no MIS), from a stream of its own: trc's kept gather hits, whose direct
+// Where a caller wants the first hit's direct light by kept_hit_direct()
+// (direct.h), from a stream of its own: trc's kept gather hits, whose direct
 // light the next frame re-estimates with that very estimator and stream, so
-// the two agree bit for bit where nothing changed. Emission that BSDF
-// sampling finds at the next hit is then not counted (light sampling took
-// all of it).
+// the two agree where nothing changed. Emission that the path's own BSDF
+// sample finds at the next hit is then not counted (that estimator took all
+// of the direct light).
 struct FirstHitLight {
   Sampler* sampler = nullptr;
-  V3f emitter_point{NAN, NAN, NAN};  // where its emitter sample landed (NaN: none drawn)
+  V3f emitter_point{NAN, NAN, NAN};  // where its emitter sample landed (NaN: none drawn; inf: not known)
 };
 
 class PathIntegrator : public Integrator {

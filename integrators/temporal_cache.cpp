@@ -132,7 +132,7 @@ bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3
   // footprint does not help, a fiftieth does as well as a tenth).
   const float d = gb_.footprint[i];
   return (gb_.p[i] - p).length() <= 2.f * d + 1e-5f && gb_.n[i].dot(n) > 0.9f &&
-         std::abs(gb_.n[i].dot(gb_.p[i] - p)) <= 0.1f * d + 1e-5f;
+         std::abs(gb_.ng[i].dot(gb_.p[i] - p)) <= 0.1f * d + 1e-5f;
 }
 
 void TemporalCacheIntegrator::finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p) {

@@ -216,31 +216,76 @@ TEST(TemporalCache, KeptGatherTakesDirectLightAsItsReestimate) {
     lit += luminance(hits.direct[c]) > 0;
   }
   EXPECT_GT(lit, 50);  // most of the room sees the lamp
+
+  // Glossy hits take the MIS pair, whose BSDF ray may end anywhere: no
+  // emitter point (FrameChange then tests the whole cone to the lights), and
+  // the same value up to the view direction's rounding.
+  std::string dir = temp_dir("trc_kept_mirror");
+  GltfBuilder b;
+  int glossy = b.material({{"extras", {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
+  b.node({{"mesh", b.quad_y(2.f, 0.f, glossy)}});
+  b.node({{"mesh", b.quad_y(2.f, 1.f, b.lambert(0.f, 5.f), true)}});
+  b.camera({0, 0.5f, 3});
+  b.write(dir);
+  Seq mirror(write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 6}}}), small("trc"));
+  const auto& tm = dynamic_cast<const TemporalCacheIntegrator&>(*mirror.integrator);
+  FrameContext cm = mirror.session->frame(0);
+  V3f q(0, 0.5f, 0), down(0, -1, 0);
+  HemisphereSamples mh = tm.gather_kept(cm, q, down, down, 7);
+  int glossy_hits = 0;
+  for (size_t c = 0; c < mh.hit_instance.size(); ++c) {
+    if (mh.hit_instance[c] != 0) continue;  // the floor
+    MovedHit m = direct_at_hit(cm, q, mh, c, 7);
+    ASSERT_TRUE(m.valid);
+    ASSERT_EQ(m.x, mh.hit_point[c]);
+    ASSERT_EQ(mh.shadow_end[c].x, INFINITY);
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(m.direct[k], mh.direct[c][k], 1e-4f * (1.f + mh.direct[c][k]));
+    ++glossy_hits;
+  }
+  EXPECT_GT(glossy_hits, 100);
 }
 
 TEST(TemporalCache, KeptGatherIsUnbiasedAgainstIcGather) {
-  // The kept gather's first-hit direct light is light sampling alone where
-  // ic's is MIS with BSDF sampling; both estimate the same E. Mean over 400
-  // keys at a floor point, against each other, within 4 standard errors.
-  Seq seq(kCube, small("trc"));
-  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
-  FrameContext ctx = seq.session->frame(3);
-  V3f p(0.3f, 0.001f, 0.2f), n(0, 1, 0);
-  double s[2] = {0, 0}, s2[2] = {0, 0};
-  const int keys = 400;
-  for (int k = 0; k < keys; ++k) {
-    HemisphereSamples a = tc.gather_kept(ctx, p, n, n, uint64_t(1000 + k)), b;
-    uint64_t rays = 0;
-    tc.gather(ctx, p, n, n, uint64_t(1000 + k), b, rays, false);
-    double e[2] = {luminance(hemisphere_irradiance(a)), luminance(hemisphere_irradiance(b))};
-    for (int i = 0; i < 2; ++i) s[i] += e[i], s2[i] += e[i] * e[i];
+  // The kept gather's first-hit direct light is kept_hit_direct (light
+  // sampling alone on diffuse hits, the MIS pair on glossy ones) where ic's is
+  // MIS with the path's BSDF sample; both estimate the same E. Mean over 400
+  // keys, against each other, within 4 standard errors, and a standard error
+  // within a third of ic's: on cube_in_a_box's floor, and under a glossy
+  // floor (Phong 40) that mirrors a large emitter toward the record, where
+  // light sampling alone is many times noisier (the japanese_interior case).
+  std::string dir = temp_dir("trc_kept_glossy");
+  GltfBuilder b;
+  int glossy = b.material({{"extras", {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
+  b.node({{"mesh", b.quad_y(2.f, 0.f, glossy)}});
+  b.node({{"mesh", b.quad_y(2.f, 1.f, b.lambert(0.f, 5.f), true)}});
+  b.camera({0, 0.5f, 3});
+  b.write(dir);
+  std::string mirror = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 6}}});
+  struct Case {
+    std::string file;
+    V3f p, n;
+  };
+  for (const Case& c : {Case{kCube, V3f(0.3f, 0.001f, 0.2f), V3f(0, 1, 0)}, Case{mirror, V3f(0, 0.5f, 0), V3f(0, -1, 0)}}) {
+    Seq seq(c.file, small("trc"));
+    const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+    FrameContext ctx = seq.session->frame(0);
+    double s[2] = {0, 0}, s2[2] = {0, 0};
+    const int keys = 400;
+    for (int k = 0; k < keys; ++k) {
+      HemisphereSamples kept = tc.gather_kept(ctx, c.p, c.n, c.n, uint64_t(1000 + k)), plain;
+      uint64_t rays = 0;
+      tc.gather(ctx, c.p, c.n, c.n, uint64_t(1000 + k), plain, rays, false);
+      double e[2] = {luminance(hemisphere_irradiance(kept)), luminance(hemisphere_irradiance(plain))};
+      for (int i = 0; i < 2; ++i) s[i] += e[i], s2[i] += e[i] * e[i];
+    }
+    double m[2], var[2];
+    for (int i = 0; i < 2; ++i) m[i] = s[i] / keys, var[i] = (s2[i] / keys - m[i] * m[i]) / keys;
+    std::printf("%s: E kept gather %.5f, ic gather %.5f (standard errors %.5f, %.5f)\n", c.file.c_str(), m[0], m[1],
+                std::sqrt(var[0]), std::sqrt(var[1]));
+    EXPECT_GT(m[0], 0.0);
+    EXPECT_LT(std::abs(m[0] - m[1]), 4 * std::sqrt(var[0] + var[1])) << c.file;
+    EXPECT_LT(var[0], 1.8 * var[1]) << c.file;
   }
-  double m[2], var[2];
-  for (int i = 0; i < 2; ++i) m[i] = s[i] / keys, var[i] = (s2[i] / keys - m[i] * m[i]) / keys;
-  std::printf("E: kept gather %.5f, ic gather %.5f (standard errors %.5f, %.5f)\n", m[0], m[1], std::sqrt(var[0]),
-              std::sqrt(var[1]));
-  EXPECT_GT(m[0], 0.0);
-  EXPECT_LT(std::abs(m[0] - m[1]), 4 * std::sqrt(var[0] + var[1]));
 }
 
 TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {

@@ -67,6 +67,32 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   return L;
 }
 
+Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLights& lights,
+                        const SurfacePoint& sp, const Bsdf& bsdf, const V3f& wo, Sampler& sampler,
+                        RayCount& count) {
+  Color L = direct_light(accel, lights, sp, bsdf, wo, sampler, count, true);
+  if (bsdf.is_black() || lights.emitters().empty()) return L;
+  float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
+  BsdfSample bs = bsdf.sample(wo, u0, u1, u2);
+  if (bs.pdf <= 0.f || is_black(bs.f) || bs.wi.dot(sp.ng) <= 0.f) return L;
+  Ray ray = spawn_ray(sp.p, sp.ng, bs.wi);
+  Hit hit = accel.intersect(ray);
+  ++count.rays;
+  if (!hit.valid()) return L;
+  SurfacePoint e = make_surface(scene, accel, ray, hit);
+  Color le = e.emission();
+  if (is_black(le)) return L;
+  float w = warp::power_heuristic(bs.pdf, emitter_pdf(lights, e, hit.t, ray.d));
+  return L + mul(bs.f, le) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
+}
+
+Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
+                      const V3f& wo, Sampler& sampler, RayCount& count, V3f* emitter_point) {
+  if (is_black(sp.ks)) return direct_light(accel, lights, sp, sp.bsdf(), wo, sampler, count, false, emitter_point);
+  *emitter_point = V3f(INFINITY);
+  return direct_light_pair(scene, accel, lights, sp, sp.bsdf(), wo, sampler, count);
+}
+
 float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi) {
   int e = lights.emitter_of(hit.instance, hit.prim);
   if (e < 0) return 0.f;

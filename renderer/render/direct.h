@@ -25,6 +25,25 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count,
                    bool mis = true, V3f* emitter_point = nullptr);
 
+// Both halves of the MIS pair in one call, from one sampler (six values):
+// direct_light() with MIS, plus one BSDF sample whose ray, if it meets an
+// emitter, adds that emission with the other weight. For an estimate that
+// must repeat on its own (trc's kept glossy hits, where light sampling alone
+// is far noisier). Does not report an emitter point: its BSDF ray may end anywhere.
+Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLights& lights,
+                        const SurfacePoint& sp, const Bsdf& bsdf, const V3f& wo, Sampler& sampler,
+                        RayCount& count);
+
+// The direct light of a temporal record's kept gather hit, the estimator
+// that both takes it and re-estimates it next frame: light sampling alone on
+// diffuse surfaces (with where its emitter sample landed, so a mover far from
+// that shadow ray cannot have changed it), the MIS pair on glossy ones
+// (emitter point then not known: inf). Measured on japanese_interior's glossy
+// floor border, table and bowls: light sampling alone there made the indirect
+// RMSE 45 % worse than ic's MIS.
+Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
+                      const V3f& wo, Sampler& sampler, RayCount& count, V3f* emitter_point);
+
 // Solid-angle pdf with which direct_light() would have sampled the emitter
 // point `hit` (distance t along unit direction wi from the shading point).
 float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi);
