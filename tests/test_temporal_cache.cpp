@@ -58,6 +58,19 @@ std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
           {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
 }
 
+// A glossy floor (Phong 40) under a large emitter, which it mirrors toward a
+// record at (0, 0.5, 0) facing down: light sampling alone is very noisy there.
+std::string mirror_scene(const std::string& name) {
+  std::string dir = temp_dir(name);
+  GltfBuilder b;
+  int glossy = b.material({{"extras", {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
+  b.node({{"mesh", b.quad_y(2.f, 0.f, glossy)}});
+  b.node({{"mesh", b.quad_y(2.f, 1.f, b.lambert(0.f, 5.f), true)}});
+  b.camera({0, 0.5f, 3});
+  b.write(dir);
+  return write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 6}}});
+}
+
 }  // namespace
 
 TEST(TemporalCache, DeltaMaxOneIsPerFrameCaching) {
@@ -220,14 +233,7 @@ TEST(TemporalCache, KeptGatherTakesDirectLightAsItsReestimate) {
   // Glossy hits take the MIS pair, whose BSDF ray may end anywhere: no
   // emitter point (FrameChange then tests the whole cone to the lights), and
   // the same value up to the view direction's rounding.
-  std::string dir = temp_dir("trc_kept_mirror");
-  GltfBuilder b;
-  int glossy = b.material({{"extras", {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
-  b.node({{"mesh", b.quad_y(2.f, 0.f, glossy)}});
-  b.node({{"mesh", b.quad_y(2.f, 1.f, b.lambert(0.f, 5.f), true)}});
-  b.camera({0, 0.5f, 3});
-  b.write(dir);
-  Seq mirror(write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 6}}}), small("trc"));
+  Seq mirror(mirror_scene("trc_kept_mirror"), small("trc"));
   const auto& tm = dynamic_cast<const TemporalCacheIntegrator&>(*mirror.integrator);
   FrameContext cm = mirror.session->frame(0);
   V3f q(0, 0.5f, 0), down(0, -1, 0);
@@ -253,14 +259,7 @@ TEST(TemporalCache, KeptGatherIsUnbiasedAgainstIcGather) {
   // within a third of ic's: on cube_in_a_box's floor, and under a glossy
   // floor (Phong 40) that mirrors a large emitter toward the record, where
   // light sampling alone is many times noisier (the japanese_interior case).
-  std::string dir = temp_dir("trc_kept_glossy");
-  GltfBuilder b;
-  int glossy = b.material({{"extras", {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
-  b.node({{"mesh", b.quad_y(2.f, 0.f, glossy)}});
-  b.node({{"mesh", b.quad_y(2.f, 1.f, b.lambert(0.f, 5.f), true)}});
-  b.camera({0, 0.5f, 3});
-  b.write(dir);
-  std::string mirror = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 6}}});
+  std::string mirror = mirror_scene("trc_kept_glossy");
   struct Case {
     std::string file;
     V3f p, n;
