@@ -1,7 +1,7 @@
 // The gather hits a temporal record keeps until E(t_K + 1) is known, and
 // their direct light at any frame: shared by trc's irradiance and radiance
 // records. The gather took each hit's direct part with the estimator the
-// reprojection uses next frame (light sampling, same stream: FirstHitLight),
+// reprojection uses next frame (kept_hit_direct, same stream: FirstHitLight),
 // so an unchanged scene gives the same values again and tau = 1.
 #pragma once
 
