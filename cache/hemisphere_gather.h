@@ -21,7 +21,7 @@ namespace trc {
 struct GatherSample {
   Color L{0};
   Color direct{0};
-  V3f x{NAN, NAN, NAN};                       // the hit point (NaN: take o + t d)
+  V3f x{NAN, NAN, NAN};                             // the hit point (NaN: take o + t d)
   V3f emitter_point{INFINITY, INFINITY, INFINITY};  // NaN: no emitter sample; inf: not known
 };
 using GatherShader =

@@ -66,7 +66,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     if (!is_black(le) && !light_sampled_all) {
       float w = 1.f;
       if (prev_pdf > 0.f)  // found by BSDF sampling: the other half of direct_light()'s MIS
-        w = warp::power_heuristic(prev_pdf, emitter_pdf(ctx.lights, sp, hit.t, ray.d));
+        w = emitter_mis_weight(ctx.lights, sp, hit.t, ray.d, prev_pdf);
       Color& sink = bounce == first_bounce ? out.emitted
                     : bounce == first_bounce + 1 ? out.one_bounce : out.multi;
       sink += mul(beta, le) * w;

@@ -122,7 +122,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // A record's grid gathered afresh at ctx with its hits kept, so its direct
   // parts are the reprojection's estimator (tests: the true E(t+1) on the same estimator).
   HemisphereSamples gather_kept(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,
-                                    uint64_t key) const;
+                                uint64_t key) const;
 
  private:
   void reset(const FrameContext& ctx);

@@ -82,7 +82,7 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
   SurfacePoint e = make_surface(scene, accel, ray, hit);
   Color le = e.emission();
   if (is_black(le)) return L;
-  float w = warp::power_heuristic(bs.pdf, emitter_pdf(lights, e, hit.t, ray.d));
+  float w = emitter_mis_weight(lights, e, hit.t, ray.d, bs.pdf);
   return L + mul(bs.f, le) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
 }
 

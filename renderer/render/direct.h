@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "renderer/core/sampler.h"
+#include "renderer/core/warp.h"
 #include "renderer/render/lights.h"
 #include "renderer/render/surface.h"
 
@@ -47,5 +48,12 @@ Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights&
 // Solid-angle pdf with which direct_light() would have sampled the emitter
 // point `hit` (distance t along unit direction wi from the shading point).
 float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi);
+
+// MIS weight of emission at `hit` found by a BSDF sample of solid-angle pdf
+// `bsdf_pdf` (distance t along unit wi): the other half of direct_light()'s.
+inline float emitter_mis_weight(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi,
+                                float bsdf_pdf) {
+  return warp::power_heuristic(bsdf_pdf, emitter_pdf(lights, hit, t, wi));
+}
 
 }  // namespace trc
