@@ -1,5 +1,9 @@
-// What the cache needs of each pixel's visible point (at the pixel centre):
-// position, normal facing the camera, and the pixel's world footprint.
+// What the cache needs of each visible point: position, normal facing the
+// camera, the pixel's world footprint. Placement uses one point per pixel (at
+// the pixel centre, spp = 1); shading uses one per camera sample (spp of
+// them per pixel, over a strip of rows [y0, y0 + height) of the screen, so
+// memory stays bounded at any resolution). Point (x, y, s) is at index
+// ((y - y0) * width + x) * spp + s.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +15,8 @@ namespace trc {
 
 struct GBuffer {
   int width = 0, height = 0;
+  int spp = 1;  // points per pixel
+  int y0 = 0;   // first screen row held
   std::vector<V3f> p, n, ng;
   std::vector<float> footprint;  // world size of the pixel at p
   std::vector<Color> kd;         // diffuse albedo at p (textured), for shading
@@ -19,10 +25,12 @@ struct GBuffer {
   std::vector<V3f> wo;           // unit direction toward the camera
   std::vector<int> material;     // material index
 
-  void resize(int w, int h) {
+  void resize(int w, int h, int samples = 1, int first_row = 0) {
     width = w;
     height = h;
-    size_t count = size_t(w) * size_t(h);
+    spp = samples;
+    y0 = first_row;
+    size_t count = size_t(w) * size_t(h) * size_t(samples);
     p.assign(count, V3f(0));
     n.assign(count, V3f(0));
     ng.assign(count, V3f(0));
@@ -34,6 +42,9 @@ struct GBuffer {
     diffuse.assign(count, 0);
   }
   size_t size() const { return p.size(); }
+  size_t index(int x, int y, int s = 0) const {
+    return (size_t(y - y0) * size_t(width) + size_t(x)) * size_t(spp) + size_t(s);
+  }
 };
 
 }  // namespace trc

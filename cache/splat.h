@@ -9,7 +9,9 @@
 //
 // Work is split by screen tiles, each summing its records in ascending id, so
 // the result is independent of the thread count and equal to the octree
-// gather's bit for bit.
+// gather's bit for bit. A G-buffer of camera samples (spp > 1, a strip of
+// rows) is splatted the same way: a sample inside a record's sphere projects
+// inside the record's rectangle, so every sample of a pixel in it is tested.
 #pragma once
 
 #include <atomic>
@@ -39,8 +41,9 @@ template <class Store, class Contrib>
 SplatResult splat(const Store& store, const Camera& cam, const GBuffer& gb,
                   const std::vector<uint8_t>& mask, const Contrib* contrib,
                   std::vector<uint32_t>* coverage) {
-  const int tile = 16;
+  const int tile = 16;  // tiles of the strip, rows from gb.y0
   int tx = (gb.width + tile - 1) / tile, ty = (gb.height + tile - 1) / tile;
+  const int row_end = gb.y0 + gb.height;
   struct Rect {
     uint32_t id;
     int x0, y0, x1, y1;
@@ -52,8 +55,11 @@ SplatResult splat(const Store& store, const Camera& cam, const GBuffer& gb,
     if (!store.alive(id)) continue;
     Rect r{id, 0, 0, 0, 0};
     if (!splat_bounds(cam, store[id].p, a * store[id].R, r.x0, r.y0, r.x1, r.y1)) continue;
-    for (int by = r.y0 / tile; by <= (r.y1 - 1) / tile; ++by)
-      for (int bx = r.x0 / tile; bx <= (r.x1 - 1) / tile; ++bx) bins[size_t(by * tx + bx)].push_back(r);
+    r.y0 = std::max(r.y0, gb.y0), r.y1 = std::min(r.y1, row_end);
+    if (r.y0 >= r.y1) continue;
+    for (int by = (r.y0 - gb.y0) / tile; by <= (r.y1 - 1 - gb.y0) / tile; ++by)
+      for (int bx = r.x0 / tile; bx <= (r.x1 - 1) / tile; ++bx)
+        bins[size_t(by * tx + bx)].push_back(r);
   }
   SplatResult out;
   out.weight.assign(gb.size(), 0.f);
@@ -66,22 +72,23 @@ SplatResult splat(const Store& store, const Camera& cam, const GBuffer& gb,
   std::vector<float> best(shade ? gb.size() : 0, 0.f);
   std::vector<std::atomic<uint32_t>> touched_by(store.id_bound());
   parallel_for(bins.size(), [&](size_t b) {
-    int bx = int(b % size_t(tx)) * tile, by = int(b / size_t(tx)) * tile;
+    int bx = int(b % size_t(tx)) * tile, by = gb.y0 + int(b / size_t(tx)) * tile;
     for (const Rect& r : bins[b]) {
       const auto& rec = store[r.id];
       uint32_t touched = 0;
       for (int y = std::max(by, r.y0); y < std::min(by + tile, r.y1); ++y)
-        for (int x = std::max(bx, r.x0); x < std::min(bx + tile, r.x1); ++x) {
-          size_t i = size_t(y) * size_t(gb.width) + size_t(x);
-          if (!mask[i]) continue;
-          float w;
-          if (!record_weight(rec, gb.p[i], gb.n[i], a, w)) continue;
-          out.weight[i] += w;
-          ++touched;
-          if (!shade) continue;
-          sum[i] += (*contrib)(rec, i) * w;
-          if (w > best[i]) best[i] = w, out.strongest[i] = r.id;
-        }
+        for (int x = std::max(bx, r.x0); x < std::min(bx + tile, r.x1); ++x)
+          for (int s = 0; s < gb.spp; ++s) {
+            size_t i = gb.index(x, y, s);
+            if (!mask[i]) continue;
+            float w;
+            if (!record_weight(rec, gb.p[i], gb.n[i], a, w)) continue;
+            out.weight[i] += w;
+            ++touched;
+            if (!shade) continue;
+            sum[i] += (*contrib)(rec, i) * w;
+            if (w > best[i]) best[i] = w, out.strongest[i] = r.id;
+          }
       touched_by[r.id] += touched;
     }
   });

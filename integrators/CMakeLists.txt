@@ -2,6 +2,7 @@
 add_library(trc_integrators STATIC
   path.cpp
   irradiance_cache.cpp
+  cache_shading.cpp
   reprojected_hits.cpp
   temporal_cache.cpp
   temporal_radiance.cpp

@@ -19,7 +19,6 @@ void add_ic_settings(SettingsRegistry& reg) {
   using T = SettingType;
   reg.add({"/ic/a", T::Number, 0.2, "irradiance cache: accuracy a; records are used where Ward's error < a",
            1e-6, 10});
-  reg.add({"/ic/spp", T::Int, 4, "irradiance cache: direct-light samples per pixel", 1, 1 << 16});
   reg.add({"/ic/gather", T::String, "octree",
            "irradiance cache: how pixels gather records (same image either way)", -INFINITY, INFINITY,
            {"octree", "splat"}});
@@ -52,7 +51,6 @@ IcParams ic_params(const Settings& s, bool radiance) {
   p.rc_a = float(s.get_number("/rc/a"));
   p.rc_order = s.get_int("/rc/bands");
   p.a = float(s.get_number("/ic/a"));
-  p.spp = s.get_int("/ic/spp");
   p.splat = s.get_string("/ic/gather") == "splat";
   p.gather.M = s.get_int("/ic/hemisphere_m");
   p.gather.N = s.get_int("/ic/hemisphere_n");
@@ -249,187 +247,6 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     rrecord_seconds_ = since(t0);
   }
   record_rays_ = rays;
-}
-
-void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
-                                             const ProgressFn& progress) {
-  auto t0 = std::chrono::steady_clock::now();
-  // Indirect irradiance per pixel, by the chosen gather.
-  std::vector<Color> E(gb_.size(), Color(0));
-  std::vector<uint32_t> strongest(gb_.size(), 0);
-  std::vector<float> weight(gb_.size(), 0.f);
-  if (p_.splat) {
-    auto contrib = [&](const IrradianceRecord& r, size_t i) { return extrapolate(r, gb_.p[i], gb_.n[i]); };
-    std::vector<uint32_t> coverage;
-    SplatResult s = splat(*store_, ctx.camera, gb_, gb_.diffuse, &contrib, &coverage);
-    for (uint32_t id = 0; id < store_->id_bound(); ++id)
-      if (store_->alive(id)) store_->at(id).coverage = coverage[id];
-    E = std::move(s.value);
-    strongest = std::move(s.strongest);
-    weight = std::move(s.weight);
-  } else {
-    // Coverage (pixels each record reached), as the splat counts it.
-    std::vector<std::atomic<uint32_t>> coverage(store_->id_bound());
-    parallel_for(size_t(gb_.height), [&](size_t y) {
-      std::vector<std::pair<uint32_t, float>> scratch;
-      for (int x = 0; x < gb_.width; ++x) {
-        size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
-        if (!gb_.diffuse[i]) continue;
-        Interpolated in = interpolate(*store_, gb_.p[i], gb_.n[i], scratch);
-        E[i] = in.value;
-        strongest[i] = in.strongest;
-        weight[i] = in.weight;
-        for (const auto& [id, w] : scratch) ++coverage[id];
-      }
-    });
-    for (uint32_t id = 0; id < store_->id_bound(); ++id)
-      if (store_->alive(id)) store_->at(id).coverage = coverage[id];
-  }
-  // Cached glossy radiance per pixel (ks = 1), from radiance records.
-  std::vector<Color> glossy_cached(p_.radiance ? gb_.size() : 0, Color(0));
-  if (p_.radiance) {
-    const int K = hsh::count(p_.rc_order);
-    std::vector<float> F(gb_.size() * size_t(K), 0.f);  // BRDF coefficients of each pixel's view
-    parallel_for(gb_.size(), [&](size_t i) {
-      if (!gb_.glossy[i]) return;
-      Frame f(gb_.n[i]);
-      table(ctx.scene->materials[size_t(gb_.material[i])].exponent)->eval(f.to_local(gb_.wo[i]), &F[i * size_t(K)]);
-    });
-    auto contrib = [&](const RadianceRecord& r, size_t i) {
-      return glossy_contribution(r, gb_.p[i], Frame(gb_.n[i]), &F[i * size_t(K)]);
-    };
-    std::vector<Color> value;
-    if (p_.splat) {
-      std::vector<uint32_t> coverage;
-      SplatResult s = splat(*rstore_, ctx.camera, gb_, gb_.glossy, &contrib, &coverage);
-      for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
-        if (rstore_->alive(id)) rstore_->at(id).coverage = coverage[id];
-      value = std::move(s.value);
-    } else {
-      value.assign(gb_.size(), Color(0));
-      std::vector<std::atomic<uint32_t>> coverage(rstore_->id_bound());  // as the splat counts it
-      parallel_for(size_t(gb_.height), [&](size_t y) {
-        std::vector<std::pair<uint32_t, float>> scratch;
-        for (int x = 0; x < gb_.width; ++x) {
-          size_t i = size_t(y) * size_t(gb_.width) + size_t(x);
-          if (!gb_.glossy[i]) continue;
-          value[i] = interpolate(*rstore_, gb_.p[i], gb_.n[i], [&](const RadianceRecord& r) { return contrib(r, i); },
-                                 scratch).value;
-          for (const auto& [id, w] : scratch) ++coverage[id];
-        }
-      });
-      for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
-        if (rstore_->alive(id)) rstore_->at(id).coverage = coverage[id];
-    }
-    for (size_t i = 0; i < gb_.size(); ++i)
-      glossy_cached[i] = Color(std::max(value[i].x, 0.f), std::max(value[i].y, 0.f), std::max(value[i].z, 0.f));
-  }
-  double gather_seconds = since(t0);
-
-  // Direct light per sample, diffuse indirect from the cache, glossy indirect traced.
-  t0 = std::chrono::steady_clock::now();
-  std::atomic<uint64_t> rays{0}, dropped{0};
-  std::atomic<size_t> rows{0};
-  parallel_for(size_t(film.height), [&](size_t yy) {
-    int y = int(yy);
-    uint64_t local = 0, local_dropped = 0;
-    for (int x = 0; x < film.width; ++x) {
-      size_t pix = film.index(x, y);
-      Color direct(0), glossy(0), albedo(0);
-      V3f normal(0);
-      float depth = 0;
-      int kept = 0;
-      for (int s = 0; s < p_.spp; ++s) {
-        Sampler sampler(p_.path.seed, uint32_t(ctx.frame), pix, uint32_t(s));
-        Ray cam = ctx.camera.generate(float(x) + sampler.next(), float(y) + sampler.next());
-        PathRadiance r = direct_.radiance(ctx, cam, 0, 0.f, sampler, local);
-        if (!r.hit.valid()) {
-          ++kept;
-          continue;
-        }
-        Color d = r.emitted + r.one_bounce, g(0);
-        const SurfacePoint& sp = r.first;
-        bool cached = p_.radiance && gb_.glossy[pix];
-        if (sp.material->is_glossy() && !is_black(sp.ks) && !cached) {
-          // The glossy lobe's indirect light, by one lobe sample and path continuation.
-          sampler.set_dimension(1000);
-          V3f wo = -cam.d;
-          Frame lobe(reflect(wo, sp.ns));
-          V3f wi = lobe.to_world(warp::phong_lobe(sp.exponent, sampler.next(), sampler.next()));
-          float cos_i = wi.dot(sp.ns);
-          if (cos_i > 0.f && wi.dot(sp.ng) > 0.f) {
-            PathRadiance c = full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 1, 0.f, sampler, local);
-            g = mul(sp.ks, c.reflected()) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
-          }
-        }
-        bool finite = std::isfinite(d.x + d.y + d.z + g.x + g.y + g.z);
-        if (!finite) {
-          ++local_dropped;
-          continue;
-        }
-        direct += d;
-        glossy += g;
-        albedo += sp.kd + sp.ks;
-        normal += sp.ns;
-        depth += r.hit.t;
-        ++kept;
-      }
-      float inv = kept ? 1.f / float(kept) : 0.f;
-      // Irradiance is interpolated at the pixel centre, and reflected with its kd.
-      Color diffuse_indirect = mul(gb_.kd[pix], E[pix]) * kInvPi;
-      if (p_.radiance && gb_.glossy[pix])  // the glossy lobe from radiance records, at the pixel centre
-        diffuse_indirect += mul(ctx.scene->materials[size_t(gb_.material[pix])].ks, glossy_cached[pix]);
-      film.direct[pix] = direct * inv;
-      film.indirect[pix] = diffuse_indirect + glossy * inv;
-      film.beauty[pix] = film.direct[pix] + film.indirect[pix];
-      film.albedo[pix] = albedo * inv;
-      film.normal[pix] = normalize_or(normal, V3f(0));
-      film.depth[pix] = depth * inv;
-    }
-    rays += local;
-    dropped += local_dropped;
-    progress(double(++rows) / double(film.height));
-  });
-  double shade_seconds = since(t0);
-  strongest_ = strongest;
-
-  if (p_.debug_records) {
-    std::vector<Color> view(gb_.size(), Color(0));
-    for (size_t i = 0; i < gb_.size(); ++i) {
-      if (weight[i] <= 0) continue;
-      uint64_t h = mix64(strongest[i] + 1);
-      view[i] = Color(0.2f + 0.6f * float(h & 255) / 255.f, 0.2f + 0.6f * float((h >> 8) & 255) / 255.f,
-                      0.2f + 0.6f * float((h >> 16) & 255) / 255.f);
-    }
-    for (uint32_t id = 0; id < store_->id_bound(); ++id) {
-      if (!store_->alive(id)) continue;
-      float x, y;
-      if (!ctx.camera.project((*store_)[id].p, x, y)) continue;
-      int px = int(x), py = int(y);
-      if (px >= 0 && py >= 0 && px < gb_.width && py < gb_.height)
-        view[size_t(py) * size_t(gb_.width) + size_t(px)] = Color(1);
-    }
-    film.extra.emplace_back("records", std::move(view));
-  }
-
-  stats.rays += rays + record_rays_;
-  stats.dropped_samples += dropped;
-  stats.add("records_created", placement_.created);
-  stats.add("records_discarded", placement_.discarded);
-  stats.add("records_alive", double(store_->size()));
-  stats.add("holes", placement_.holes);
-  stats.add("record_rays", double(record_rays_));
-  if (p_.radiance) {
-    stats.add("radiance_records_created", rplacement_.created);
-    stats.add("radiance_records_alive", double(rstore_->size()));
-    stats.add("radiance_record_bytes", double(rstore_->memory_bytes()));
-    stats.add("radiance_record_seconds", rrecord_seconds_);
-  }
-  stats.add("record_bytes", double(store_->memory_bytes()));
-  stats.add("gbuffer_seconds", gbuffer_seconds_);
-  stats.add("record_seconds", record_seconds_);
-  stats.add("gather_seconds", gather_seconds);
-  stats.add("shade_seconds", shade_seconds);
 }
 
 }  // namespace trc

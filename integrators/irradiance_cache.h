@@ -29,7 +29,6 @@ namespace trc {
 
 struct IcParams {
   float a = 0.2f;  // spatial accuracy
-  int spp = 4;     // direct-light samples per pixel
   bool splat = false;
   GatherParams gather;
   float min_radius_px = 1.5f, max_radius_px = 20.f;  // influence radius a R, in pixels
@@ -50,7 +49,7 @@ class IrradianceCacheIntegrator : public Integrator {
  public:
   explicit IrradianceCacheIntegrator(const IcParams& p);
   std::string name() const override { return p_.radiance ? "rc" : "ic"; }
-  int spp() const override { return p_.spp; }
+  int spp() const override { return p_.path.spp; }
   void prepare_frame(const FrameContext& ctx) override;
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;

@@ -12,30 +12,26 @@ namespace trc {
 
 void add_path_settings(SettingsRegistry& reg) {
   using T = SettingType;
-  reg.add({"/path/spp", T::Int, 16, "path tracer: samples per pixel", 1, 1 << 20});
   reg.add({"/path/max_bounces", T::Int, 4,
            "path tracer: indirect bounces (0 = direct light only); caches use the same count", 0,
            1024});
   reg.add({"/path/rr_start", T::Int, 3,
            "path tracer: bounces before Russian roulette may end a path", 0, 1024});
-  reg.add({"/path/same_samples_every_frame", T::Bool, false,
-           "path tracer: every frame draws the same random numbers per pixel (common random numbers), so a "
-           "region that does not change is the same from frame to frame and the reference's own noise stays "
-           "out of the flicker metric; each frame alone is as accurate"});
 }
 
 PathParams path_params(const Settings& s) {
   PathParams p;
-  p.spp = s.get_int("/path/spp");
+  p.spp = s.get_int("/spp");
   p.max_bounces = s.get_int("/path/max_bounces");
   p.rr_start = s.get_int("/path/rr_start");
   p.seed = uint64_t(s.get_int("/seed"));
-  p.same_samples_every_frame = s.get_bool("/path/same_samples_every_frame");
+  p.same_samples_every_frame = s.get_bool("/sampler/same_every_frame");
+  p.sampler = s.get_string("/sampler/kind") == "random" ? SamplerKind::Random : SamplerKind::Sobol;
   return p;
 }
 
 namespace {
-constexpr uint32_t kDimsPerBounce = 8;  // light pick, light uv, lobe, direction uv, roulette, spare
+constexpr uint32_t kDimsPerBounce = 8;  // pairs: light (pick + point), (lobe, roulette), direction, spare
 constexpr int kTile = 16;
 bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
 }  // namespace
@@ -80,12 +76,13 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
                                      &first_light->emitter_point)
                    : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
     (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
-    float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
+    // Pairs: (lobe, roulette), then the direction's two values.
+    float u0 = sampler.next(), u_rr = sampler.next();
+    float u1 = sampler.next(), u2 = sampler.next();
     BsdfSample bs = bsdf.sample(wo, u0, u1, u2);
     if (bs.pdf <= 0.f || is_black(bs.f)) break;
     if (bs.wi.dot(sp.ng) <= 0.f) break;  // below the true surface
     beta = mul(beta, bs.f) * (std::abs(bs.wi.dot(sp.ns)) / bs.pdf);
-    float u_rr = sampler.next();
     if (bounce + 1 >= p_.rr_start) {
       float q = std::min(1.f, max_component(beta));
       if (u_rr >= q) break;
@@ -128,7 +125,7 @@ void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStat
         float depth = 0;
         int kept = 0;
         for (int s = 0; s < p_.spp; ++s) {
-          Sampler sampler(p_.seed, p_.same_samples_every_frame ? 0u : uint32_t(ctx.frame), pix, uint32_t(s));
+          Sampler sampler = camera_sampler(p_, ctx.frame, pix, s);
           float jx = sampler.next(), jy = sampler.next();
           Ray r = ctx.camera.generate(float(x) + jx, float(y) + jy);
           PathSample ps = trace(ctx, r, sampler, local_rays);

@@ -12,12 +12,20 @@
 namespace trc {
 
 struct PathParams {
-  int spp = 16;
+  int spp = 16;  // /spp: camera samples per pixel
   int max_bounces = 4;  // 0: direct light only
   int rr_start = 3;     // bounces before Russian roulette may end a path
   uint64_t seed = 0;
-  bool same_samples_every_frame = false;  // common random numbers across frames (flicker references)
+  bool same_samples_every_frame = true;  // one sample sequence per pixel for every frame (no noise flicker)
+  SamplerKind sampler = SamplerKind::Sobol;
 };
+
+// The stream of camera sample s of a pixel (every integrator's): dimensions
+// 1-2 jitter the pixel, then each bounce b takes pairs from 2 + 8 b on.
+inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int s) {
+  return Sampler::camera(p.sampler, p.seed, p.same_samples_every_frame ? 0u : uint32_t(frame), pixel, uint32_t(s),
+                         uint32_t(p.spp));
+}
 
 void add_path_settings(SettingsRegistry& reg);
 PathParams path_params(const Settings& s);

@@ -10,19 +10,17 @@ namespace trc {
 const std::vector<IntegratorEntry>& integrator_entries() {
   static const std::vector<IntegratorEntry> entries = {
       {"path", "reference path tracer (NEE + MIS, Russian roulette)", add_path_settings,
-       [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }, "/path/spp"},
+       [](const Settings& s) { return std::make_unique<PathIntegrator>(path_params(s)); }},
       {"ic", "irradiance caching, per frame (Ward; octree or splat gather)", add_ic_settings,
-       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }, "/ic/spp"},
+       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }},
       {"rc", "irradiance caching + radiance caching of glossy lobes (HSH records), per frame",
        add_rc_settings,
-       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); },
-       "/ic/spp"},
+       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); }},
       {"trc", "temporal radiance caching: records live across frames (E(t+1) by reprojection); glossy lobes "
                "from temporal radiance records with /trc/radiance",
        add_trc_settings,
        [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s, s.get_bool("/trc/radiance")),
-                                                                    trc_params(s, Job::from(s))); },
-       "/ic/spp"},
+                                                                    trc_params(s, Job::from(s))); }},
   };
   return entries;
 }

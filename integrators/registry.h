@@ -17,7 +17,6 @@ struct IntegratorEntry {
   std::string doc;
   std::function<void(SettingsRegistry&)> add_settings;
   std::function<std::unique_ptr<Integrator>(const Settings&)> create;
-  std::string spp_setting;  // what --spp sets
 };
 
 const std::vector<IntegratorEntry>& integrator_entries();

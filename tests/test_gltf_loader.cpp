@@ -164,7 +164,7 @@ TEST(GltfLoader, BaseColorTextureThroughOiio) {
   b.camera({0, 2, 0}, 1.2f, {-0.70710678f, 0, 0, 0.70710678f});
   b.light({{"type", "point"}}, {0, 2, 0});
   b.write(dir);
-  std::string settings = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 16}}, {"path", {{"spp", 1}}}});
+  std::string settings = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 16}}, {"spp", 1}});
   Settings st = Settings::load(all_settings(), settings);
   Job job = Job::from(st);
   Scene scene = load_gltf(job.scene);

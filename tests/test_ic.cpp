@@ -27,7 +27,7 @@ const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/c
 
 std::vector<std::pair<std::string, Json>> small_ic(float a) {
   return {{"/integrator", "ic"}, {"/resolution", Json::array({64, 48})}, {"/ic/a", a},
-          {"/ic/spp", 2}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32},
+          {"/spp", 2}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32},
           {"/frames/start", 60}, {"/frames/end", 60}};
 }
 
@@ -60,7 +60,7 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
   // interpolates at pixel centres, the path tracer averages over the pixel:
   // silhouette pixels (depth jumps) are left out so the comparison measures
   // the cache's interpolation error, not the pixel filter.
-  TestJob ref(kCube, {{"/resolution", Json::array({64, 48})}, {"/path/spp", 4096},
+  TestJob ref(kCube, {{"/resolution", Json::array({64, 48})}, {"/spp", 4096},
                    {"/frames/start", 60}, {"/frames/end", 60}});
   Film r = ref.render();
   std::vector<char> smooth(r.pixel_count(), 0);

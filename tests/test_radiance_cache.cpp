@@ -26,7 +26,7 @@ const std::string kGlossy = std::string(TRC_SOURCE_DIR) + "/scenes/glossy_box/gl
 
 
 std::vector<std::pair<std::string, Json>> small_rc() {
-  return {{"/integrator", "rc"}, {"/resolution", Json::array({64, 48})}, {"/ic/spp", 2},
+  return {{"/integrator", "rc"}, {"/resolution", Json::array({64, 48})}, {"/spp", 2},
           {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/frames/start", 40}, {"/frames/end", 40}};
 }
 
@@ -53,7 +53,7 @@ TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
 TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
   // The back wall is glossy (ks 0.6, e 20) over kd 0.05: its indirect light is
   // mostly the glossy lobe's. Compared on its interior pixels (albedo 0.65).
-  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})}, {"/integrator", "path"}, {"/path/spp", 2048},
+  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})}, {"/integrator", "path"}, {"/spp", 2048},
                       {"/frames/start", 40}, {"/frames/end", 40}});
   Film r = ref.render();
   auto sets = small_rc();

@@ -65,7 +65,7 @@ std::string plane_scene(const std::string& name, const Json& light, const std::v
   b.light(light, light_pos, light_rot);
   b.write(dir);
   return write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {48, 48}},
-                              {"path", {{"spp", 4}, {"max_bounces", 0}}}});
+                              {"spp", 4}, {"path", {{"max_bounces", 0}}}});
 }
 
 // Where the center ray of pixel (x, y) meets the plane y = 0.
@@ -111,9 +111,9 @@ TEST(PathTracer, PointLightOverLambertPlane) {
     for (int x = 0; x < 48; x += 3) {
       size_t pix = r.film.index(x, y);
       double expected = 0;
-      const int spp = 4;  // plane_scene's /path/spp
+      const int spp = 4;  // plane_scene's /spp
       for (int k = 0; k < spp; ++k) {
-        Sampler smp(0, 0, pix, uint32_t(k));
+        Sampler smp = camera_sampler(path_params(f.settings), 0, pix, k);
         float jx = smp.next(), jy = smp.next();
         Ray ray = cam.generate(float(x) + jx, float(y) + jy);
         V3f p = ray.o + ray.d * (-ray.o.y / ray.d.y);
@@ -211,7 +211,7 @@ TEST(PathTracer, SquareAreaLightMatchesFormFactor) {
 
 TEST(PathTracer, SamePixelsOnOneOrTwoThreads) {
   Fixture f(std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json",
-            {{"/resolution", Json::array({40, 30})}, {"/path/spp", 4}, {"/frames/start", 37}, {"/frames/end", 37}});
+            {{"/resolution", Json::array({40, 30})}, {"/spp", 4}, {"/frames/start", 37}, {"/frames/end", 37}});
   Rendered one = render(f, 1), two = render(f, 2);
   ASSERT_EQ(one.film.pixel_count(), two.film.pixel_count());
   for (size_t i = 0; i < one.film.pixel_count(); ++i) {

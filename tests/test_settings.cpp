@@ -24,21 +24,30 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(Settings, UnknownKeyIsAnErrorWithSuggestion) {
   std::string dir = temp_dir("settings_unknown");
-  std::string p = write_settings(dir, {{"scene", "x.gltf"}, {"path", {{"sp", 4}}}});
+  std::string p = write_settings(dir, {{"scene", "x.gltf"}, {"path", {{"max_bounce", 4}}}});
   std::string msg = error_of([&] { Settings::load(all_settings(), p); });
-  EXPECT_NE(msg.find(p + ": /path/sp: unknown setting"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("did you mean /path/spp"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(p + ": /path/max_bounce: unknown setting"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean /path/max_bounces"), std::string::npos) << msg;
+}
+
+TEST(Settings, MovedSettingsNameTheirNewPlace) {
+  std::string dir = temp_dir("settings_moved");
+  std::string p = write_settings(dir, {{"scene", "x.gltf"}, {"path", {{"spp", 4}}}});
+  std::string msg = error_of([&] { Settings::load(all_settings(), p); });
+  EXPECT_NE(msg.find(p + ": /path/spp: setting moved to /spp"), std::string::npos) << msg;
+  Settings s(all_settings(), "t.json");
+  EXPECT_NE(error_of([&] { s.set("/ic/spp", 4, "t.json"); }).find("moved to /spp"), std::string::npos);
 }
 
 TEST(Settings, TypesAndRangesAreChecked) {
   Settings s(all_settings(), "t.json");
-  EXPECT_NE(error_of([&] { s.set("/path/spp", 0, "t.json"); }).find("/path/spp: must be"), std::string::npos);
-  EXPECT_NE(error_of([&] { s.set("/path/spp", 1.5, "t.json"); }).find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of([&] { s.set("/spp", 0, "t.json"); }).find("/spp: must be"), std::string::npos);
+  EXPECT_NE(error_of([&] { s.set("/spp", 1.5, "t.json"); }).find("expected an integer"), std::string::npos);
   EXPECT_NE(error_of([&] { s.set("/output/pixel", "int8", "t.json"); }).find("not one of"), std::string::npos);
   EXPECT_NE(error_of([&] { s.set("/resolution", Json::array({0, 4}), "t.json"); }).find("/resolution"), std::string::npos);
   EXPECT_NE(error_of([&] { s.set("/integrator", "magic", "t.json"); }).find("not one of"), std::string::npos);
-  EXPECT_EQ(error_of([&] { s.set("/path/spp", 64, "t.json"); }), "");
-  EXPECT_EQ(s.get_int("/path/spp"), 64);
+  EXPECT_EQ(error_of([&] { s.set("/spp", 64, "t.json"); }), "");
+  EXPECT_EQ(s.get_int("/spp"), 64);
 }
 
 TEST(Settings, MissingSceneIsRequired) {
@@ -48,13 +57,13 @@ TEST(Settings, MissingSceneIsRequired) {
 
 TEST(Settings, CommandLineTextOverridesFile) {
   std::string dir = temp_dir("settings_override");
-  std::string p = write_settings(dir, {{"scene", "x.gltf"}, {"path", {{"spp", 4}}}, {"output", {{"path", "a.####.exr"}}}});
+  std::string p = write_settings(dir, {{"scene", "x.gltf"}, {"spp", 4}, {"output", {{"path", "a.####.exr"}}}});
   Settings s = Settings::load(all_settings(), p);
-  s.set_text("/path/spp", "32", "command line");
+  s.set_text("/spp", "32", "command line");
   s.set_text("/output/path", "b/####.exr", "command line");
   s.set_text("/resolution", "[64,48]", "command line");
   Job j = Job::from(s);
-  EXPECT_EQ(s.get_int("/path/spp"), 32);
+  EXPECT_EQ(s.get_int("/spp"), 32);
   EXPECT_EQ(j.width, 64);
   EXPECT_EQ(j.frame_path(7), "b/0007.exr");
   EXPECT_EQ(j.scene, dir + "/x.gltf");  // relative to the settings file

@@ -54,7 +54,7 @@ double stat(const FrameStats& s, const std::string& name) {
 }
 
 std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
-  return {{"/integrator", integrator}, {"/resolution", Json::array({48, 36})}, {"/ic/spp", 1},
+  return {{"/integrator", integrator}, {"/resolution", Json::array({48, 36})}, {"/spp", 1},
           {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
 }
 

@@ -98,8 +98,8 @@ TEST(TemporalPasses, ReferenceWithTheSameSamplesEveryFrameIsStillWhereTheSceneIs
   // Two frames of cube_in_a_box: with common random numbers, a pixel whose
   // paths never meet the moving cube is bit-equal in both; without, none is.
   auto equal_share = [](bool same) {
-    TestJob j(kCube, {{"/integrator", "path"}, {"/resolution", Json::array({16, 12})}, {"/path/spp", 4},
-                      {"/frames/start", 0}, {"/frames/end", 1}, {"/path/same_samples_every_frame", same}});
+    TestJob j(kCube, {{"/integrator", "path"}, {"/resolution", Json::array({16, 12})}, {"/spp", 4},
+                      {"/frames/start", 0}, {"/frames/end", 1}, {"/sampler/same_every_frame", same}});
     auto pt = create_integrator(j.settings);
     std::vector<Film> f = j.render_all(*pt);
     int equal = 0, lit = 0;  // among pixels with indirect light (not the background or the lamp)
@@ -125,7 +125,7 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
   // indirect AOV.
   std::vector<std::pair<std::string, Json>> base = {
       {"/resolution", Json::array({40, 30})}, {"/frames/start", 100}, {"/frames/end", 139},
-      {"/ic/spp", 1}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/trc/delta_max", 20},
+      {"/spp", 1}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/trc/delta_max", 20},
       {"/trc/a_t", 0.05}, {"/trc/cache_file", temp_dir("trc_flicker") + "/r.trccache"}};
   // Indirect AOV averaged over 4x4 blocks: what is left of the reference's
   // noise where the cube changes the light.
@@ -145,8 +145,8 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
     return out;
   };
   auto sets = base;
-  sets.push_back({"/path/spp", 512});
-  sets.push_back({"/path/same_samples_every_frame", true});
+  sets.push_back({"/spp", 512});
+  sets.push_back({"/sampler/same_every_frame", true});
   TestJob ref(kCube, sets);
   auto pt = create_integrator(ref.settings);
   auto r = ind(ref.render_all(*pt));
@@ -178,7 +178,7 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
   TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({64, 48})}, {"/frames/start", 0},
-                 {"/frames/end", 23}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
+                 {"/frames/end", 23}, {"/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
                  {"/trc/delta_max", 3}, {"/trc/cache_file", ""}, {"/output/path", temp_dir("trc_loc") + "/f.####.exr"}});
   TemporalCacheIntegrator trc(ic_params(j.settings), trc_params(j.settings, j.job));
   Session session(j.scene, j.job, j.settings);
@@ -220,7 +220,7 @@ TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
 
 TEST(TemporalPasses, SevenHundredFiftyFramesStayBounded) {
   TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({16, 12})}, {"/frames/start", 0},
-                 {"/frames/end", 749}, {"/ic/spp", 1}, {"/ic/hemisphere_m", 6}, {"/ic/hemisphere_n", 6},
+                 {"/frames/end", 749}, {"/spp", 1}, {"/ic/hemisphere_m", 6}, {"/ic/hemisphere_n", 6},
                  {"/trc/gradients", "extrapolated"}});
   auto in = create_integrator(j.settings);
   Session session(j.scene, j.job, j.settings);

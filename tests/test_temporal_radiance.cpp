@@ -26,7 +26,7 @@ std::vector<std::pair<std::string, Json>> small_trc() {
   return {{"/integrator", "trc"},
           {"/trc/radiance", true},
           {"/resolution", Json::array({40, 30})},
-          {"/ic/spp", 1},
+          {"/spp", 1},
           {"/ic/hemisphere_m", 16},
           {"/ic/hemisphere_n", 16},
           {"/trc/gradients", "extrapolated"},

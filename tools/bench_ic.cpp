@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     Bench b(argv[1], first, count, w, h);
     ThreadLimit limit(b.job().threads);
     Settings rs = b.base;
-    rs.set("/path/spp", ref_spp, "bench");
+    rs.set("/spp", ref_spp, "bench");
     PathIntegrator reference(path_params(rs));
     Run ref = b.run(reference);
     double mean = mean_indirect(ref);
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     std::vector<Row> rows;
     for (int spp : {4, 16, 64, 256}) {
       Settings s = b.base;
-      s.set("/path/spp", spp, "bench");
+      s.set("/spp", spp, "bench");
       PathIntegrator pt(path_params(s));
       Run r = b.run(pt);
       rows.push_back({"path " + std::to_string(spp) + " spp", r.seconds, rmse_indirect(r, ref), 0});

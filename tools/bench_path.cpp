@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     Settings settings = Settings::load(all_settings(), argv[1]);
     settings.set("/output/preview", false, "bench");
     int frame = argc > 2 ? std::atoi(argv[2]) : settings.get_int("/frames/start");
-    if (argc > 3) settings.set("/path/spp", std::atoi(argv[3]), "bench");
+    if (argc > 3) settings.set("/spp", std::atoi(argv[3]), "bench");
     Job job = Job::from(settings);
     Scene scene = load_gltf(job.scene);
     PathIntegrator pt(path_params(settings));

@@ -41,8 +41,8 @@ int main(int argc, char** argv) {
     b.base.set("/trc/delta_max", delta_max, "bench");
     b.base.set("/trc/cache_file", "/tmp/trc_bench.trccache", "bench");
     Settings rs = b.base;
-    rs.set("/path/spp", ref_spp, "bench");
-    rs.set("/path/same_samples_every_frame", true, "bench");  // its noise stays out of the flicker metric
+    rs.set("/spp", ref_spp, "bench");
+    rs.set("/sampler/same_every_frame", true, "bench");  // its noise stays out of the flicker metric
     PathIntegrator reference(path_params(rs));
     Run ref = b.run(reference);
     std::fprintf(stderr, "  reference done\n");

@@ -316,7 +316,7 @@ def cube_in_a_box(out, name="cube_in_a_box", glossy_back=False):
     b.camera("camera", 0.8, [0.0, 1.0, 3.4])
     b.write(os.path.join(out, name), {
         "resolution": [320, 240], "frames": {"start": 0, "end": 399}, "fps": 25,
-        "integrator": "rc" if glossy_back else "path", "path": {"spp": 16, "max_bounces": 4},
+        "integrator": "rc" if glossy_back else "path", "spp": 16, "path": {"max_bounces": 4},
         "output": {"path": "out/%s/frame.####.exr" % name},
     })
 
@@ -336,7 +336,7 @@ def furnace(out):
     b.camera("camera", 1.2, [0.0, 0.0, 0.0], rotation=[0.1, 0.2, 0.0, 0.97468])
     b.write(os.path.join(out, "furnace"), {
         "resolution": [32, 24], "frames": {"start": 0, "end": 0}, "fps": 24,
-        "integrator": "path", "path": {"spp": 64, "max_bounces": 64, "rr_start": 2},
+        "integrator": "path", "spp": 64, "path": {"max_bounces": 64, "rr_start": 2},
         "output": {"path": "out/furnace/path.####.exr"},
     })
 
@@ -392,7 +392,7 @@ def moving_light(out):
     b.camera("camera", 0.8, [0.0, 1.0, 3.4])
     b.write(os.path.join(out, "moving_light"), {
         "resolution": [320, 240], "frames": {"start": 0, "end": 399}, "fps": 25,
-        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 20}, "path": {"spp": 16, "max_bounces": 4},
+        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 20}, "spp": 16, "path": {"max_bounces": 4},
         "output": {"path": "out/moving_light/frame.####.exr"},
     })
 
@@ -467,7 +467,7 @@ def flying_kite(out):
     b.animate(cam, "rotation", ct, [quat_y(0.25), quat_y(-0.15), quat_y(0.1)])
     b.write(folder, {
         "resolution": [320, 240], "frames": {"start": 0, "end": 299}, "fps": 25,
-        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 20}, "path": {"spp": 16, "max_bounces": 4},
+        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 20}, "spp": 16, "path": {"max_bounces": 4},
         "output": {"path": "out/flying_kite/frame.####.exr"},
     })
 
@@ -547,7 +547,7 @@ def japanese_interior(out):
     b.animate(cam, "translation", [0.0, 30.0], [[0.0, 1.2, 2.8], [0.0, 1.0, 1.3]])
     b.write(os.path.join(out, "japanese_interior"), {
         "resolution": [320, 240], "frames": {"start": 0, "end": 749}, "fps": 25,
-        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 20}, "path": {"spp": 16, "max_bounces": 4},
+        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 20}, "spp": 16, "path": {"max_bounces": 4},
         "output": {"path": "out/japanese_interior/frame.####.exr"},
     })
 
@@ -611,7 +611,7 @@ def spheres(out):
     b.camera("camera", 0.85, [0.0, 1.3, 4.3], rotation=quat_axis([1, 0, 0], -0.05))
     b.write(os.path.join(out, "spheres"), {
         "resolution": [320, 240], "frames": {"start": 0, "end": 199}, "fps": 25,
-        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 5}, "path": {"spp": 16, "max_bounces": 4},
+        "integrator": "trc", "trc": {"a_t": 0.05, "delta_max": 5}, "spp": 16, "path": {"max_bounces": 4},
         "output": {"path": "out/spheres/frame.####.exr"},
     })
 

@@ -312,10 +312,10 @@ json run_bench(const BenchOptions& o) {
     log::set_level(log::Level::Warn);
     Sets rs = common;
     rs.push_back({"/integrator", "path"});
-    rs.push_back({"/path/spp", p.ref_spp});
+    rs.push_back({"/spp", p.ref_spp});
     // The same random numbers every frame: the reference's noise is then
     // still where the scene is, and stays out of the flicker metric.
-    rs.push_back({"/path/same_samples_every_frame", true});
+    rs.push_back({"/sampler/same_every_frame", true});
     Run refrun = run_job(file, rs, ref, true, o.threads);
     write_text_file(ref_dir + "/key.txt", file + " frames " + std::to_string(first) + "-" +
                                               std::to_string(last) + " " + std::to_string(p.width) +
@@ -351,7 +351,7 @@ json run_bench(const BenchOptions& o) {
         add("trc a_t=" + num(at) + " dmax=" + std::to_string(dm), "trc",
             {{"/trc/a_t", at}, {"/trc/delta_max", dm}});
       for (int spp : p.path_spp)
-        add("path " + std::to_string(spp) + " spp", "path", {{"/path/spp", spp}});
+        add("path " + std::to_string(spp) + " spp", "path", {{"/spp", spp}});
     }
     log::set_level(log_level);
 
@@ -453,7 +453,7 @@ json run_bench(const BenchOptions& o) {
     s.set("/ic/a", p.a, "bench");
     s.set("/ic/hemisphere_m", p.hemisphere, "bench");
     s.set("/ic/hemisphere_n", p.hemisphere, "bench");
-    s.set("/ic/spp", p.ic_spp, "bench");
+    s.set("/spp", p.ic_spp, "bench");
     s.set("/trc/a_t", p.a_t, "bench");
     s.set("/trc/delta_max", bs.delta_max, "bench");
     Job job = Job::from(s);

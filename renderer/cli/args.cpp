@@ -61,7 +61,7 @@ RenderArgs parse_render_args(const std::vector<std::string>& a, size_t start) {
     } else if (f == "--gather") {
       out.sets.push_back({"/ic/gather", value(i)});
     } else if (f == "--spp") {
-      out.sets.push_back({"@spp", value(i)});  // resolved against the final integrator
+      out.sets.push_back({"/spp", value(i)});
     } else if (f == "--resolution") {
       std::string v = value(i);
       size_t x = v.find('x');
@@ -113,16 +113,7 @@ Settings make_settings(const RenderArgs& args) {
                                    : Settings::load(all_settings(), args.scene);
   if (is_gltf(args.scene))
     s.set("/scene", std::filesystem::path(args.scene).filename().string(), "command line");
-  for (const auto& [p, v] : args.sets)
-    if (p != "@spp") s.set_text(p, v, "command line");
-  for (const auto& [p, v] : args.sets) {
-    if (p != "@spp") continue;
-    std::string ptr;
-    for (const auto& e : integrator_entries())
-      if (e.name == s.get_string("/integrator")) ptr = e.spp_setting;
-    if (ptr.empty()) bad_flag("--spp", "integrator has no spp setting");
-    s.set_text(ptr, v, "command line");
-  }
+  for (const auto& [p, v] : args.sets) s.set_text(p, v, "command line");
   return s;
 }
 

@@ -48,7 +48,7 @@ SCENE is a render-settings file (.json) or a glTF file (.gltf/.glb, with default
 render flags (each overrides the settings file):
   --frames A-B | A          frame range (/frames/start, /frames/end)
   --integrator NAME         /integrator
-  --spp N                   /<integrator>/spp
+  --spp N                   /spp
   --gather octree|splat     /ic/gather (how the irradiance cache gathers records)
   --resolution WxH          /resolution
   --output PATTERN          /output/path ('#' run = frame number)

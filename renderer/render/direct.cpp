@@ -8,8 +8,9 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count, bool mis,
                    V3f* emitter_point) {
   Color L(0);
+  sampler.align_pair();
   if (bsdf.is_black()) {
-    sampler.set_dimension(sampler.dimension() + 3);
+    sampler.set_dimension(sampler.dimension() + 2);
     return L;
   }
   for (const WorldLight& l : lights.punctual()) {
@@ -38,9 +39,12 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
     L += mul(f, arriving) * wi.dot(bsdf.normal());
   }
 
-  float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
+  // One 2D pair for the whole emitter set: the first value picks a triangle
+  // and, rescaled within its slot, places the point with the second, so a
+  // pixel's stratified pairs stay stratified over the lamp's area.
+  float u1 = sampler.next(), u2 = sampler.next();
   float pmf;
-  int e = lights.pick(u0, pmf);
+  int e = lights.pick(u1, pmf, &u1);
   if (e < 0 || pmf <= 0.f) return L;
   const Emitter& em = lights.emitters()[size_t(e)];
   V2f b = warp::uniform_triangle(u1, u2);
@@ -72,7 +76,9 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
                         RayCount& count) {
   Color L = direct_light(accel, lights, sp, bsdf, wo, sampler, count, true);
   if (bsdf.is_black() || lights.emitters().empty()) return L;
-  float u0 = sampler.next(), u1 = sampler.next(), u2 = sampler.next();
+  float u0 = sampler.next();
+  sampler.next();  // the lobe's pair partner (the path's roulette slot)
+  float u1 = sampler.next(), u2 = sampler.next();
   BsdfSample bs = bsdf.sample(wo, u0, u1, u2);
   if (bs.pdf <= 0.f || is_black(bs.f) || bs.wi.dot(sp.ng) <= 0.f) return L;
   Ray ray = spawn_ray(sp.p, sp.ng, bs.wi);

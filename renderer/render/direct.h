@@ -18,7 +18,7 @@ struct RayCount {
   uint64_t rays = 0;
 };
 
-// Uses three sampler values. `mis` = false takes the emitter sample alone
+// Uses one pair of sampler values (the next whole pair). `mis` = false takes the emitter sample alone
 // (for callers that do not add BSDF-sampled emission). With `emitter_point`,
 // where the emitter sample landed (left as it was when none was drawn): with
 // the punctual lights, every place a shadow ray of this call may end.
@@ -26,7 +26,7 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count,
                    bool mis = true, V3f* emitter_point = nullptr);
 
-// Both halves of the MIS pair in one call, from one sampler (six values):
+// Both halves of the MIS pair in one call, from one sampler (three pairs):
 // direct_light() with MIS, plus one BSDF sample whose ray, if it meets an
 // emitter, adds that emission with the other weight. For an estimate that
 // must repeat on its own (trc's kept glossy hits, where light sampling alone

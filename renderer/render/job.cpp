@@ -23,6 +23,18 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
   reg.add({"/integrator", T::String, "path", "light transport algorithm", -INFINITY, INFINITY,
            integrators});
   reg.add({"/seed", T::Int, 0, "random seed of every sample stream", 0, 2147483647});
+  reg.add({"/spp", T::Int, 16,
+           "camera samples per pixel, for every integrator: each sample is shaded at its own hit (the caches "
+           "interpolate their records there)",
+           1, 1 << 20});
+  reg.add({"/sampler/kind", T::String, "sobol",
+           "camera sample streams: 'sobol' (Owen-scrambled (0,2)-sequence per dimension pair: stratified "
+           "pixel jitter, light points and BSDF directions) or 'random' (independent numbers, for comparison)",
+           -INFINITY, INFINITY, {"sobol", "random"}});
+  reg.add({"/sampler/same_every_frame", T::Bool, true,
+           "every frame draws the same sample sequence per pixel (as Cycles' non-animated seed): what does "
+           "not change stays the same from frame to frame, so noise does not flicker; each frame alone is as "
+           "accurate"});
   reg.add({"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0,
            1024});
   reg.add({"/output/path", T::String, "out/frame.####.exr",

@@ -50,7 +50,7 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
   if (!cdf_.empty()) cdf_.back() = 1.f;
 }
 
-int FrameLights::pick(float u, float& pmf_out) const {
+int FrameLights::pick(float u, float& pmf_out, float* rescaled) const {
   if (cdf_.empty()) {
     pmf_out = 0;
     return -1;
@@ -58,6 +58,10 @@ int FrameLights::pick(float u, float& pmf_out) const {
   size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
   i = std::min(i, cdf_.size() - 1);
   pmf_out = pmf(int(i));
+  if (rescaled) {
+    float lo = i ? cdf_[i - 1] : 0.f;
+    *rescaled = pmf_out > 0.f ? std::clamp((u - lo) / pmf_out, 0.f, 0x1.fffffep-1f) : 0.f;
+  }
   return int(i);
 }
 

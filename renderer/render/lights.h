@@ -32,8 +32,10 @@ class FrameLights {
 
   const std::vector<WorldLight>& punctual() const { return punctual_; }
   const std::vector<Emitter>& emitters() const { return emitters_; }
-  // Picks an emitter with probability proportional to its power.
-  int pick(float u, float& pmf) const;
+  // Picks an emitter with probability proportional to its power. With
+  // `rescaled`, u's position within the picked slot, in [0, 1): a fresh
+  // uniform number that keeps u's stratification.
+  int pick(float u, float& pmf, float* rescaled = nullptr) const;
   float pmf(int emitter) const;
   // Emitter index of triangle `prim` of `instance`, or -1.
   int emitter_of(int instance, int prim) const {

@@ -157,6 +157,11 @@ Settings Settings::load(const SettingsRegistry& reg, const std::string& path) {
 
 void Settings::set(const std::string& pointer, const Json& value, const std::string& origin) {
   const SettingSpec* spec = reg_->find(pointer);
+  // Settings that moved: name the new place rather than a near miss.
+  static const std::map<std::string, std::string> moved = {
+      {"/path/spp", "/spp"}, {"/ic/spp", "/spp"}, {"/path/same_samples_every_frame", "/sampler/same_every_frame"}};
+  if (!spec && moved.count(pointer))
+    throw InputError(origin, pointer, "setting moved to " + moved.at(pointer) + " (one count for every integrator)");
   if (!spec) {
     std::string hint = nearest(pointer, *reg_);
     throw InputError(origin, pointer,

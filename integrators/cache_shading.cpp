@@ -1,0 +1,295 @@
+// The pixels of a cache integrator (ic, rc, trc): every camera sample is
+// shaded at its own primary hit. Its direct light is traced there; its
+// diffuse indirect light is the irradiance interpolated at that sample's point
+// and normal, reflected with that sample's kd (texture included); a glossy
+// lobe takes its radiance records' value for that sample's view, times its ks,
+// or is traced where no record kind serves it. Records are placed from the
+// pixel-centre G-buffer (prepare_frame); only shading runs per sample, so a
+// silhouette or a seam is antialiased as the path tracer's is.
+//
+// Samples are shaded strip by strip (kStripRows screen rows), so the sample
+// G-buffer stays a few MB at any resolution. Both gathers (octree, splat) run
+// on the same sample G-buffer and sum records in ascending id: same bits.
+#include <atomic>
+#include <chrono>
+
+#include "cache/hsh.h"
+#include "cache/interpolation.h"
+#include "cache/radiance_interpolation.h"
+#include "cache/splat.h"
+#include "integrators/irradiance_cache.h"
+#include "renderer/core/parallel.h"
+#include "renderer/core/warp.h"
+
+namespace trc {
+
+namespace {
+
+constexpr int kStripRows = 32;  // a multiple of the splat's 16-pixel tiles
+
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// What a camera sample carries besides its G-buffer point.
+struct SampleShade {
+  enum State : uint8_t { Background, Hit, Dropped };
+  Color direct{0}, traced{0};  // direct light; a glossy lobe's indirect light where it is traced
+  Color ks{0}, albedo{0};
+  V3f normal{0, 0, 0};
+  float depth = 0;
+  State state = Background;
+};
+
+bool finite(const Color& c) {
+  return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
+}
+
+}  // namespace
+
+void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
+                                             const ProgressFn& progress) {
+  const int W = film.width, H = film.height, spp = p_.path.spp;
+  const int K = p_.radiance ? hsh::count(p_.rc_order) : 0;
+  std::vector<std::atomic<uint32_t>> coverage(store_->id_bound());
+  std::vector<std::atomic<uint32_t>> rcoverage(p_.radiance ? rstore_->id_bound() : 0);
+  strongest_.assign(size_t(W) * size_t(H), 0);
+  std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
+  double trace_seconds = 0, gather_seconds = 0;
+  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0};
+
+  GBuffer sb;
+  std::vector<SampleShade> shade;
+  std::vector<float> F;  // BRDF coefficients of each glossy sample's view (K per sample)
+  for (int y0 = 0; y0 < H; y0 += kStripRows) {
+    const int h = std::min(kStripRows, H - y0);
+    sb.resize(W, h, spp, y0);
+    shade.assign(sb.size(), SampleShade());
+    if (K) F.assign(sb.size() * size_t(K), 0.f);
+
+    // 1. Trace each camera sample to its hit: direct light, traced glossy light, its G-buffer
+    // point.
+    auto t0 = std::chrono::steady_clock::now();
+    parallel_for(size_t(h), [&](size_t row) {
+      int y = y0 + int(row);
+      uint64_t local = 0, local_dropped = 0;
+      for (int x = 0; x < W; ++x)
+        for (int s = 0; s < spp; ++s) {
+          size_t i = sb.index(x, y, s);
+          Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s);
+          float jx = sampler.next(), jy = sampler.next();
+          Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
+          PathRadiance r = direct_.radiance(ctx, cam, 0, 0.f, sampler, local);
+          if (!r.hit.valid()) continue;
+          const SurfacePoint& sp = r.first;
+          SampleShade& o = shade[i];
+          const PhongHshTable* tab =
+              p_.radiance && sp.material->is_glossy() ? table(sp.exponent) : nullptr;
+          Color g(0);
+          if (sp.material->is_glossy() && !is_black(sp.ks) && !tab) {
+            // The glossy lobe's indirect light, by one lobe sample and path continuation.
+            sampler.set_dimension(1000);
+            V3f wo = -cam.d;
+            Frame lobe(reflect(wo, sp.ns));
+            float u1 = sampler.next(), u2 = sampler.next();
+            V3f wi = lobe.to_world(warp::phong_lobe(sp.exponent, u1, u2));
+            float cos_i = wi.dot(sp.ns);
+            if (cos_i > 0.f && wi.dot(sp.ng) > 0.f) {
+              PathRadiance c =
+                  full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 1, 0.f, sampler, local);
+              g = mul(sp.ks, c.reflected()) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
+            }
+          }
+          o.direct = r.emitted + r.one_bounce;
+          o.traced = g;
+          if (!finite(o.direct) || !finite(o.traced)) {
+            o.state =
+                SampleShade::Dropped;  // never let one NaN sample poison a pixel; counted, reported
+            ++local_dropped;
+            continue;
+          }
+          o.state = SampleShade::Hit;
+          o.ks = sp.ks;
+          o.albedo = sp.kd + sp.ks;
+          o.normal = sp.ns;
+          o.depth = r.hit.t;
+          sb.p[i] = sp.p;
+          sb.n[i] = sp.ns;
+          sb.ng[i] = sp.ng;
+          sb.kd[i] = sp.kd;
+          sb.diffuse[i] = !is_black(sp.kd);
+          sb.wo[i] = -cam.d;
+          sb.material[i] = int(sp.material - ctx.scene->materials.data());
+          sb.glossy[i] = tab != nullptr;
+          if (tab) tab->eval(Frame(sp.ns).to_local(sb.wo[i]), &F[i * size_t(K)]);
+        }
+      rays += local;
+      dropped += local_dropped;
+    });
+    trace_seconds += since(t0);
+
+    // 2. The records' values at every sample, by the chosen gather.
+    t0 = std::chrono::steady_clock::now();
+    std::vector<Color> E(sb.size(), Color(0)), G;
+    std::vector<float> weight(sb.size(), 0.f);
+    std::vector<uint32_t> strongest(sb.size(), 0);
+    if (p_.splat) {
+      auto contrib = [&](const IrradianceRecord& r, size_t i) {
+        return extrapolate(r, sb.p[i], sb.n[i]);
+      };
+      std::vector<uint32_t> cov;
+      SplatResult s = splat(*store_, ctx.camera, sb, sb.diffuse, &contrib, &cov);
+      for (size_t id = 0; id < cov.size(); ++id) coverage[id] += cov[id];
+      E = std::move(s.value);
+      weight = std::move(s.weight);
+      strongest = std::move(s.strongest);
+    } else {
+      parallel_for(size_t(h), [&](size_t row) {
+        std::vector<std::pair<uint32_t, float>> scratch;
+        for (int x = 0; x < W; ++x)
+          for (int s = 0; s < spp; ++s) {
+            size_t i = sb.index(x, y0 + int(row), s);
+            if (!sb.diffuse[i]) continue;
+            Interpolated in = interpolate(*store_, sb.p[i], sb.n[i], scratch);
+            E[i] = in.value;
+            weight[i] = in.weight;
+            strongest[i] = in.strongest;
+            for (const auto& [id, w] : scratch) ++coverage[id];
+          }
+      });
+    }
+    if (p_.radiance) {
+      auto contrib = [&](const RadianceRecord& r, size_t i) {
+        return glossy_contribution(r, sb.p[i], Frame(sb.n[i]), &F[i * size_t(K)]);
+      };
+      if (p_.splat) {
+        std::vector<uint32_t> cov;
+        SplatResult s = splat(*rstore_, ctx.camera, sb, sb.glossy, &contrib, &cov);
+        for (size_t id = 0; id < cov.size(); ++id) rcoverage[id] += cov[id];
+        G = std::move(s.value);
+      } else {
+        G.assign(sb.size(), Color(0));
+        parallel_for(size_t(h), [&](size_t row) {
+          std::vector<std::pair<uint32_t, float>> scratch;
+          for (int x = 0; x < W; ++x)
+            for (int s = 0; s < spp; ++s) {
+              size_t i = sb.index(x, y0 + int(row), s);
+              if (!sb.glossy[i]) continue;
+              G[i] = interpolate(
+                         *rstore_, sb.p[i], sb.n[i],
+                         [&](const RadianceRecord& r) { return contrib(r, i); }, scratch)
+                         .value;
+              for (const auto& [id, w] : scratch) ++rcoverage[id];
+            }
+        });
+      }
+    }
+    gather_seconds += since(t0);
+
+    // 3. Each pixel: the mean of its samples.
+    parallel_for(size_t(h), [&](size_t row) {
+      int y = y0 + int(row);
+      uint64_t local_uncovered = 0;
+      for (int x = 0; x < W; ++x) {
+        size_t pix = film.index(x, y), first = sb.index(x, y, 0);
+        // A diffuse sample that no record reaches (an off-centre sample past a
+        // silhouette) takes the mean of its pixel's covered samples.
+        Color fallback(0);
+        int covered = 0;
+        for (int s = 0; s < spp; ++s)
+          if (sb.diffuse[first + size_t(s)] && weight[first + size_t(s)] > 0.f)
+            fallback += E[first + size_t(s)], ++covered;
+        if (covered) fallback /= float(covered);
+        Color direct(0), indirect(0), albedo(0);
+        V3f normal(0);
+        float depth = 0;
+        int kept = 0;
+        bool first_covered = false;
+        for (int s = 0; s < spp; ++s) {
+          size_t i = first + size_t(s);
+          const SampleShade& o = shade[i];
+          if (o.state == SampleShade::Dropped) continue;
+          ++kept;
+          if (o.state == SampleShade::Background) continue;
+          Color ind = o.traced;
+          if (sb.diffuse[i]) {
+            Color e = E[i];
+            if (weight[i] <= 0.f) {
+              e = fallback;
+              if (!covered) ++local_uncovered;
+            } else if (!first_covered) {
+              first_covered = true;
+              strongest_[pix] = strongest[i];
+              pixel_weight[pix] = weight[i];
+            }
+            ind += mul(sb.kd[i], e) * kInvPi;
+          }
+          if (sb.glossy[i])
+            ind += mul(o.ks,
+                       Color(std::max(G[i].x, 0.f), std::max(G[i].y, 0.f), std::max(G[i].z, 0.f)));
+          direct += o.direct;
+          indirect += ind;
+          albedo += o.albedo;
+          normal += o.normal;
+          depth += o.depth;
+        }
+        float inv = kept ? 1.f / float(kept) : 0.f;
+        film.direct[pix] = direct * inv;
+        film.indirect[pix] = indirect * inv;
+        film.beauty[pix] = film.direct[pix] + film.indirect[pix];
+        film.albedo[pix] = albedo * inv;
+        film.normal[pix] = normalize_or(normal, V3f(0));
+        film.depth[pix] = depth * inv;
+      }
+      uncovered += local_uncovered;
+    });
+    progress(double(y0 + h) / double(H));
+  }
+  for (uint32_t id = 0; id < store_->id_bound(); ++id)
+    if (store_->alive(id)) store_->at(id).coverage = coverage[id];
+  if (p_.radiance)
+    for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
+      if (rstore_->alive(id)) rstore_->at(id).coverage = rcoverage[id];
+
+  if (p_.debug_records) {
+    std::vector<Color> view(size_t(W) * size_t(H), Color(0));
+    for (size_t i = 0; i < view.size(); ++i) {
+      if (pixel_weight[i] <= 0) continue;
+      uint64_t hsh = mix64(strongest_[i] + 1);
+      view[i] = Color(0.2f + 0.6f * float(hsh & 255) / 255.f,
+                      0.2f + 0.6f * float((hsh >> 8) & 255) / 255.f,
+                      0.2f + 0.6f * float((hsh >> 16) & 255) / 255.f);
+    }
+    for (uint32_t id = 0; id < store_->id_bound(); ++id) {
+      if (!store_->alive(id)) continue;
+      float x, y;
+      if (!ctx.camera.project((*store_)[id].p, x, y)) continue;
+      int px = int(x), py = int(y);
+      if (px >= 0 && py >= 0 && px < W && py < H)
+        view[size_t(py) * size_t(W) + size_t(px)] = Color(1);
+    }
+    film.extra.emplace_back("records", std::move(view));
+  }
+
+  stats.rays += rays + record_rays_;
+  stats.dropped_samples += dropped;
+  stats.add("records_created", placement_.created);
+  stats.add("records_discarded", placement_.discarded);
+  stats.add("records_alive", double(store_->size()));
+  stats.add("holes", placement_.holes);
+  stats.add("uncovered_samples", double(uncovered));
+  stats.add("record_rays", double(record_rays_));
+  if (p_.radiance) {
+    stats.add("radiance_records_created", rplacement_.created);
+    stats.add("radiance_records_alive", double(rstore_->size()));
+    stats.add("radiance_record_bytes", double(rstore_->memory_bytes()));
+    stats.add("radiance_record_seconds", rrecord_seconds_);
+  }
+  stats.add("record_bytes", double(store_->memory_bytes()));
+  stats.add("gbuffer_seconds", gbuffer_seconds_);
+  stats.add("record_seconds", record_seconds_);
+  stats.add("gather_seconds", gather_seconds);
+  stats.add("shade_seconds", trace_seconds);
+}
+
+}  // namespace trc
