@@ -108,6 +108,20 @@ std::vector<bool> pareto(const std::vector<std::pair<double, double>>& p) {
   return front;
 }
 
+// y at x on the polyline through `pts` in log-log (sorted by x), extrapolated
+// from the nearest segment outside it: the path tracer's error at a time it
+// was not run for. NaN with fewer than two points.
+double loglog_at(std::vector<std::pair<double, double>> pts, double x) {
+  std::sort(pts.begin(), pts.end());
+  if (pts.size() < 2 || x <= 0) return NAN;
+  size_t k = 1;
+  while (k + 1 < pts.size() && pts[k].first < x) ++k;
+  double x0 = std::log(pts[k - 1].first), x1 = std::log(pts[k].first);
+  double y0 = std::log(std::max(1e-30, pts[k - 1].second)), y1 = std::log(std::max(1e-30, pts[k].second));
+  if (x1 == x0) return pts[k].second;
+  return std::exp(y0 + (y1 - y0) * (std::log(x) - x0) / (x1 - x0));
+}
+
 // The lifespan AOV of a trc frame as a PNG (its colours are already display values).
 bool lifespan_png(const std::string& exr, const std::string& png) {
   ImageData d = read_image(exr);
@@ -160,18 +174,32 @@ std::string markdown_tables(const json& s) {
                   pp.empty() ? "" : pp["speedup"].dump().c_str());
     o += b;
   }
-  if (s.contains("speed_error")) {
-    o += "\nSpeed against error (" + s["speed_error"]["scene"].get<std::string>() +
-         ")\n\n| run | s per frame | RMSE | RMSE indirect | flicker | Pareto (RMSE) | Pareto (RMSE "
-         "indirect) | "
-         "Pareto (flicker) |\n|---|---|---|---|---|---|---|---|\n";
-    for (const json& p : s["speed_error"]["points"]) {
-      std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.4f | %s | %s | %s |\n",
+  if (s.contains("equal_time") && !s["equal_time"].empty()) {
+    o += "\nEqual time: trc against the path tracer at trc's seconds per frame (path interpolated in log-log)\n\n"
+         "| scene | trc s/frame | trc RMSE | path RMSE | ratio | trc flicker | path flicker | ratio | ic edge RMSE | "
+         "path edge RMSE (same spp) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& [name, e] : s["equal_time"].items()) {
+      std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.2f | %.4f | %.4f | %.2f | %.4f | %.4f |\n", name.c_str(),
+                    e["trc_seconds_per_frame"].get<double>(), e["trc_rmse"].get<double>(),
+                    e["path_rmse"].get<double>(), e["rmse_ratio"].get<double>(), e["trc_flicker"].get<double>(),
+                    e["path_flicker"].get<double>(), e["flicker_ratio"].get<double>(),
+                    e["ic_rmse_edges"].get<double>(), e["path_rmse_edges_same_spp"].get<double>());
+      o += b;
+    }
+  }
+  static const json kNone = json::object();
+  const json& speed = s.contains("speed_error") ? s["speed_error"] : kNone;
+  for (const auto& [name, se] : speed.items()) {
+    if (!se.is_object() || !se.contains("points")) continue;  // an older summary's layout
+    o += "\nSpeed against error (" + name +
+         ")\n\n| run | s per frame | RMSE | RMSE edges | RMSE indirect | flicker | Pareto (RMSE) | Pareto (edges) | "
+         "Pareto (flicker) |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const json& p : se["points"]) {
+      std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.4f | %.4f | %s | %s | %s |\n",
                     p["label"].get<std::string>().c_str(), p["seconds_per_frame"].get<double>(),
-                    p["rmse"].get<double>(), p["rmse_indirect"].get<double>(),
+                    p["rmse"].get<double>(), p["rmse_edges"].get<double>(), p["rmse_indirect"].get<double>(),
                     p["flicker"].get<double>(), p["pareto_rmse"].get<bool>() ? "yes" : "",
-                    p["pareto_rmse_indirect"].get<bool>() ? "yes" : "",
-                    p["pareto_flicker"].get<bool>() ? "yes" : "");
+                    p["pareto_rmse_edges"].get<bool>() ? "yes" : "", p["pareto_flicker"].get<bool>() ? "yes" : "");
       o += b;
     }
   }
@@ -231,13 +259,15 @@ BenchPreset bench_preset(const std::string& name) {
   if (name == "quick") {
     p.width = 96, p.height = 72, p.frames = 16, p.ref_spp = 512, p.a = 0.3f, p.hemisphere = 24,
     p.ic_spp = 16;
-    p.path_spp = {4, 16, 64};
+    p.path_spp = {4, 16, 64, 256};
+    p.trc_spp = {4, 64};
     p.ic_a = {0.15f};
     p.trc_at = {{0.1f, 20}, {0.05f, 5}};
   } else if (name == "full") {
     p.width = 320, p.height = 240, p.frames = 40, p.ref_spp = 1024, p.a = 0.2f, p.hemisphere = 32,
     p.ic_spp = 16;
     p.path_spp = {16, 64, 256};
+    p.trc_spp = {4, 64};
     p.ic_a = {0.1f, 0.4f};
     p.trc_at = {{0.02f, 20}, {0.1f, 20}, {0.05f, 5}};
   } else {
@@ -283,6 +313,8 @@ json run_bench(const BenchOptions& o) {
                        {"a_t", p.a_t},
                        {"hemisphere", p.hemisphere}};
   summary["table2"] = json::object();
+  summary["speed_error"] = json::object();
+  summary["equal_time"] = json::object();
   summary["over_time"] = json::object();
   summary["images"] = json::object();
   summary["references"] = json::object();
@@ -342,17 +374,17 @@ json run_bench(const BenchOptions& o) {
       r.compare = compare_sequences(cj);
       runs.push_back(std::move(r));
     };
-    add("ic", "ic", {});
-    add("trc", "trc", {});
+    add("ic", "ic", {{"/spp", p.ic_spp}});
+    add("trc", "trc", {{"/spp", p.ic_spp}});
     bool is_sweep = bs.name == p.sweep_scene;
     if (is_sweep) {
-      for (float a : p.ic_a) add("ic a=" + num(a), "ic", {{"/ic/a", a}});
+      for (float a : p.ic_a) add("ic a=" + num(a), "ic", {{"/ic/a", a}, {"/spp", p.ic_spp}});
       for (auto [at, dm] : p.trc_at)
         add("trc a_t=" + num(at) + " dmax=" + std::to_string(dm), "trc",
-            {{"/trc/a_t", at}, {"/trc/delta_max", dm}});
-      for (int spp : p.path_spp)
-        add("path " + std::to_string(spp) + " spp", "path", {{"/spp", spp}});
+            {{"/trc/a_t", at}, {"/trc/delta_max", dm}, {"/spp", p.ic_spp}});
     }
+    for (int spp : p.trc_spp) add("trc " + std::to_string(spp) + " spp", "trc", {{"/spp", spp}});
+    for (int spp : p.path_spp) add("path " + std::to_string(spp) + " spp", "path", {{"/spp", spp}});
     log::set_level(log_level);
 
     const Run& ic = runs[0];
@@ -416,28 +448,47 @@ json run_bench(const BenchOptions& o) {
       img["video"] = mp4;
     summary["images"][bs.name] = img;
 
-    if (is_sweep) {
+    {
       json pts = json::array();
-      std::vector<std::pair<double, double>> te, ti, tf;
+      std::vector<std::pair<double, double>> te, tg, tf, path_e, path_f;
+      auto edges = [](const Run& r) {
+        return r.compare["overall"].contains("edges") ? r.compare["overall"]["edges"]["rmse"].get<double>() : 0.0;
+      };
       for (const Run& r : runs) {
         double spf = r.seconds / frames;
         pts.push_back({{"label", r.label},
                        {"kind", r.kind},
                        {"seconds_per_frame", spf},
                        {"rmse", beauty(r, "rmse")},
+                       {"rmse_edges", edges(r)},
                        {"rmse_indirect", indirect(r, "rmse")},
                        {"flicker", beauty(r, "flicker")}});
         te.push_back({spf, beauty(r, "rmse")});
-        ti.push_back({spf, indirect(r, "rmse")});
+        tg.push_back({spf, edges(r)});
         tf.push_back({spf, beauty(r, "flicker")});
+        if (r.kind == "path") path_e.push_back({spf, beauty(r, "rmse")}), path_f.push_back({spf, beauty(r, "flicker")});
       }
-      auto fe = pareto(te), fi = pareto(ti), ff = pareto(tf);
+      auto fe = pareto(te), fg = pareto(tg), ff = pareto(tf);
       for (size_t i = 0; i < pts.size(); ++i) {
         pts[i]["pareto_rmse"] = bool(fe[i]);
-        pts[i]["pareto_rmse_indirect"] = bool(fi[i]);
+        pts[i]["pareto_rmse_edges"] = bool(fg[i]);
         pts[i]["pareto_flicker"] = bool(ff[i]);
       }
-      summary["speed_error"] = {{"scene", bs.name}, {"points", pts}};
+      summary["speed_error"][bs.name] = {{"points", pts}};
+      // trc (the preset's spp) against the path tracer at the same time.
+      double t = tr.seconds / frames, pe = loglog_at(path_e, t), pf = loglog_at(path_f, t);
+      summary["equal_time"][bs.name] = {{"trc_seconds_per_frame", t},
+                                        {"trc_rmse", beauty(tr, "rmse")},
+                                        {"path_rmse", pe},
+                                        {"rmse_ratio", beauty(tr, "rmse") / std::max(1e-12, pe)},
+                                        {"trc_flicker", beauty(tr, "flicker")},
+                                        {"path_flicker", pf},
+                                        {"flicker_ratio", beauty(tr, "flicker") / std::max(1e-12, pf)},
+                                        {"ic_rmse_edges", edges(ic)},
+                                        {"path_rmse_edges_same_spp", 0.0}};
+      for (const Run& r : runs)
+        if (r.kind == "path" && r.label == "path " + std::to_string(p.ic_spp) + " spp")
+          summary["equal_time"][bs.name]["path_rmse_edges_same_spp"] = edges(r);
     }
   }
 

@@ -6,9 +6,12 @@
 //                 figures beside them;
 //   estimate      the E(t+1) estimate's error with and without reprojection
 //                 (Table 1) and its cumulative curve (Fig. 7);
-//   speed_error   time against RMSE and flicker for several accuracies, the
-//                 path tracer at several sample counts on the same axes, the
-//                 Pareto front marked;
+//   speed_error   per scene, time against beauty RMSE, edge RMSE and flicker:
+//                 the path tracer and trc at several sample counts, ic, and on
+//                 the sweep scene several accuracies; the Pareto front marked;
+//   equal_time    per scene, trc against the path tracer at trc's time (the
+//                 path tracer's points interpolated in log-log): RMSE and
+//                 flicker ratios;
 //   over_time     per-frame RMSE and per-pair flicker of ic and trc;
 //   images        side-by-side stills, heat maps, lifespan images (Fig. 11)
 //                 and, with ffmpeg, an MP4 of result | reference | difference.
@@ -36,10 +39,11 @@ struct BenchPreset {
   float a = 0.3f;       // /ic/a of ic and trc
   float a_t = 0.05f;    // /trc/a_t
   int hemisphere = 16;  // /ic/hemisphere_m and _n
-  int ic_spp = 16;      // /ic/spp: pixel samples of ic and trc (their direct light)
+  int ic_spp = 16;      // /spp of ic and trc (camera samples)
   std::vector<BenchScene> scenes;
   std::string sweep_scene;                    // where speed_error and estimate run
-  std::vector<int> path_spp;                  // path tracer points
+  std::vector<int> path_spp;                  // path tracer points, every scene
+  std::vector<int> trc_spp;                   // more trc points (/spp), every scene
   std::vector<float> ic_a;                    // more ic points
   std::vector<std::pair<float, int>> trc_at;  // more trc points: (a_t, delta_max)
 };

@@ -19,9 +19,18 @@ std::string fmt(double v) {
 }  // namespace
 
 std::string svg_plot(const std::string& id, const std::string& title, const std::string& xlabel,
-                     const std::string& ylabel, const std::vector<PlotSeries>& series, int width,
-                     int height) {
-  double x0 = INFINITY, x1 = -INFINITY, y0 = 0, y1 = -INFINITY;  // y from 0: errors
+                     const std::string& ylabel, const std::vector<PlotSeries>& in_series, int width,
+                     int height, bool log_axes) {
+  // Log axes: plot log10 of the values, label ticks with the values.
+  std::vector<PlotSeries> series = in_series;
+  if (log_axes)
+    for (PlotSeries& s : series)
+      for (auto& [x, y] : s.points) {
+        x = x > 0 ? std::log10(x) : NAN;
+        y = y > 0 ? std::log10(y) : NAN;
+      }
+  auto label = [&](double v) { return fmt(log_axes ? std::pow(10.0, v) : v); };
+  double x0 = INFINITY, x1 = -INFINITY, y0 = log_axes ? INFINITY : 0, y1 = -INFINITY;  // linear y from 0: errors
   for (const PlotSeries& s : series)
     for (auto [x, y] : s.points) {
       if (!std::isfinite(x) || !std::isfinite(y)) continue;
@@ -29,11 +38,13 @@ std::string svg_plot(const std::string& id, const std::string& title, const std:
       y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
   if (!(x1 >= x0)) x0 = 0, x1 = 1;
+  if (!(y1 >= y0)) y0 = 0, y1 = 1;
   if (!(y1 > y0)) y1 = y0 + 1;
   if (x1 == x0) x0 -= 0.5, x1 += 0.5;
   double pad = (x1 - x0) * 0.05;
   x0 -= pad, x1 += pad;
   y1 += (y1 - y0) * 0.05;
+  if (log_axes) y0 -= (y1 - y0) * 0.05;
   const double L = 70, R = 150, T = 30, B = 45;  // margins; the legend sits on the right
   double pw = width - L - R, ph = height - T - B;
   auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * pw; };
@@ -50,8 +61,8 @@ std::string svg_plot(const std::string& id, const std::string& title, const std:
   for (int k = 0; k <= 4; ++k) {
     double xv = x0 + (x1 - x0) * k / 4, yv = y0 + (y1 - y0) * k / 4;
     o << "<text x=\"" << X(xv) << "\" y=\"" << T + ph + 14 << "\" text-anchor=\"middle\">"
-      << fmt(xv) << "</text>\n"
-      << "<text x=\"" << L - 4 << "\" y=\"" << Y(yv) + 4 << "\" text-anchor=\"end\">" << fmt(yv)
+      << label(xv) << "</text>\n"
+      << "<text x=\"" << L - 4 << "\" y=\"" << Y(yv) + 4 << "\" text-anchor=\"end\">" << label(yv)
       << "</text>\n"
       << "<line x1=\"" << L << "\" x2=\"" << L + pw << "\" y1=\"" << Y(yv) << "\" y2=\"" << Y(yv)
       << "\" stroke=\"#eee\"/>\n";

@@ -1,4 +1,4 @@
-// A small SVG chart (lines and points on linear axes) for the bench report:
+// A small SVG chart (lines and points on linear or log-log axes) for the bench report:
 // pure text out, no state.
 #pragma once
 
@@ -16,9 +16,11 @@ struct PlotSeries {
 };
 
 // An <svg data-plot="id"> element, width x height pixels, with axes, ticks,
-// labels and a legend. Non-finite points are skipped.
+// labels and a legend. Non-finite points are skipped; with `log_axes` both
+// axes are logarithmic (a slope there is a convergence rate) and points <= 0
+// are skipped too.
 std::string svg_plot(const std::string& id, const std::string& title, const std::string& xlabel,
                      const std::string& ylabel, const std::vector<PlotSeries>& series,
-                     int width = 560, int height = 320);
+                     int width = 560, int height = 320, bool log_axes = false);
 
 }  // namespace trc

@@ -18,6 +18,7 @@ namespace {
 struct Images {
   int width = 0, height = 0;
   std::vector<Color> beauty, indirect;  // indirect empty when absent
+  std::vector<uint8_t> edges;           // silhouette pixels, from depth and normal (empty when absent)
 };
 
 Images load(const std::string& path, int frame) {
@@ -46,6 +47,20 @@ Images load(const std::string& path, int frame) {
             path, where,
             "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") is not finite");
     }
+  int dz = img.channel("depth.Z"), nx = img.channel("normal.X"), ny = img.channel("normal.Y"),
+      nz = img.channel("normal.Z");
+  if (dz >= 0 && nx >= 0 && ny >= 0 && nz >= 0) {
+    std::vector<float> depth(n);
+    std::vector<V3f> normal(n);
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        size_t i = size_t(y) * size_t(img.width) + size_t(x);
+        depth[i] = img.at(x, y, dz);
+        normal[i] = V3f(img.at(x, y, nx), img.at(x, y, ny), img.at(x, y, nz));
+        if (!std::isfinite(depth[i])) depth[i] = 0;
+      }
+    f.edges = metrics::edge_mask(depth, normal, img.width, img.height);
+  }
   return f;
 }
 
@@ -114,12 +129,22 @@ nlohmann::json compare_sequences(const CompareJob& job) {
   summary["frames"] = {first, last};
   nlohmann::json per = nlohmann::json::array();
   std::vector<std::vector<Color>> xb, rb, xi, ri;
-  double overall_rmse = 0, overall_indirect = 0;
+  double overall_rmse = 0, overall_indirect = 0, overall_edges = 0, edge_fraction = 0;
+  bool edges = true;
+  for (const Images& r : rs) edges = edges && !r.edges.empty();
   for (size_t i = 0; i < xs.size(); ++i) {
     nlohmann::json m;
     m["frame"] = first + int(i);
     m["beauty"] = metrics_of(xs[i].beauty, rs[i].beauty);
     overall_rmse += m["beauty"]["rmse"].get<double>() / double(xs.size());
+    if (edges) {  // the beauty on the reference's silhouette and seam pixels
+      double count = 0;
+      for (uint8_t e : rs[i].edges) count += e;
+      double er = metrics::masked_rmse(xs[i].beauty, rs[i].beauty, rs[i].edges);
+      m["edges"] = {{"rmse", er}, {"fraction", count / double(rs[i].edges.size())}};
+      overall_edges += er / double(xs.size());
+      edge_fraction += count / double(rs[i].edges.size()) / double(xs.size());
+    }
     if (indirect) {
       m["indirect"] = metrics_of(xs[i].indirect, rs[i].indirect);
       overall_indirect += m["indirect"]["rmse"].get<double>() / double(xs.size());
@@ -138,6 +163,7 @@ nlohmann::json compare_sequences(const CompareJob& job) {
   }
   summary["per_frame"] = per;
   summary["overall"]["beauty"] = {{"rmse", overall_rmse}, {"flicker", metrics::flicker(xb, rb)}};
+  if (edges) summary["overall"]["edges"] = {{"rmse", overall_edges}, {"fraction", edge_fraction}};
   if (indirect)
     summary["overall"]["indirect"] = {{"rmse", overall_indirect},
                                       {"flicker", metrics::flicker(xi, ri)}};

@@ -1,6 +1,8 @@
 // `trc compare`: a result sequence against a reference sequence (or two
 // frames): per frame and overall RMSE, relative RMSE, relMSE and flicker, on
-// the beauty and, when both have it, the indirect AOV; a difference heat map
+// the beauty and, when both have it, the indirect AOV; the beauty's RMSE on
+// the reference's silhouette and seam pixels (`edges`, from its depth and
+// normal AOVs, metrics::edge_mask); a difference heat map
 // and a side-by-side image (result | reference | difference) per frame; a
 // JSON summary. Every input problem is an InputError naming the file and the
 // frame, raised before anything is written.

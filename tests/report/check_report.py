@@ -61,9 +61,11 @@ def main():
             errors.append("images: %d, broken: %s" % (check["images"], check["broken"]))
         if check["plots"] == 0 or check["empty_plots"]:
             errors.append("plots: %d, empty: %s" % (check["plots"], check["empty_plots"]))
-    for t in ("table2", "speed_error", "estimate"):
+    for t in ("table2", "equal_time", "estimate"):
         if t not in p.tables:
             errors.append("no table " + t)
+    if not any(t.startswith("speed_error_") for t in p.tables):
+        errors.append("no speed_error_<scene> table")
     if len(p.cells) < min_cells:
         errors.append("only %d numeric cells, expected at least %d" % (len(p.cells), min_cells))
     for key, scale, text in p.cells:

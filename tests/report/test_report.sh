@@ -44,8 +44,8 @@ chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --d
   --disable-component-update --disable-sync --user-data-dir="$WORK/chrome" --virtual-time-budget=10000 \
   --dump-dom "file://$WORK/out/report.html" >"$WORK/dom.html" 2>"$WORK/chromium.log" ||
   fail "chromium failed: $(tail -5 "$WORK/chromium.log")"
-# 2 scenes x 19 Table 2 cells, 8 speed points x 4, 2 x 4 estimate cells.
-/usr/bin/python3 "$SRC/tests/report/check_report.py" "$WORK/dom.html" "$WORK/out/summary.json" 78 ||
+# 2 scenes x 19 Table 2 cells, 19 speed points x 5, 2 x 9 equal-time cells, 2 x 4 estimate cells.
+/usr/bin/python3 "$SRC/tests/report/check_report.py" "$WORK/dom.html" "$WORK/out/summary.json" 159 ||
   fail "the report as Chromium shows it does not hold up"
 
 # Bad input: an unknown preset, an unknown scene, a folder with no summary.
