@@ -51,8 +51,6 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
                                              const ProgressFn& progress) {
   const int W = film.width, H = film.height, spp = p_.path.spp;
   const int K = p_.radiance ? hsh::count(p_.rc_order) : 0;
-  std::vector<std::atomic<uint32_t>> coverage(store_->id_bound());
-  std::vector<std::atomic<uint32_t>> rcoverage(p_.radiance ? rstore_->id_bound() : 0);
   strongest_.assign(size_t(W) * size_t(H), 0);
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
   double trace_seconds = 0, gather_seconds = 0;
@@ -137,9 +135,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       auto contrib = [&](const IrradianceRecord& r, size_t i) {
         return extrapolate(r, sb.p[i], sb.n[i]);
       };
-      std::vector<uint32_t> cov;
-      SplatResult s = splat(*store_, ctx.camera, sb, sb.diffuse, &contrib, &cov);
-      for (size_t id = 0; id < cov.size(); ++id) coverage[id] += cov[id];
+      SplatResult s = splat(*store_, ctx.camera, sb, sb.diffuse, &contrib, nullptr);
       E = std::move(s.value);
       weight = std::move(s.weight);
       strongest = std::move(s.strongest);
@@ -154,7 +150,6 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
             E[i] = in.value;
             weight[i] = in.weight;
             strongest[i] = in.strongest;
-            for (const auto& [id, w] : scratch) ++coverage[id];
           }
       });
     }
@@ -163,10 +158,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         return glossy_contribution(r, sb.p[i], Frame(sb.n[i]), &F[i * size_t(K)]);
       };
       if (p_.splat) {
-        std::vector<uint32_t> cov;
-        SplatResult s = splat(*rstore_, ctx.camera, sb, sb.glossy, &contrib, &cov);
-        for (size_t id = 0; id < cov.size(); ++id) rcoverage[id] += cov[id];
-        G = std::move(s.value);
+        G = splat(*rstore_, ctx.camera, sb, sb.glossy, &contrib, nullptr).value;
       } else {
         G.assign(sb.size(), Color(0));
         parallel_for(size_t(h), [&](size_t row) {
@@ -179,7 +171,6 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
                          *rstore_, sb.p[i], sb.n[i],
                          [&](const RadianceRecord& r) { return contrib(r, i); }, scratch)
                          .value;
-              for (const auto& [id, w] : scratch) ++rcoverage[id];
             }
         });
       }
@@ -190,16 +181,28 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
       uint64_t local_uncovered = 0;
+      std::vector<std::pair<uint32_t, float>> scratch;
       for (int x = 0; x < W; ++x) {
         size_t pix = film.index(x, y), first = sb.index(x, y, 0);
-        // A diffuse sample that no record reaches (an off-centre sample past a
-        // silhouette) takes the mean of its pixel's covered samples.
+        // A diffuse sample that no record reaches (off the pixel centre, past
+        // the edge of the last record's sphere) takes the mean of its pixel's
+        // covered samples, else the irradiance at the pixel centre, which
+        // placement covered.
         Color fallback(0);
-        int covered = 0;
+        int covered = 0, missing = 0;
         for (int s = 0; s < spp; ++s)
-          if (sb.diffuse[first + size_t(s)] && weight[first + size_t(s)] > 0.f)
-            fallback += E[first + size_t(s)], ++covered;
-        if (covered) fallback /= float(covered);
+          if (sb.diffuse[first + size_t(s)]) {
+            if (weight[first + size_t(s)] > 0.f)
+              fallback += E[first + size_t(s)], ++covered;
+            else
+              ++missing;
+          }
+        if (covered)
+          fallback /= float(covered);
+        else if (missing && gb_.diffuse[pix]) {
+          Interpolated in = interpolate(*store_, gb_.p[pix], gb_.n[pix], scratch);
+          if (in.weight > 0.f) fallback = in.value, covered = 1;
+        }
         Color direct(0), indirect(0), albedo(0);
         V3f normal(0);
         float depth = 0;
@@ -245,11 +248,13 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     });
     progress(double(y0 + h) / double(H));
   }
-  for (uint32_t id = 0; id < store_->id_bound(); ++id)
-    if (store_->alive(id)) store_->at(id).coverage = coverage[id];
-  if (p_.radiance)
-    for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
-      if (rstore_->alive(id)) rstore_->at(id).coverage = rcoverage[id];
+  // Each record's coverage (the pixels whose S(p) holds it, the paper's
+  // occlusion query) on the pixel centres, as placement and the temporal
+  // record pass count it: the temporal cache's deletion reads it.
+  auto c0 = std::chrono::steady_clock::now();
+  count_coverage_by_weight(*store_, gb_, gb_.diffuse);
+  if (p_.radiance) count_coverage_by_weight(*rstore_, gb_, gb_.glossy);
+  gather_seconds += since(c0);
 
   if (p_.debug_records) {
     std::vector<Color> view(size_t(W) * size_t(H), Color(0));

@@ -4,6 +4,8 @@ add_executable(trc_tests
   test_animation.cpp
   test_transform.cpp
   test_sampling.cpp
+  test_sampler.cpp
+  test_pixel_shading.cpp
   test_gltf_loader.cpp
   test_loader_errors.cpp
   test_settings.cpp

@@ -17,8 +17,10 @@ Scene corner_scene(float offset) {
   GltfBuilder b;
   int m = b.lambert(0.5f);
   float o = offset, L = 10;
-  b.node({{"mesh", b.mesh({o, 0, -L + o, o, 0, L + o, o + L, 0, L + o, o + L, 0, -L + o}, {0, 1, 2, 0, 2, 3}, m)}});
-  b.node({{"mesh", b.mesh({o, 0, -L + o, o, L, -L + o, o, L, L + o, o, 0, L + o}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.node({{"mesh", b.mesh({o, 0, -L + o, o, 0, L + o, o + L, 0, L + o, o + L, 0, -L + o},
+                          {0, 1, 2, 0, 2, 3}, m)}});
+  b.node({{"mesh",
+           b.mesh({o, 0, -L + o, o, L, -L + o, o, L, L + o, o, 0, L + o}, {0, 1, 2, 0, 2, 3}, m)}});
   b.camera({0, 1, 3});
   b.light({{"type", "point"}}, {0, 2, 0});
   return load_gltf(b.write(temp_dir("corner" + std::to_string(int(offset)))));
@@ -58,9 +60,10 @@ TEST(Accel, RaysFromACornerDoNotHitTheAdjacentWallAtZero) {
     // Shadow rays between the two surfaces near the corner are not blocked by either.
     int blocked = 0;
     for (int i = 0; i < 1000; ++i) {
-      V3f p(offset + 1e-3f * float(1 + i), 0, offset);    // floor, near the wall
+      V3f p(offset + 1e-3f * float(1 + i), 0, offset);     // floor, near the wall
       V3f q(offset, 1e-3f * float(1 + i), offset + 0.5f);  // wall, near the floor
-      if (accel.occluded(spawn_shadow_ray(p, V3f(0, 1, 0), q + surface_epsilon(q) * V3f(1, 0, 0)))) ++blocked;
+      if (accel.occluded(spawn_shadow_ray(p, V3f(0, 1, 0), q + surface_epsilon(q) * V3f(1, 0, 0))))
+        ++blocked;
     }
     EXPECT_EQ(blocked, 0) << "offset " << offset;
   }
@@ -70,14 +73,16 @@ TEST(Accel, AnimatedInstanceMovesStaticStays) {
   GltfBuilder b;
   int m = b.lambert(0.5f);
   int quad = b.quad_y(0.5f, 0, m);
-  b.node({{"mesh", quad}, {"translation", {0, 0, 0}}});   // static, at y = 0
+  b.node({{"mesh", quad}, {"translation", {0, 0, 0}}});               // static, at y = 0
   int moving = b.node({{"mesh", quad}, {"translation", {5, 1, 0}}});  // animated
   b.camera({0, 1, 3});
   b.light({{"type", "point"}}, {0, 2, 0});
   int times = b.floats({0, 1}, "SCALAR");
   int values = b.floats({5, 1, 0, 5, 3, 0}, "VEC3");
-  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
-                                      {"channels", {{{"sampler", 0}, {"target", {{"node", moving}, {"path", "translation"}}}}}}}});
+  b.doc["animations"] = Json::array(
+      {{{"samplers", {{{"input", times}, {"output", values}}}},
+        {"channels",
+         {{{"sampler", 0}, {"target", {{"node", moving}, {"path", "translation"}}}}}}}});
   Scene s = load_gltf(b.write(temp_dir("accel_anim")));
   Accel accel(s);
   auto down = [&](float x) {
@@ -89,8 +94,8 @@ TEST(Accel, AnimatedInstanceMovesStaticStays) {
   EXPECT_NEAR(down(5).t, 9.f, 1e-4f);
   accel.update(s.at(0.5f));
   Hit h = down(5);
-  EXPECT_EQ(h.instance, 1);     // the hit names the moving instance...
-  EXPECT_NEAR(h.t, 8.f, 1e-4f); // ...at its new height, y = 2
+  EXPECT_EQ(h.instance, 1);      // the hit names the moving instance...
+  EXPECT_NEAR(h.t, 8.f, 1e-4f);  // ...at its new height, y = 2
   EXPECT_NEAR(down(0).t, 10.f, 1e-4f);
   EXPECT_EQ(down(0).instance, 0);
   // Surface points use the updated vertices and transform.

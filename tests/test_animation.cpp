@@ -16,15 +16,17 @@ Track vec3_track(Interpolation in, std::vector<float> times, std::vector<float> 
   t.values = std::move(values);
   return t;
 }
-Quatf axis_angle_y(float a) { return Quatf(std::cos(a / 2), 0, std::sin(a / 2), 0); }
+Quatf axis_angle_y(float a) {
+  return Quatf(std::cos(a / 2), 0, std::sin(a / 2), 0);
+}
 }  // namespace
 
 TEST(Animation, LinearInterpolatesAndClamps) {
   Track t = vec3_track(Interpolation::Linear, {1, 3}, {0, 0, 0, 4, -2, 8});
   EXPECT_EQ(sample_vec3(t, 2), V3f(2, -1, 4));
   EXPECT_EQ(sample_vec3(t, 1.5f), V3f(1, -0.5f, 2));
-  EXPECT_EQ(sample_vec3(t, 0), V3f(0, 0, 0));   // before the first key: hold it
-  EXPECT_EQ(sample_vec3(t, 10), V3f(4, -2, 8)); // after the last: hold it
+  EXPECT_EQ(sample_vec3(t, 0), V3f(0, 0, 0));    // before the first key: hold it
+  EXPECT_EQ(sample_vec3(t, 10), V3f(4, -2, 8));  // after the last: hold it
 }
 
 TEST(Animation, StepHoldsUntilNextKey) {
@@ -83,7 +85,7 @@ TEST(Animation, CubicRotationIsNormalized) {
   t.interpolation = Interpolation::CubicSpline;
   Quatf b = axis_angle_y(1.0f);
   t.times = {0, 1};
-  t.values = {0, 0, 0, 0, 0, 0, 0, 1, 0, 0.5f, 0, 0,
-              0, 0, 0, 0, b.v.x, b.v.y, b.v.z, b.r, 0, 0, 0, 0};
+  t.values = {0, 0, 0, 0, 0,     0,     0,     1,   0, 0.5f, 0, 0,
+              0, 0, 0, 0, b.v.x, b.v.y, b.v.z, b.r, 0, 0,    0, 0};
   for (float s : {0.1f, 0.5f, 0.9f}) EXPECT_NEAR(sample_quat(t, s).length(), 1.f, 1e-5f);
 }

@@ -27,7 +27,8 @@ struct GradientScene {
   GradientScene(bool occluder, const std::string& name) : settings(all_settings()) {
     std::string dir = temp_dir(name);
     GltfBuilder b;
-    int white = b.lambert(0.7f), red = b.material({{"extras", {{"trc", {{"kd", {0.8, 0.1, 0.1}}}}}}});
+    int white = b.lambert(0.7f),
+        red = b.material({{"extras", {{"trc", {{"kd", {0.8, 0.1, 0.1}}}}}}});
     auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1, int m) {
       std::vector<float> p = {x0, y0, z0, x1, y0, z0, x1, y1, z0, x0, y1, z0,
                               x0, y0, z1, x1, y0, z1, x1, y1, z1, x0, y1, z1};
@@ -35,14 +36,14 @@ struct GradientScene {
                                  3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
       b.node({{"mesh", b.mesh(p, i, m)}});
     };
-    box(-2, 2, 0, 3, -2, 2, white);        // the room
-    box(1.5f, 1.9f, 0, 3, -2, 2, red);     // a red slab against the +x wall
+    box(-2, 2, 0, 3, -2, 2, white);     // the room
+    box(1.5f, 1.9f, 0, 3, -2, 2, red);  // a red slab against the +x wall
     if (occluder) box(0.15f, 0.45f, 0.9f, 1.3f, -0.2f, 0.2f, white);  // next to the receiver
     b.camera({0, 1.5f, 1.9f});
     b.light({{"type", "point"}, {"intensity", 4000.0}}, {-0.5f, 2.5f, -1.0f});
     b.write(dir);
-    std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 8}},
-                                         {"path", {{"max_bounces", 1}}}});
+    std::string s = write_settings(
+        dir, {{"scene", "scene.gltf"}, {"resolution", {8, 8}}, {"path", {{"max_bounces", 1}}}});
     settings = Settings::load(all_settings(), s);
     job = Job::from(settings);
     scene = load_gltf(job.scene);
@@ -62,7 +63,9 @@ struct GradientScene {
   }
 };
 
-Frame frame_of(const V3f& n) { return Frame(n); }
+Frame frame_of(const V3f& n) {
+  return Frame(n);
+}
 
 // The gradient's error is judged against its own size (the vector in the tangent
 // plane), or 5% of E per unit length when the gradient is tiny.
@@ -80,13 +83,15 @@ void check_translation(GradientScene& gs, const V3f& p, const V3f& n, float tol)
   V2f fd[3], est[3];
   for (int axis = 0; axis < 2; ++axis) {
     V3f dir = axis ? f.b : f.t;
-    HemisphereIntegral plus = gs.integral(p + h * dir, n, 256), minus = gs.integral(p - h * dir, n, 256);
+    HemisphereIntegral plus = gs.integral(p + h * dir, n, 256),
+                       minus = gs.integral(p - h * dir, n, 256);
     for (int c = 0; c < 3; ++c) {
       fd[c][axis] = (plus.E[c] - minus.E[c]) / (2 * h);
       est[c][axis] = f.to_world(g.grad_p[c]).dot(dir);
     }
   }
-  for (int c = 0; c < 3; ++c) expect_close(est[c], fd[c], g.E[c], tol, "translation, channel " + std::to_string(c));
+  for (int c = 0; c < 3; ++c)
+    expect_close(est[c], fd[c], g.E[c], tol, "translation, channel " + std::to_string(c));
 }
 
 void check_rotation(GradientScene& gs, const V3f& p, const V3f& n, float tol) {
@@ -105,15 +110,17 @@ void check_rotation(GradientScene& gs, const V3f& p, const V3f& n, float tol) {
       est[c][k] = f.to_world(g.grad_r[c]).dot(axis);
     }
   }
-  for (int c = 0; c < 3; ++c) expect_close(est[c], fd[c], g.E[c], tol, "rotation, channel " + std::to_string(c));
+  for (int c = 0; c < 3; ++c)
+    expect_close(est[c], fd[c], g.E[c], tol, "rotation, channel " + std::to_string(c));
 }
 
 }  // namespace
 
 TEST(Gradients, TranslationMatchesFiniteDifferences) {
   GradientScene open(false, "grad_open");
-  check_translation(open, V3f(0.3f, 1.0f, 0.1f), V3f(0, 1, 0), 0.25f);      // facing up
-  check_translation(open, V3f(0.8f, 1.2f, -0.3f), V3f(1, 0.3f, 0).normalized(), 0.25f);  // facing the red slab
+  check_translation(open, V3f(0.3f, 1.0f, 0.1f), V3f(0, 1, 0), 0.25f);  // facing up
+  check_translation(open, V3f(0.8f, 1.2f, -0.3f), V3f(1, 0.3f, 0).normalized(),
+                    0.25f);  // facing the red slab
 }
 
 TEST(Gradients, TranslationNextToAnOccluder) {

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
+#include "cache/interpolation.h"
 #include "cache/radius.h"
 #include "cache/record_store.h"
-#include "cache/interpolation.h"
 #include "cache/weighting.h"
 
 using namespace trc;
@@ -25,7 +25,7 @@ IrradianceRecord rec(V3f p, V3f n, float R, Color E) {
 
 TEST(Weighting, WardErrorAndRecordSet) {
   IrradianceRecord r = rec(V3f(0), V3f(0, 0, 1), 2, Color(1));
-  EXPECT_FLOAT_EQ(ward_error(r, V3f(1, 0, 0), V3f(0, 0, 1)), 0.5f);  // |p - pK| / R
+  EXPECT_FLOAT_EQ(ward_error(r, V3f(1, 0, 0), V3f(0, 0, 1)), 0.5f);     // |p - pK| / R
   V3f tilted(std::sin(float(M_PI / 3)), 0, std::cos(float(M_PI / 3)));  // n . nK = 0.5
   EXPECT_NEAR(ward_error(r, V3f(1, 0, 0), tilted), 0.5f + std::sqrt(0.5f), 1e-6f);
   float w;

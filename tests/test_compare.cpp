@@ -103,7 +103,8 @@ TEST(Compare, RefusesBadInputWithoutWriting) {
                             .c_str()),
             0);
   ASSERT_EQ(std::system(("oiiotool --pattern constant:color=0.5 6x4 1 --chnames Y -o " + dir +
-                         "/y.0001.exr > /dev/null 2>&1").c_str()),
+                         "/y.0001.exr > /dev/null 2>&1")
+                            .c_str()),
             0);
   struct Case {
     std::string args, where;
@@ -115,7 +116,8 @@ TEST(Compare, RefusesBadInputWithoutWriting) {
       {dir + "/broken.exr " + dir + "/b.0001.exr", "broken.exr"},
       {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "nan.0001.exr"},  // names the file
       {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "is not finite"},
-      {dir + "/y.0001.exr " + dir + "/b.0001.exr", "has no R, G, B channels"},  // another channel set
+      {dir + "/y.0001.exr " + dir + "/b.0001.exr",
+       "has no R, G, B channels"},  // another channel set
   };
   for (const Case& c : cases) {
     std::string out = dir + "/out";

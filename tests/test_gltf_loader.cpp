@@ -26,7 +26,9 @@ TEST(GltfLoader, PunctualLightUnitsAreRadiometric) {
   GltfBuilder b = basic();
   b.light({{"type", "point"}, {"intensity", 683.0}, {"color", {1, 0.5, 0.25}}}, {0, 2, 0});
   b.light({{"type", "directional"}, {"intensity", 1366.0}}, {0, 0, 0});
-  b.light({{"type", "spot"}, {"intensity", 68.3}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
+  b.light({{"type", "spot"},
+           {"intensity", 68.3},
+           {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
           {0, 3, 0});
   Scene s = load_gltf(b.write(temp_dir("lights")));
   ASSERT_EQ(s.lights.size(), 3u);
@@ -44,8 +46,9 @@ TEST(GltfLoader, PunctualLightUnitsAreRadiometric) {
 
 TEST(GltfLoader, EmissionIsRadianceTimesStrength) {
   GltfBuilder b = basic();
-  int lamp = b.material({{"emissiveFactor", {1.0, 0.5, 0.0}},
-                         {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 20.0}}}}}});
+  int lamp = b.material(
+      {{"emissiveFactor", {1.0, 0.5, 0.0}},
+       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 20.0}}}}}});
   b.node({{"mesh", b.quad_y(0.2f, 2, lamp, true)}});
   Scene s = load_gltf(b.write(temp_dir("emissive")));
   EXPECT_TRUE(s.lights.empty());
@@ -60,9 +63,12 @@ TEST(GltfLoader, MetallicRoughnessMapping) {
   GltfBuilder b = basic();
   b.light({{"type", "point"}}, {0, 2, 0});
   int rough = b.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1}}}}});
-  int glossy = b.material({{"pbrMetallicRoughness",
-                            {{"baseColorFactor", {1, 0, 0, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}});
-  int over = b.material({{"extras", {{"trc", {{"kd", {0.1, 0.2, 0.3}}, {"ks", {0.4, 0.4, 0.4}}, {"exponent", 42}}}}}});
+  int glossy = b.material(
+      {{"pbrMetallicRoughness",
+        {{"baseColorFactor", {1, 0, 0, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}});
+  int over = b.material(
+      {{"extras",
+        {{"trc", {{"kd", {0.1, 0.2, 0.3}}, {"ks", {0.4, 0.4, 0.4}}, {"exponent", 42}}}}}});
   Scene s = load_gltf(b.write(temp_dir("materials")));
   // Default roughness 1 (and metallic 1 per glTF) : fully diffuse, F0 = base color folded in.
   const Material& r = s.materials[size_t(rough)];
@@ -114,7 +120,8 @@ TEST(GltfLoader, UnsupportedFeaturesWarnOnceEach) {
   // Two materials with a normal texture: one warning for the feature.
   b.doc["images"] = Json::array({{{"uri", "n.png"}}});
   b.doc["textures"] = Json::array({{{"source", 0}}});
-  std::ofstream(temp_dir("unsupported") + "/n.png") << "x";  // never decoded: normal maps are ignored
+  std::ofstream(temp_dir("unsupported") + "/n.png")
+      << "x";  // never decoded: normal maps are ignored
   b.material({{"normalTexture", {{"index", 0}}}});
   b.material({{"normalTexture", {{"index", 0}}}});
   int before = log::warning_count();
@@ -122,8 +129,8 @@ TEST(GltfLoader, UnsupportedFeaturesWarnOnceEach) {
   load_gltf(b.write(dir));
   int after = log::warning_count();
   load_gltf(b.write(dir));
-  EXPECT_EQ(after - before, 2);               // the extension, normalTexture
-  EXPECT_EQ(log::warning_count(), after);     // once per process, by name
+  EXPECT_EQ(after - before, 2);            // the extension, normalTexture
+  EXPECT_EQ(log::warning_count(), after);  // once per process, by name
 }
 
 TEST(GltfLoader, AnimatedNodesAndRange) {
@@ -133,8 +140,10 @@ TEST(GltfLoader, AnimatedNodesAndRange) {
   int child = b.node({{"mesh", 0}}, false);
   int times = b.floats({0.5f, 2.5f}, "SCALAR");
   int values = b.floats({0, 0, 0, 1, 0, 0}, "VEC3");
-  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
-                                      {"channels", {{{"sampler", 0}, {"target", {{"node", parent}, {"path", "translation"}}}}}}}});
+  b.doc["animations"] = Json::array(
+      {{{"samplers", {{{"input", times}, {"output", values}}}},
+        {"channels",
+         {{{"sampler", 0}, {"target", {{"node", parent}, {"path", "translation"}}}}}}}});
   Scene s = load_gltf(b.write(temp_dir("anim")));
   EXPECT_TRUE(s.nodes[size_t(parent)].animated);
   EXPECT_TRUE(s.nodes[size_t(child)].animated);  // through its parent
@@ -157,14 +166,17 @@ TEST(GltfLoader, BaseColorTextureThroughOiio) {
   b.doc["images"] = Json::array({{{"uri", "tex.png"}}});
   b.doc["samplers"] = Json::array({{{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33071}}});
   b.doc["textures"] = Json::array({{{"source", 0}, {"sampler", 0}}});
-  int mat = b.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}}}});
-  Json prim = {{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"indices", idx}, {"material", mat}};
+  int mat = b.material(
+      {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}}}});
+  Json prim = {
+      {"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"indices", idx}, {"material", mat}};
   b.doc["meshes"].push_back({{"primitives", Json::array({prim})}});
   b.node({{"mesh", 0}});
   b.camera({0, 2, 0}, 1.2f, {-0.70710678f, 0, 0, 0.70710678f});
   b.light({{"type", "point"}}, {0, 2, 0});
   b.write(dir);
-  std::string settings = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 16}}, {"spp", 1}});
+  std::string settings =
+      write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 16}}, {"spp", 1}});
   Settings st = Settings::load(all_settings(), settings);
   Job job = Job::from(st);
   Scene scene = load_gltf(job.scene);

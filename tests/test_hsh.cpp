@@ -27,7 +27,8 @@ double hemisphere_integral(const F& f, int nz = 200, int np = 400) {
   return sum * (2 * M_PI) / (double(nz) * np);
 }
 
-HemisphereSamples sample_function(const std::function<Color(const V3f&)>& L, int M = 64, int N = 64) {
+HemisphereSamples sample_function(const std::function<Color(const V3f&)>& L, int M = 64,
+                                  int N = 64) {
   HemisphereSamples s;
   s.resize(M, N);
   Sampler rng(3);
@@ -73,8 +74,10 @@ TEST(Hsh, OrthonormalOnTheHemisphere) {
   for (int a = 0; a < K; ++a)
     for (int b = 0; b < K; ++b) {
       double g = gram[size_t(a * K + b)] * 2 * M_PI / (nz * np);
-      if (a == b) worst_diag = std::max(worst_diag, std::abs(g - 1));
-      else worst_off = std::max(worst_off, std::abs(g));
+      if (a == b)
+        worst_diag = std::max(worst_diag, std::abs(g - 1));
+      else
+        worst_off = std::max(worst_off, std::abs(g));
     }
   EXPECT_LT(worst_diag, 2e-3);
   EXPECT_LT(worst_off, 2e-3);
@@ -90,10 +93,12 @@ TEST(Hsh, HighOrderStaysFiniteAndNormalized) {
   // The highest band's zonal and sectoral functions still integrate to 1 in square.
   for (int m : {0, order - 1}) {
     int k = hsh::index(order - 1, m);
-    double n2 = hemisphere_integral([&](double z, double phi) {
-      hsh::eval(order, z, phi, H.data());
-      return H[size_t(k)] * H[size_t(k)];
-    }, 800, 200);
+    double n2 = hemisphere_integral(
+        [&](double z, double phi) {
+          hsh::eval(order, z, phi, H.data());
+          return H[size_t(k)] * H[size_t(k)];
+        },
+        800, 200);
     EXPECT_NEAR(n2, 1.0, 1e-2) << "m " << m;
   }
 }
@@ -107,7 +112,8 @@ TEST(Hsh, ProjectionErrorFallsWithOrder) {
   };
   EXPECT_LT(reconstruction_rms(constant, 1), 0.02);  // one band holds a constant
   EXPECT_LT(reconstruction_rms(cosine, 2), 0.01);    // two bands hold cos theta (a linear in x)
-  double e2 = reconstruction_rms(lobe, 2), e4 = reconstruction_rms(lobe, 4), e6 = reconstruction_rms(lobe, 6);
+  double e2 = reconstruction_rms(lobe, 2), e4 = reconstruction_rms(lobe, 4),
+         e6 = reconstruction_rms(lobe, 6);
   EXPECT_GT(e2, e4);
   EXPECT_GT(e4, e6);
   EXPECT_LT(e6, 0.03);
@@ -115,10 +121,13 @@ TEST(Hsh, ProjectionErrorFallsWithOrder) {
 
 TEST(Hsh, RotationAboutTheNormalIsExact) {
   const int order = 5, K = hsh::count(order);
-  auto f = [](double z, double phi) { return std::exp(-2 * (1 - z)) * (1.5 + std::cos(phi - 0.3) + 0.5 * std::sin(2 * phi)); };
+  auto f = [](double z, double phi) {
+    return std::exp(-2 * (1 - z)) * (1.5 + std::cos(phi - 0.3) + 0.5 * std::sin(2 * phi));
+  };
   const double gamma = 0.9;
   std::vector<double> H(static_cast<size_t>(K));
-  std::vector<float> c(static_cast<size_t>(K)), direct(static_cast<size_t>(K)), rotated(static_cast<size_t>(K));
+  std::vector<float> c(static_cast<size_t>(K)), direct(static_cast<size_t>(K)),
+      rotated(static_cast<size_t>(K));
   for (int k = 0; k < K; ++k) {
     c[size_t(k)] = float(hemisphere_integral([&](double z, double phi) {
       hsh::eval(order, z, phi, H.data());
@@ -149,7 +158,8 @@ TEST(PhongHsh, DotProductMatchesBruteForceIntegration) {
   };
   for (float e : {2.f, 10.f, 32.f}) {
     PhongHshTable table(e, order);
-    for (V3f wo : {V3f(0, 0, 1), V3f(0.5f, 0.2f, 0.84f).normalized(), V3f(-0.7f, 0.6f, 0.2f).normalized()}) {
+    for (V3f wo :
+         {V3f(0, 0, 1), V3f(0.5f, 0.2f, 0.84f).normalized(), V3f(-0.7f, 0.6f, 0.2f).normalized()}) {
       float F[hsh::kMaxOrder * hsh::kMaxOrder];
       table.eval(wo, F);
       double dot = 0;
@@ -207,5 +217,6 @@ TEST(PhongHsh, FallbackRuleBoundsTheLobeError) {
     return std::abs(dot - brute) / brute;
   };
   EXPECT_LT(relative_error(max_cached_exponent(order)), 0.10);
-  EXPECT_GT(relative_error(20 * max_cached_exponent(order)), relative_error(max_cached_exponent(order)));
+  EXPECT_GT(relative_error(20 * max_cached_exponent(order)),
+            relative_error(max_cached_exponent(order)));
 }

@@ -5,30 +5,34 @@
 
 #include <cmath>
 
+#include "cache/weighting.h"
 #include "gltf_builder.h"
-#include "test_job.h"
 #include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
 #include "renderer/core/error.h"
 #include "renderer/core/parallel.h"
 #include "renderer/film/image_io.h"
 #include "renderer/render/session.h"
-#include "cache/weighting.h"
 #include "renderer/scene/gltf_loader.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
 
 namespace {
 
-const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
-
-
+const std::string kCube =
+    std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
 
 std::vector<std::pair<std::string, Json>> small_ic(float a) {
-  return {{"/integrator", "ic"}, {"/resolution", Json::array({64, 48})}, {"/ic/a", a},
-          {"/spp", 2}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32},
-          {"/frames/start", 60}, {"/frames/end", 60}};
+  return {{"/integrator", "ic"},
+          {"/resolution", Json::array({64, 48})},
+          {"/ic/a", a},
+          {"/spp", 4},
+          {"/ic/hemisphere_m", 32},
+          {"/ic/hemisphere_n", 32},
+          {"/frames/start", 60},
+          {"/frames/end", 60}};
 }
 
 }  // namespace
@@ -42,7 +46,8 @@ TEST(IrradianceCache, SplatAndOctreeGiveTheSameImage) {
   Film a = octree.render(&so), b = splat.render(&ss);
   EXPECT_EQ(stat(so, "records_created"), stat(ss, "records_created"));
   EXPECT_GT(stat(so, "records_created"), 10);
-  for (size_t i = 0; i < a.pixel_count(); ++i) ASSERT_EQ(a.indirect[i], b.indirect[i]) << "pixel " << i;
+  for (size_t i = 0; i < a.pixel_count(); ++i)
+    ASSERT_EQ(a.indirect[i], b.indirect[i]) << "pixel " << i;
 }
 
 TEST(IrradianceCache, SameRecordsAndPixelsOnOneOrTwoThreads) {
@@ -60,8 +65,10 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
   // interpolates at pixel centres, the path tracer averages over the pixel:
   // silhouette pixels (depth jumps) are left out so the comparison measures
   // the cache's interpolation error, not the pixel filter.
-  TestJob ref(kCube, {{"/resolution", Json::array({64, 48})}, {"/spp", 4096},
-                   {"/frames/start", 60}, {"/frames/end", 60}});
+  TestJob ref(kCube, {{"/resolution", Json::array({64, 48})},
+                      {"/spp", 4096},
+                      {"/frames/start", 60},
+                      {"/frames/end", 60}});
   Film r = ref.render();
   std::vector<char> smooth(r.pixel_count(), 0);
   double mean = 0;
@@ -75,7 +82,11 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
       for (auto [dx, dy] : {std::pair{1, 0}, {0, 1}, {1, 1}, {1, -1}})
         ok = ok && std::abs(D(dx, dy) + D(-dx, -dy) - 2 * d) < 0.02f * d;
       smooth[r.index(x, y)] = ok;
-      if (ok) mean += (r.indirect[r.index(x, y)].x + r.indirect[r.index(x, y)].y + r.indirect[r.index(x, y)].z) / 3, ++n;
+      if (ok)
+        mean += (r.indirect[r.index(x, y)].x + r.indirect[r.index(x, y)].y +
+                 r.indirect[r.index(x, y)].z) /
+                3,
+            ++n;
     }
   mean /= n;
   ASSERT_GT(n, 1500);
@@ -91,7 +102,8 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
       if (smooth[i])
         for (int c = 0; c < 3; ++c) s += std::pow(double(f.indirect[i][c]) - r.indirect[i][c], 2);
     err.push_back(std::sqrt(s / (3.0 * n)));
-    std::printf("a %.2f: indirect RMSE %.5f (%.1f %% of the mean)\n", a, err.back(), 100 * err.back() / mean);
+    std::printf("a %.2f: indirect RMSE %.5f (%.1f %% of the mean)\n", a, err.back(),
+                100 * err.back() / mean);
   }
   EXPECT_GT(err[0], err[1]);
   EXPECT_GT(err[1], err[2]);
@@ -114,7 +126,8 @@ TEST(IrradianceCache, InvalidSettingsNameTheSetting) {
   EXPECT_NE(error_of("/ic/a", -0.1).find("/ic/a"), std::string::npos);
   EXPECT_NE(error_of("/ic/hemisphere_m", 1).find("/ic/hemisphere_m"), std::string::npos);
   EXPECT_NE(error_of("/ic/hemisphere_n", 1).find("/ic/hemisphere_n"), std::string::npos);
-  EXPECT_NE(error_of("/ic/min_radius_px", 50).find("/ic/min_radius_px: radius clamps inverted"), std::string::npos);
+  EXPECT_NE(error_of("/ic/min_radius_px", 50).find("/ic/min_radius_px: radius clamps inverted"),
+            std::string::npos);
   EXPECT_NE(error_of("/ic/gather", "grid").find("/ic/gather"), std::string::npos);
   EXPECT_EQ(error_of("/ic/a", 0.3), "");
 }
@@ -140,7 +153,9 @@ struct HardScene {
     b.camera({0, 1, 3});
     b.light({{"type", "point"}, {"intensity", dark ? 0.0 : 2000.0}}, {0, 2, 0});
     b.write(dir);
-    std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {16, 12}}, {"integrator", "ic"},
+    std::string s = write_settings(dir, {{"scene", "scene.gltf"},
+                                         {"resolution", {16, 12}},
+                                         {"integrator", "ic"},
                                          {"ic", {{"hemisphere_m", 16}, {"hemisphere_n", 16}}}});
     holder = std::make_unique<TestJob>(s, std::vector<std::pair<std::string, Json>>{});
     job = holder.get();
@@ -162,7 +177,8 @@ bool finite(const IrradianceRecord& r) {
 
 TEST(IrradianceCacheHardCases, CornerRadiusIsClampedNotZero) {
   HardScene s("ic_corner");
-  IrradianceRecord r = s.at(V3f(0, 0, -2 + 1e-4f), V3f(0, 1, 0));  // on the floor, touching the wall
+  IrradianceRecord r =
+      s.at(V3f(0, 0, -2 + 1e-4f), V3f(0, 1, 0));  // on the floor, touching the wall
   EXPECT_TRUE(finite(r));
   float R_min = 1.5f * 0.01f / 0.2f;  // min_radius_px * footprint / a
   EXPECT_FLOAT_EQ(r.R, R_min);
@@ -199,21 +215,25 @@ TEST(IrradianceCacheHardCases, ThinPlateSidesDoNotShareRecords) {
   float w;
   EXPECT_TRUE(record_weight(top, V3f(0.5f, 0, 0.5f), V3f(0, 1, 0), 0.2f, w));
   EXPECT_FALSE(record_weight(top, V3f(0.5f, 0, 0.5f), V3f(0, -1, 0), 0.2f, w));  // the underside
-  EXPECT_FALSE(record_weight(top, V3f(0.5f, -0.001f, 0.5f), V3f(0, -1, 0), 1.f, w));  // e >= sqrt(2) > any usable a
+  EXPECT_FALSE(record_weight(top, V3f(0.5f, -0.001f, 0.5f), V3f(0, -1, 0), 1.f,
+                             w));  // e >= sqrt(2) > any usable a
 }
 
 TEST(IrradianceCache, StatsReachTheExrMetadata) {
   std::string dir = temp_dir("ic_meta");
-  std::string cmd = std::string(TRC_BINARY) + " render " + kCube +
-                    " --integrator ic --frames 5-5 --resolution 32x24 --spp 1 --set /ic/hemisphere_m=16"
-                    " --set /ic/hemisphere_n=16 --set /ic/debug_records=true --gather splat --no-preview --output " +
-                    dir + "/f.####.exr > /dev/null 2>&1";
+  std::string cmd =
+      std::string(TRC_BINARY) + " render " + kCube +
+      " --integrator ic --frames 5-5 --resolution 32x24 --spp 1 --set /ic/hemisphere_m=16"
+      " --set /ic/hemisphere_n=16 --set /ic/debug_records=true --gather splat --no-preview "
+      "--output " +
+      dir + "/f.####.exr > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   ImageData img = read_image(dir + "/f.0005.exr");
   EXPECT_EQ(img.attributes["trc/integrator"], "ic");
   EXPECT_GT(std::stod(img.attributes["trc/records_created"]), 0);
   EXPECT_GT(std::stod(img.attributes["trc/record_rays"]), 0);
-  for (const char* k : {"trc/gbuffer_seconds", "trc/record_seconds", "trc/gather_seconds", "trc/shade_seconds"})
+  for (const char* k :
+       {"trc/gbuffer_seconds", "trc/record_seconds", "trc/gather_seconds", "trc/shade_seconds"})
     EXPECT_TRUE(img.attributes.count(k)) << k;
   EXPECT_GE(img.channel("records.R"), 0);
 }

@@ -180,8 +180,9 @@ TEST(LoaderErrors, BadAnimationKeys) {
   GltfBuilder b = valid();
   int times = b.floats({1, 0.5f}, "SCALAR");  // decreasing
   int values = b.floats({0, 0, 0, 1, 0, 0}, "VEC3");
-  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
-                                      {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}}}});
+  b.doc["animations"] = Json::array(
+      {{{"samplers", {{{"input", times}, {"output", values}}}},
+        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}}}});
   std::string p = b.write(temp_dir("err_anim"));
   expect_message(load_error(p), p, "/animations/0/samplers/0/input");
 }
@@ -189,7 +190,8 @@ TEST(LoaderErrors, BadAnimationKeys) {
 TEST(LoaderErrors, EmptyFrameRange) {
   std::string dir = temp_dir("err_frames");
   valid().write(dir);
-  std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"frames", {{"start", 5}, {"end", 2}}}});
+  std::string s =
+      write_settings(dir, {{"scene", "scene.gltf"}, {"frames", {{"start", 5}, {"end", 2}}}});
   try {
     Job::from(Settings::load(all_settings(), s));
     ADD_FAILURE() << "no error";
@@ -208,15 +210,26 @@ TEST(LoaderErrors, CliExitsTwoBeforeWritingAnyFrame) {
   std::vector<Case> cases = {
       {"unknown_key", [](GltfBuilder&, Json& s) { s["path"]["sp"] = 4; }, "/path/sp"},
       {"bad_type", [](GltfBuilder&, Json& s) { s["resolution"] = "big"; }, "/resolution"},
-      {"quat", [](GltfBuilder& b, Json&) { b.doc["nodes"][1]["rotation"] = {0, 0, 0, 0}; }, "/nodes/1/rotation"},
-      {"no_light", [](GltfBuilder& b, Json&) { b.doc.erase("extensions"); }, "/extensions/KHR_lights_punctual"},
-      {"frames", [](GltfBuilder&, Json& s) { s["frames"] = {{"start", 3}, {"end", 1}}; }, "/frames"},
+      {"quat",
+       [](GltfBuilder& b, Json&) {
+         b.doc["nodes"][1]["rotation"] = {0, 0, 0, 0};
+       },
+       "/nodes/1/rotation"},
+      {"no_light", [](GltfBuilder& b, Json&) { b.doc.erase("extensions"); },
+       "/extensions/KHR_lights_punctual"},
+      {"frames",
+       [](GltfBuilder&, Json& s) {
+         s["frames"] = {{"start", 3}, {"end", 1}};
+       },
+       "/frames"},
       {"camera", [](GltfBuilder&, Json& s) { s["camera"] = 3; }, "/camera"},
   };
   for (const Case& c : cases) {
     std::string dir = temp_dir("cli_" + c.name);
     GltfBuilder b = valid();
-    Json s = {{"scene", "scene.gltf"}, {"resolution", {8, 6}}, {"output", {{"path", dir + "/out/f.####.exr"}}}};
+    Json s = {{"scene", "scene.gltf"},
+              {"resolution", {8, 6}},
+              {"output", {{"path", dir + "/out/f.####.exr"}}}};
     c.breakit(b, s);
     b.write(dir);
     std::string settings = write_settings(dir, s);

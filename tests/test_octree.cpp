@@ -16,13 +16,16 @@ struct Sphere {
   float r;
   bool alive;
 };
-std::set<uint32_t> octree_hits(const SphereOctree& o, const std::vector<Sphere>& s, const V3f& p, float qr) {
+std::set<uint32_t> octree_hits(const SphereOctree& o, const std::vector<Sphere>& s, const V3f& p,
+                               float qr) {
   std::set<uint32_t> out;
   auto f = [&](uint32_t id) {
     if ((s[id].c - p).length() < s[id].r + qr) out.insert(id);
   };
-  if (qr == 0) o.query(p, f);
-  else o.query_sphere(p, qr, f);
+  if (qr == 0)
+    o.query(p, f);
+  else
+    o.query_sphere(p, qr, f);
   return out;
 }
 std::set<uint32_t> brute(const std::vector<Sphere>& s, const V3f& p, float qr) {
@@ -40,7 +43,8 @@ TEST(Octree, MatchesBruteForceThroughInsertRemoveUpdate) {
   std::vector<Sphere> s;
   for (uint32_t i = 0; i < 3000; ++i) {
     // Radii over four orders of magnitude; some centres outside the root (overflow).
-    Sphere sp{V3f(u() * 24 - 12, u() * 24 - 12, u() * 24 - 12), 0.001f * std::pow(10.f, 4 * u()), true};
+    Sphere sp{V3f(u() * 24 - 12, u() * 24 - 12, u() * 24 - 12), 0.001f * std::pow(10.f, 4 * u()),
+              true};
     tree.insert(i, sp.c, sp.r);
     s.push_back(sp);
   }

@@ -20,7 +20,9 @@ int run_trc(const std::string& args) {
   int rc = std::system((std::string(TRC_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
-std::string cube() { return std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json"; }
+std::string cube() {
+  return std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
+}
 }  // namespace
 
 TEST(Output, NonFiniteFilmIsRefusedAndNothingIsWritten) {
@@ -46,7 +48,8 @@ TEST(Output, ExrRoundTripWithLayersAndMetadata) {
   meta.strings = {{"trc/scene", "x.gltf"}};
   meta.floats = {{"trc/frame", 7}};
   write_exr(dir + "/f.exr", film, meta, true);
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()),
+            1);  // no temporary left
   ImageData img = read_image(dir + "/f.exr");
   EXPECT_EQ(img.width, 3);
   for (const char* c : {"R", "G", "B", "direct.R", "indirect.G", "albedo.B", "normal.X", "depth.Z"})
@@ -64,16 +67,16 @@ TEST(Output, BuiltinDisplayTransformIsSrgb) {
   t.apply(rgb, 2, 1);
   EXPECT_NEAR(rgb[0], 0.4614f, 2e-3f);  // sRGB encoding of 18% grey
   EXPECT_NEAR(rgb[1], 1.0f, 1e-4f);
-  EXPECT_NEAR(rgb[2], 1.0f, 1e-4f);     // clipped
+  EXPECT_NEAR(rgb[2], 1.0f, 1e-4f);  // clipped
   EXPECT_NEAR(rgb[3], 0.0f, 1e-6f);
-  EXPECT_NEAR(rgb[4], 0.04045f, 2e-3f); // the linear segment's end
+  EXPECT_NEAR(rgb[4], 0.04045f, 2e-3f);  // the linear segment's end
   EXPECT_NEAR(rgb[5], 0.7354f, 2e-3f);
 }
 
 TEST(Output, TinyCubeRenderThroughCli) {
   std::string dir = temp_dir("out_cube");
-  ASSERT_EQ(run_trc("render " + cube() + " --frames 3-4 --resolution 32x24 --spp 2 --output " + dir +
-                    "/c.####.exr"),
+  ASSERT_EQ(run_trc("render " + cube() + " --frames 3-4 --resolution 32x24 --spp 2 --output " +
+                    dir + "/c.####.exr"),
             0);
   for (int f : {3, 4}) {
     std::string p = dir + "/c.000" + std::to_string(f) + ".exr";
@@ -82,14 +85,16 @@ TEST(Output, TinyCubeRenderThroughCli) {
     ImageData img = read_image(p);
     EXPECT_EQ(img.width, 32);
     EXPECT_EQ(img.height, 24);
-    std::vector<std::string> want = {"R", "G", "B", "direct.R", "direct.G", "direct.B", "indirect.R", "indirect.G",
-                                     "indirect.B", "albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y",
-                                     "normal.Z", "depth.Z"};
+    std::vector<std::string> want = {"R",          "G",        "B",          "direct.R",
+                                     "direct.G",   "direct.B", "indirect.R", "indirect.G",
+                                     "indirect.B", "albedo.R", "albedo.G",   "albedo.B",
+                                     "normal.X",   "normal.Y", "normal.Z",   "depth.Z"};
     for (const std::string& c : want) EXPECT_GE(img.channel(c), 0) << c;
     double sum = 0, ind = 0;
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) {
-        for (size_t c = 0; c < img.channels.size(); ++c) ASSERT_TRUE(std::isfinite(img.at(x, y, int(c))));
+        for (size_t c = 0; c < img.channels.size(); ++c)
+          ASSERT_TRUE(std::isfinite(img.at(x, y, int(c))));
         sum += img.at(x, y, img.channel("R"));
         ind += img.at(x, y, img.channel("indirect.G"));
       }
@@ -134,7 +139,8 @@ TEST(Output, OcioEnvironmentOverridesTheBuiltinConfig) {
 
 TEST(Output, InfoDescribesTheScene) {
   std::string dir = temp_dir("info");
-  int rc = std::system((std::string(TRC_BINARY) + " info " + cube() + " > " + dir + "/info.txt").c_str());
+  int rc = std::system(
+      (std::string(TRC_BINARY) + " info " + cube() + " > " + dir + "/info.txt").c_str());
   ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0);
   std::ifstream in(dir + "/info.txt");
   std::string text((std::istreambuf_iterator<char>(in)), {});

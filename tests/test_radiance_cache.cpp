@@ -8,13 +8,13 @@
 #include "cache/hsh_projection.h"
 #include "cache/radiance_interpolation.h"
 #include "gltf_builder.h"
-#include "test_job.h"
 #include "integrators/irradiance_cache.h"
 #include "integrators/registry.h"
 #include "renderer/core/error.h"
 #include "renderer/core/parallel.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
@@ -23,11 +23,14 @@ namespace {
 
 const std::string kGlossy = std::string(TRC_SOURCE_DIR) + "/scenes/glossy_box/glossy_box.trc.json";
 
-
-
 std::vector<std::pair<std::string, Json>> small_rc() {
-  return {{"/integrator", "rc"}, {"/resolution", Json::array({64, 48})}, {"/spp", 2},
-          {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/frames/start", 40}, {"/frames/end", 40}};
+  return {{"/integrator", "rc"},
+          {"/resolution", Json::array({64, 48})},
+          {"/spp", 2},
+          {"/ic/hemisphere_m", 32},
+          {"/ic/hemisphere_n", 32},
+          {"/frames/start", 40},
+          {"/frames/end", 40}};
 }
 
 }  // namespace
@@ -41,7 +44,8 @@ TEST(RadianceCache, SplatAndOctreeGiveTheSameImage) {
   Film fa = a.render(&sa), fb = b.render(&sb);
   EXPECT_GT(stat(sa, "radiance_records_created"), 5);
   EXPECT_EQ(stat(sa, "radiance_records_created"), stat(sb, "radiance_records_created"));
-  for (size_t i = 0; i < fa.pixel_count(); ++i) ASSERT_EQ(fa.indirect[i], fb.indirect[i]) << "pixel " << i;
+  for (size_t i = 0; i < fa.pixel_count(); ++i)
+    ASSERT_EQ(fa.indirect[i], fb.indirect[i]) << "pixel " << i;
 }
 
 TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
@@ -53,8 +57,11 @@ TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
 TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
   // The back wall is glossy (ks 0.6, e 20) over kd 0.05: its indirect light is
   // mostly the glossy lobe's. Compared on its interior pixels (albedo 0.65).
-  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})}, {"/integrator", "path"}, {"/spp", 2048},
-                      {"/frames/start", 40}, {"/frames/end", 40}});
+  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})},
+                        {"/integrator", "path"},
+                        {"/spp", 2048},
+                        {"/frames/start", 40},
+                        {"/frames/end", 40}});
   Film r = ref.render();
   auto sets = small_rc();
   sets.push_back({"/ic/hemisphere_m", 64});
@@ -71,7 +78,8 @@ TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
     for (int x = 1; x + 1 < r.width; ++x) {
       bool wall = true;
       for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) wall = wall && std::abs(r.albedo[r.index(x + dx, y + dy)].x - 0.65f) < 1e-3f;
+        for (int dx = -1; dx <= 1; ++dx)
+          wall = wall && std::abs(r.albedo[r.index(x + dx, y + dy)].x - 0.65f) < 1e-3f;
       if (!wall) continue;
       size_t i = r.index(x, y);
       for (int c = 0; c < 3; ++c) {
@@ -87,10 +95,13 @@ TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
   double mr = 0, mf = 0;
   for (int y = 0; y < r.height; ++y)
     for (int x = 0; x < r.width; ++x)
-      if (std::abs(r.albedo[r.index(x, y)].x - 0.65f) < 1e-3f) mr += r.indirect[r.index(x, y)].x, mf += f.indirect[r.index(x, y)].x;
+      if (std::abs(r.albedo[r.index(x, y)].x - 0.65f) < 1e-3f)
+        mr += r.indirect[r.index(x, y)].x, mf += f.indirect[r.index(x, y)].x;
   std::printf("glossy wall means: reference %.5f rc %.5f\n", mr, mf);
-  std::printf("glossy wall: %d pixels, mean indirect %.4f, relative RMSE rc %.3f, traced lobe (2 spp) %.3f\n", n,
-              mean, rel, rel_traced);
+  std::printf(
+      "glossy wall: %d pixels, mean indirect %.4f, relative RMSE rc %.3f, traced lobe (2 spp) "
+      "%.3f\n",
+      n, mean, rel, rel_traced);
   EXPECT_LT(rel, 0.25);
   EXPECT_LT(rel, rel_traced);  // cheaper and better than 2 traced lobe samples per pixel
 }
@@ -101,7 +112,8 @@ TEST(RadianceCache, CoefficientGradientsMatchFiniteDifferences) {
   GltfBuilder b;
   int white = b.lambert(0.7f), red = b.material({{"extras", {{"trc", {{"kd", {0.8, 0.1, 0.1}}}}}}});
   auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1, int m) {
-    std::vector<float> p = {x0, y0, z0, x1, y0, z0, x1, y1, z0, x0, y1, z0, x0, y0, z1, x1, y0, z1, x1, y1, z1, x0, y1, z1};
+    std::vector<float> p = {x0, y0, z0, x1, y0, z0, x1, y1, z0, x0, y1, z0,
+                            x0, y0, z1, x1, y0, z1, x1, y1, z1, x0, y1, z1};
     std::vector<uint32_t> i = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
                                3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
     b.node({{"mesh", b.mesh(p, i, m)}});
@@ -111,7 +123,8 @@ TEST(RadianceCache, CoefficientGradientsMatchFiniteDifferences) {
   b.camera({0, 1.5f, 1.9f});
   b.light({{"type", "point"}, {"intensity", 4000.0}}, {-0.5f, 2.5f, -1.0f});
   b.write(dir);
-  std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 8}}, {"path", {{"max_bounces", 1}}}});
+  std::string s = write_settings(
+      dir, {{"scene", "scene.gltf"}, {"resolution", {8, 8}}, {"path", {{"max_bounces", 1}}}});
   TestJob job(s, {});
   Session session(job.scene, job.job, job.settings);
   FrameContext ctx = session.frame(0);
@@ -139,10 +152,11 @@ TEST(RadianceCache, CoefficientGradientsMatchFiniteDifferences) {
         est[axis] = f.to_world(g.grad[size_t(k) * 3 + size_t(c)]).dot(d);
       }
       float scale = std::max(fd.length(), 0.05f * std::abs(g.lambda[0][c]));
-      std::printf("k %d c %d: est (%.4f %.4f) fd (%.4f %.4f) rel %.2f\n", k, c, est.x, est.y, fd.x, fd.y, (est - fd).length() / scale);
+      std::printf("k %d c %d: est (%.4f %.4f) fd (%.4f %.4f) rel %.2f\n", k, c, est.x, est.y, fd.x,
+                  fd.y, (est - fd).length() / scale);
       EXPECT_LT((est - fd).length(), 0.4f * scale)
-          << "coefficient " << k << " channel " << c << ": estimate (" << est.x << ", " << est.y << ") fd (" << fd.x
-          << ", " << fd.y << ")";
+          << "coefficient " << k << " channel " << c << ": estimate (" << est.x << ", " << est.y
+          << ") fd (" << fd.x << ", " << fd.y << ")";
     }
   }
 }
@@ -159,7 +173,7 @@ TEST(RadianceCache, TiltErrorIsSmallAndMeasured) {
   ASSERT_NE(table, nullptr);
   // A point in the open room (a surface there would be tilted with the normal):
   // only the field's directions relative to the normal change.
-  V3f p(0.1f, 1.0f, 0.3f), nK(0, 0, -1);   // facing the back wall
+  V3f p(0.1f, 1.0f, 0.3f), nK(0, 0, -1);      // facing the back wall
   V3f wo = V3f(0.3f, 0.2f, -1).normalized();  // its mirror direction meets the back wall
   uint64_t rays = 0;
   RadianceRecord rec = ic.compute_radiance_record(ctx, p, nK, nK, 0.01f, 5, rays);
@@ -186,14 +200,20 @@ TEST(RadianceCache, FallbackRuleAtItsEdge) {
   // Two glossy materials straddling 2 n^2 = 32 for n = 4: the first is cached, the second traced.
   std::string dir = temp_dir("rc_edge");
   GltfBuilder b;
-  int cached = b.material({{"extras", {{"trc", {{"kd", {0.1, 0.1, 0.1}}, {"ks", {0.5, 0.5, 0.5}}, {"exponent", 32}}}}}});
-  int traced = b.material({{"extras", {{"trc", {{"kd", {0.1, 0.1, 0.1}}, {"ks", {0.5, 0.5, 0.5}}, {"exponent", 32.5}}}}}});
+  int cached = b.material(
+      {{"extras",
+        {{"trc", {{"kd", {0.1, 0.1, 0.1}}, {"ks", {0.5, 0.5, 0.5}}, {"exponent", 32}}}}}});
+  int traced = b.material(
+      {{"extras",
+        {{"trc", {{"kd", {0.1, 0.1, 0.1}}, {"ks", {0.5, 0.5, 0.5}}, {"exponent", 32.5}}}}}});
   b.node({{"mesh", b.quad_y(1, 0, cached)}, {"translation", {-1.05, 0, 0}}});
   b.node({{"mesh", b.quad_y(1, 0, traced)}, {"translation", {1.05, 0, 0}}});
   b.camera({0, 4, 0}, 1.2f, {-0.70710678f, 0, 0, 0.70710678f});
   b.light({{"type", "point"}, {"intensity", 2000.0}}, {0, 2, 0});
   b.write(dir);
-  std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {32, 16}}, {"integrator", "rc"},
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"},
+                                       {"resolution", {32, 16}},
+                                       {"integrator", "rc"},
                                        {"ic", {{"hemisphere_m", 8}, {"hemisphere_n", 8}}}});
   TestJob job(s, {});
   IrradianceCacheIntegrator ic(ic_params(job.settings, true));

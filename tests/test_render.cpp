@@ -54,7 +54,8 @@ Rendered render(Fixture& f, int threads = 0) {
   return {std::move(film), s / n, std::sqrt(var / n), d / n, ind / n};
 }
 
-std::string plane_scene(const std::string& name, const Json& light, const std::vector<float>& light_pos,
+std::string plane_scene(const std::string& name, const Json& light,
+                        const std::vector<float>& light_pos,
                         const std::vector<float>& light_rot = {0, 0, 0, 1}) {
   std::string dir = temp_dir(name);
   GltfBuilder b;
@@ -64,8 +65,10 @@ std::string plane_scene(const std::string& name, const Json& light, const std::v
   b.camera({0, 3, 0}, 0.8f, {-0.70710678f, 0, 0, 0.70710678f});
   b.light(light, light_pos, light_rot);
   b.write(dir);
-  return write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {48, 48}},
-                              {"spp", 4}, {"path", {{"max_bounces", 0}}}});
+  return write_settings(dir, {{"scene", "scene.gltf"},
+                              {"resolution", {48, 48}},
+                              {"spp", 4},
+                              {"path", {{"max_bounces", 0}}}});
 }
 
 // Where the center ray of pixel (x, y) meets the plane y = 0.
@@ -101,7 +104,8 @@ TEST(PathTracer, PointLightOverLambertPlane) {
   // I = 683 cd = 1 W/sr: L = kd/pi * I cos / d^2, evaluated at the very pixel
   // positions the sampler chose, so the only slack is float rounding.
   const V3f light(0.3f, 1, -0.2f);
-  std::string s = plane_scene("point_plane", {{"type", "point"}, {"intensity", 683.0}}, {light.x, light.y, light.z});
+  std::string s = plane_scene("point_plane", {{"type", "point"}, {"intensity", 683.0}},
+                              {light.x, light.y, light.z});
   Fixture f(s, {});
   Rendered r = render(f);
   Session session(f.scene, f.job, f.settings);
@@ -134,18 +138,22 @@ TEST(PathTracer, DirectionalAndSpotLights) {
   V3f dir(std::sin(a), -std::cos(a), 0);
   Imath::Quatf q;
   q.setRotation(V3f(0, 0, -1), dir);
-  std::string s = plane_scene("dir_plane", {{"type", "directional"}, {"intensity", 1366.0}}, {0, 5, 0},
-                              {q.v.x, q.v.y, q.v.z, q.r});
+  std::string s = plane_scene("dir_plane", {{"type", "directional"}, {"intensity", 1366.0}},
+                              {0, 5, 0}, {q.v.x, q.v.y, q.v.z, q.r});
   Fixture f(s, {});
   Rendered r = render(f);
   double expected = 0.5 / M_PI * 2.0 * std::cos(a);
-  for (size_t i = 0; i < r.film.pixel_count(); i += 37) EXPECT_NEAR(r.film.direct[i].x, expected, 1e-3 * expected);
+  for (size_t i = 0; i < r.film.pixel_count(); i += 37)
+    EXPECT_NEAR(r.film.direct[i].x, expected, 1e-3 * expected);
 
   // Spot straight down from height 2, 683 cd, cones 0.3 / 0.6 rad: inside the inner cone
   // it is a point light; outside the outer cone, dark.
   Imath::Quatf down;
   down.setRotation(V3f(0, 0, -1), V3f(0, -1, 0));
-  std::string s2 = plane_scene("spot_plane", {{"type", "spot"}, {"intensity", 683.0}, {"spot", {{"innerConeAngle", 0.3}, {"outerConeAngle", 0.6}}}},
+  std::string s2 = plane_scene("spot_plane",
+                               {{"type", "spot"},
+                                {"intensity", 683.0},
+                                {"spot", {{"innerConeAngle", 0.3}, {"outerConeAngle", 0.6}}}},
                                {0, 2, 0}, {down.v.x, down.v.y, down.v.z, down.r});
   Fixture g(s2, {});
   Rendered rs = render(g);
@@ -179,8 +187,10 @@ TEST(PathTracer, SquareAreaLightMatchesFormFactor) {
   GltfBuilder b;
   int m = b.lambert(0.5f);
   b.node({{"mesh", b.quad_y(10, 0, m)}});
-  int lamp = b.material({{"emissiveFactor", {1, 1, 1}}, {"extras", {{"trc", {{"kd", {0, 0, 0}}}}}},
-                         {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", le}}}}}});
+  int lamp = b.material(
+      {{"emissiveFactor", {1, 1, 1}},
+       {"extras", {{"trc", {{"kd", {0, 0, 0}}}}}},
+       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", le}}}}}});
   b.node({{"mesh", b.quad_y(a, h, lamp, true)}});
   b.camera({0, 0.5f, 3});
   b.write(dir);
@@ -211,7 +221,10 @@ TEST(PathTracer, SquareAreaLightMatchesFormFactor) {
 
 TEST(PathTracer, SamePixelsOnOneOrTwoThreads) {
   Fixture f(std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json",
-            {{"/resolution", Json::array({40, 30})}, {"/spp", 4}, {"/frames/start", 37}, {"/frames/end", 37}});
+            {{"/resolution", Json::array({40, 30})},
+             {"/spp", 4},
+             {"/frames/start", 37},
+             {"/frames/end", 37}});
   Rendered one = render(f, 1), two = render(f, 2);
   ASSERT_EQ(one.film.pixel_count(), two.film.pixel_count());
   for (size_t i = 0; i < one.film.pixel_count(); ++i) {

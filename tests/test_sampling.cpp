@@ -36,7 +36,8 @@ double direction_chi2(const std::function<bool(float, float, float, V3f&)>& samp
     double z = std::clamp(double(d.z), -1.0, 1.0);
     double phi = std::atan2(double(d.y), double(d.x));
     if (phi < 0) phi += 2 * M_PI;
-    int bt = std::min(nt - 1, int((z + 1) / 2 * nt)), bp = std::min(np - 1, int(phi / (2 * M_PI) * np));
+    int bt = std::min(nt - 1, int((z + 1) / 2 * nt)),
+        bp = std::min(np - 1, int(phi / (2 * M_PI) * np));
     observed[bt * np + bp] += 1;
   }
   // Expected counts: integrate the pdf over each bin (midpoint rule; fine in z,
@@ -52,7 +53,8 @@ double direction_chi2(const std::function<bool(float, float, float, V3f&)>& samp
           double r = std::sqrt(std::max(0.0, 1 - z * z));
           sum += pdf(V3f(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)));
         }
-      double area = (2.0 / nt) * (2 * M_PI / np);  // solid angle of the bin (z-phi is area-preserving)
+      double area =
+          (2.0 / nt) * (2 * M_PI / np);  // solid angle of the bin (z-phi is area-preserving)
       expected[bt * np + bp] = sum / (subz * subp) * area * n;
     }
   // Pool bins with expected counts below 5 (standard practice).

@@ -36,28 +36,37 @@ TEST(Settings, MovedSettingsNameTheirNewPlace) {
   std::string msg = error_of([&] { Settings::load(all_settings(), p); });
   EXPECT_NE(msg.find(p + ": /path/spp: setting moved to /spp"), std::string::npos) << msg;
   Settings s(all_settings(), "t.json");
-  EXPECT_NE(error_of([&] { s.set("/ic/spp", 4, "t.json"); }).find("moved to /spp"), std::string::npos);
+  EXPECT_NE(error_of([&] { s.set("/ic/spp", 4, "t.json"); }).find("moved to /spp"),
+            std::string::npos);
 }
 
 TEST(Settings, TypesAndRangesAreChecked) {
   Settings s(all_settings(), "t.json");
   EXPECT_NE(error_of([&] { s.set("/spp", 0, "t.json"); }).find("/spp: must be"), std::string::npos);
-  EXPECT_NE(error_of([&] { s.set("/spp", 1.5, "t.json"); }).find("expected an integer"), std::string::npos);
-  EXPECT_NE(error_of([&] { s.set("/output/pixel", "int8", "t.json"); }).find("not one of"), std::string::npos);
-  EXPECT_NE(error_of([&] { s.set("/resolution", Json::array({0, 4}), "t.json"); }).find("/resolution"), std::string::npos);
-  EXPECT_NE(error_of([&] { s.set("/integrator", "magic", "t.json"); }).find("not one of"), std::string::npos);
+  EXPECT_NE(error_of([&] { s.set("/spp", 1.5, "t.json"); }).find("expected an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { s.set("/output/pixel", "int8", "t.json"); }).find("not one of"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              s.set("/resolution", Json::array({0, 4}), "t.json");
+            }).find("/resolution"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { s.set("/integrator", "magic", "t.json"); }).find("not one of"),
+            std::string::npos);
   EXPECT_EQ(error_of([&] { s.set("/spp", 64, "t.json"); }), "");
   EXPECT_EQ(s.get_int("/spp"), 64);
 }
 
 TEST(Settings, MissingSceneIsRequired) {
   Settings s(all_settings(), "t.json");
-  EXPECT_NE(error_of([&] { Job::from(s); }).find("/scene: required setting is missing"), std::string::npos);
+  EXPECT_NE(error_of([&] { Job::from(s); }).find("/scene: required setting is missing"),
+            std::string::npos);
 }
 
 TEST(Settings, CommandLineTextOverridesFile) {
   std::string dir = temp_dir("settings_override");
-  std::string p = write_settings(dir, {{"scene", "x.gltf"}, {"spp", 4}, {"output", {{"path", "a.####.exr"}}}});
+  std::string p =
+      write_settings(dir, {{"scene", "x.gltf"}, {"spp", 4}, {"output", {{"path", "a.####.exr"}}}});
   Settings s = Settings::load(all_settings(), p);
   s.set_text("/spp", "32", "command line");
   s.set_text("/output/path", "b/####.exr", "command line");
@@ -79,7 +88,8 @@ TEST(Settings, FramePathPadsAndKeepsWiderNumbers) {
   EXPECT_EQ(j.frame_path(123), "out/f.123.exr");
   EXPECT_EQ(j.preview_path(3), "out/f.03.png");
   s.set("/output/path", "out/f.exr", "t");
-  EXPECT_NE(error_of([&] { Job::from(s); }).find("/output/path"), std::string::npos);  // several frames, no '#'
+  EXPECT_NE(error_of([&] { Job::from(s); }).find("/output/path"),
+            std::string::npos);  // several frames, no '#'
 }
 
 TEST(Settings, ReadmeAndHelpDocumentEverySetting) {
@@ -88,7 +98,8 @@ TEST(Settings, ReadmeAndHelpDocumentEverySetting) {
   ASSERT_FALSE(readme.empty());
   std::string help = all_settings().help_text();
   for (const SettingSpec& s : all_settings().all()) {
-    EXPECT_NE(readme.find("`" + s.pointer + "`"), std::string::npos) << s.pointer << " missing from README";
+    EXPECT_NE(readme.find("`" + s.pointer + "`"), std::string::npos)
+        << s.pointer << " missing from README";
     EXPECT_NE(help.find(s.pointer), std::string::npos) << s.pointer;
     EXPECT_FALSE(s.doc.empty()) << s.pointer;
   }

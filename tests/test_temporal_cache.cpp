@@ -14,7 +14,6 @@
 #include "integrators/reprojected_hits.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/core/parallel.h"
-#include "cache/hemisphere.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
@@ -23,7 +22,8 @@ using namespace trc::test;
 
 namespace {
 
-const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
+const std::string kCube =
+    std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
 
 struct Seq {
   Settings settings;
@@ -54,8 +54,11 @@ double stat(const FrameStats& s, const std::string& name) {
 }
 
 std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
-  return {{"/integrator", integrator}, {"/resolution", Json::array({48, 36})}, {"/spp", 1},
-          {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
+  return {{"/integrator", integrator},
+          {"/resolution", Json::array({48, 36})},
+          {"/spp", 1},
+          {"/ic/hemisphere_m", 16},
+          {"/ic/hemisphere_n", 16}};
 }
 
 // A glossy floor (Phong 40) under a large emitter, which it mirrors toward a
@@ -63,7 +66,9 @@ std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
 std::string mirror_scene(const std::string& name) {
   std::string dir = temp_dir(name);
   GltfBuilder b;
-  int glossy = b.material({{"extras", {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
+  int glossy = b.material(
+      {{"extras",
+        {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.8, 0.8, 0.8}}, {"exponent", 40}}}}}});
   b.node({{"mesh", b.quad_y(2.f, 0.f, glossy)}});
   b.node({{"mesh", b.quad_y(2.f, 1.f, b.lambert(0.f, 5.f), true)}});
   b.camera({0, 0.5f, 3});
@@ -97,7 +102,9 @@ TEST(TemporalCache, StaticSceneReusesEveryRecordForDeltaMaxFrames) {
   b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, m)}});
   b.node({{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, m)}});
   b.camera({0, 1, 3});
-  int lamp = b.material({{"emissiveFactor", {1, 1, 1}}, {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.0}}}}}});
+  int lamp = b.material(
+      {{"emissiveFactor", {1, 1, 1}},
+       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.0}}}}}});
   b.node({{"mesh", b.quad_y(0.3f, 2.5f, lamp, true)}});
   b.write(dir);
   std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
@@ -147,7 +154,8 @@ TEST(TemporalCache, ReprojectionBeatsConstantLighting) {
     for (const auto& l : lives) {
       if (l.born != f || (l.base.p - cube).length() > 0.7f || l.hits.hit_instance.empty()) continue;
       HemisphereIntegral est = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key);
-      HemisphereIntegral truth = integrate_hemisphere(tc.gather_kept(ctx1, l.base.p, l.base.n, l.ng, l.key));
+      HemisphereIntegral truth =
+          integrate_hemisphere(tc.gather_kept(ctx1, l.base.p, l.base.n, l.ng, l.key));
       HemisphereIntegral before = integrate_hemisphere(l.hits);
       float t = luminance(truth.E);
       if (t <= 0) continue;
@@ -158,8 +166,10 @@ TEST(TemporalCache, ReprojectionBeatsConstantLighting) {
     seq.session->frame(f);  // back, so the next prepare_frame is not sequential
   }
   ASSERT_GT(n, 10);
-  std::printf("E(t+1), %d records near the cube: mean relative error %.2f %% (reprojection) vs %.2f %% (constant)\n",
-              n, 100 * err_rep / n, 100 * err_const / n);
+  std::printf(
+      "E(t+1), %d records near the cube: mean relative error %.2f %% (reprojection) vs %.2f %% "
+      "(constant)\n",
+      n, 100 * err_rep / n, 100 * err_const / n);
   EXPECT_LT(err_rep, err_const);
 }
 
@@ -192,7 +202,8 @@ TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
         if (l.hits.hit_instance[c] < 0) continue;
         ++hits;
         ASSERT_EQ(l.hits.shadow_end.size(), l.hits.hit_instance.size());
-        kept += change.direct_unchanged(l.hits.hit_instance[c], l.hits.hit_point[c], l.hits.shadow_end[c]);
+        kept += change.direct_unchanged(l.hits.hit_instance[c], l.hits.hit_point[c],
+                                        l.hits.shadow_end[c]);
       }
       ++records;
     }
@@ -200,7 +211,8 @@ TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
   }
   ASSERT_GT(records, 20);
   double share = double(kept) / double(hits);
-  std::printf("reprojection shortcut: %.1f %% of %zu hits keep their direct light\n", 100 * share, hits);
+  std::printf("reprojection shortcut: %.1f %% of %zu hits keep their direct light\n", 100 * share,
+              hits);
   EXPECT_GT(share, 0.5);
   EXPECT_LT(share, 0.99);
 }
@@ -245,7 +257,8 @@ TEST(TemporalCache, KeptGatherTakesDirectLightAsItsReestimate) {
     ASSERT_TRUE(m.valid);
     ASSERT_EQ(m.x, mh.hit_point[c]);
     ASSERT_EQ(mh.shadow_end[c].x, INFINITY);
-    for (int k = 0; k < 3; ++k) ASSERT_NEAR(m.direct[k], mh.direct[c][k], 1e-4f * (1.f + mh.direct[c][k]));
+    for (int k = 0; k < 3; ++k)
+      ASSERT_NEAR(m.direct[k], mh.direct[c][k], 1e-4f * (1.f + mh.direct[c][k]));
     ++glossy_hits;
   }
   EXPECT_GT(glossy_hits, 100);
@@ -264,7 +277,8 @@ TEST(TemporalCache, KeptGatherIsUnbiasedAgainstIcGather) {
     std::string file;
     V3f p, n;
   };
-  for (const Case& c : {Case{kCube, V3f(0.3f, 0.001f, 0.2f), V3f(0, 1, 0)}, Case{mirror, V3f(0, 0.5f, 0), V3f(0, -1, 0)}}) {
+  for (const Case& c : {Case{kCube, V3f(0.3f, 0.001f, 0.2f), V3f(0, 1, 0)},
+                        Case{mirror, V3f(0, 0.5f, 0), V3f(0, -1, 0)}}) {
     Seq seq(c.file, small("trc"));
     const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
     FrameContext ctx = seq.session->frame(0);
@@ -274,13 +288,14 @@ TEST(TemporalCache, KeptGatherIsUnbiasedAgainstIcGather) {
       HemisphereSamples kept = tc.gather_kept(ctx, c.p, c.n, c.n, uint64_t(1000 + k)), plain;
       uint64_t rays = 0;
       tc.gather(ctx, c.p, c.n, c.n, uint64_t(1000 + k), plain, rays, false);
-      double e[2] = {luminance(hemisphere_irradiance(kept)), luminance(hemisphere_irradiance(plain))};
+      double e[2] = {luminance(hemisphere_irradiance(kept)),
+                     luminance(hemisphere_irradiance(plain))};
       for (int i = 0; i < 2; ++i) s[i] += e[i], s2[i] += e[i] * e[i];
     }
     double m[2], var[2];
     for (int i = 0; i < 2; ++i) m[i] = s[i] / keys, var[i] = (s2[i] / keys - m[i] * m[i]) / keys;
-    std::printf("%s: E kept gather %.5f, ic gather %.5f (standard errors %.5f, %.5f)\n", c.file.c_str(), m[0], m[1],
-                std::sqrt(var[0]), std::sqrt(var[1]));
+    std::printf("%s: E kept gather %.5f, ic gather %.5f (standard errors %.5f, %.5f)\n",
+                c.file.c_str(), m[0], m[1], std::sqrt(var[0]), std::sqrt(var[1]));
     EXPECT_GT(m[0], 0.0);
     EXPECT_LT(std::abs(m[0] - m[1]), 4 * std::sqrt(var[0] + var[1])) << c.file;
     EXPECT_LT(var[0], 1.8 * var[1]) << c.file;
@@ -328,15 +343,18 @@ TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
   c.lights = {V3f(0, 2, 0), 0.25f};
   c.movers = {{V3f(1, 0.2f, 0), 0.3f}};
   c.punctual = {};
-  EXPECT_TRUE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(2.5f, 2, 0)));   // its ray passes the mover's side
-  EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(0, 2, 0)));     // through it
-  EXPECT_TRUE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));          // no shadow ray at all
+  EXPECT_TRUE(
+      c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(2.5f, 2, 0)));  // its ray passes the mover's side
+  EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(0, 2, 0)));  // through it
+  EXPECT_TRUE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));       // no shadow ray at all
   c.punctual = {V3f(0.5f, 3, 0)};
-  EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));         // a point light's ray through it
+  EXPECT_FALSE(
+      c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(NAN)));  // a point light's ray through it
   // Between real frames: consecutive frames of a still light are comparable;
   // a light that moved, frames that are not consecutive, or no frame, are not.
   Seq cube(kCube, small("trc"));
-  Seq lamp(std::string(TRC_SOURCE_DIR) + "/scenes/moving_light/moving_light.trc.json", small("trc"));
+  Seq lamp(std::string(TRC_SOURCE_DIR) + "/scenes/moving_light/moving_light.trc.json",
+           small("trc"));
   FrameSnapshot c3 = snapshot(cube.session->frame(3)), c4 = snapshot(cube.session->frame(4));
   EXPECT_TRUE(same_lights(c3.lights, c4.lights));
   EXPECT_TRUE(frame_change(c3, c4, cube.scene).usable);
@@ -399,7 +417,8 @@ TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
     if (f >= 20) alive_max = std::max(alive_max, alive), alive_min = std::min(alive_min, alive);
     for (const auto& l : tc.lives()) {
       if (l.born < f) {
-        EXPECT_TRUE(l.hits.hit_instance.empty()) << "hits of a record born at " << l.born << " kept at " << f;
+        EXPECT_TRUE(l.hits.hit_instance.empty())
+            << "hits of a record born at " << l.born << " kept at " << f;
       }
     }
   }
@@ -418,18 +437,22 @@ TEST(TemporalCache, ReprojectedMovingPlaneMatchesDirectComputation) {
   int m = b.lambert(0.8f);
   b.node({{"mesh", b.quad_y(0.1f, 0, m)}});  // the record's patch
   b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
-  b.doc["extensions"]["KHR_lights_punctual"]["lights"] = Json::array({{{"type", "point"}, {"intensity", 3000.0}}});
+  b.doc["extensions"]["KHR_lights_punctual"]["lights"] =
+      Json::array({{{"type", "point"}, {"intensity", 3000.0}}});
   int plate_mesh = b.quad_y(3.0f, 1.0f, m, true);
   int light = int(b.doc["nodes"].size()) + 1;
   int plate = b.node({{"mesh", plate_mesh}, {"translation", {-0.2, 0, 0}}, {"children", {light}}});
-  b.node({{"translation", {0, 0.6, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}}, false);
+  b.node({{"translation", {0, 0.6, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}},
+         false);
   b.camera({0, 0.5f, 3});
   int times = b.floats({0, 10}, "SCALAR");
   int values = b.floats({-0.2f, 0, 0, 0.8f, 0, 0}, "VEC3");  // 10 cm a second
-  b.doc["animations"] = Json::array({{{"samplers", {{{"input", times}, {"output", values}}}},
-                                      {"channels", {{{"sampler", 0}, {"target", {{"node", plate}, {"path", "translation"}}}}}}}});
+  b.doc["animations"] = Json::array(
+      {{{"samplers", {{{"input", times}, {"output", values}}}},
+        {"channels", {{{"sampler", 0}, {"target", {{"node", plate}, {"path", "translation"}}}}}}}});
   b.write(dir);
-  std::string s = write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 2}, {"resolution", {8, 6}}});
+  std::string s =
+      write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 2}, {"resolution", {8, 6}}});
   Seq seq(s, small("trc"));
   seq.settings.set("/ic/hemisphere_m", 64, "t");
   seq.settings.set("/ic/hemisphere_n", 64, "t");
@@ -449,9 +472,10 @@ TEST(TemporalCache, ReprojectedMovingPlaneMatchesDirectComputation) {
     worst = std::max(worst, double(std::abs(luminance(est.E) / luminance(truth.E) - 1)));
     change = std::max(change, double(std::abs(luminance(before.E) / luminance(truth.E) - 1)));
   }
-  std::printf("moving plate: E(t+1) error %.2f %% with reprojection; %.2f %% assuming constant light\n", 100 * worst,
-              100 * change);
-  EXPECT_GT(change, 0.01);  // the motion matters...
+  std::printf(
+      "moving plate: E(t+1) error %.2f %% with reprojection; %.2f %% assuming constant light\n",
+      100 * worst, 100 * change);
+  EXPECT_GT(change, 0.01);          // the motion matters...
   EXPECT_LT(worst, 0.25 * change);  // ...and reprojection follows it
 }
 
@@ -469,6 +493,7 @@ TEST(TemporalCache, SamePixelsOnOneOrTwoThreads) {
       ThreadLimit two(2);
       y = b.frame(f);
     }
-    for (size_t i = 0; i < x.pixel_count(); ++i) ASSERT_EQ(x.beauty[i], y.beauty[i]) << "frame " << f << " pixel " << i;
+    for (size_t i = 0; i < x.pixel_count(); ++i)
+      ASSERT_EQ(x.beauty[i], y.beauty[i]) << "frame " << f << " pixel " << i;
   }
 }

@@ -11,7 +11,6 @@
 
 #include "cache/cache_file.h"
 #include "gltf_builder.h"
-#include "test_job.h"
 #include "integrators/registry.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/core/error.h"
@@ -19,6 +18,7 @@
 #include "renderer/film/metrics.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kCube = std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
+const std::string kCube =
+    std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
 const std::string kGlossy = std::string(TRC_SOURCE_DIR) + "/scenes/glossy_box/glossy_box.trc.json";
 
 int run_trc(const std::string& args) {
@@ -35,24 +36,30 @@ int run_trc(const std::string& args) {
 }
 
 std::string flags(const std::string& out) {
-  return " --integrator trc --resolution 32x24 --spp 1 --set /ic/hemisphere_m=12 --set /ic/hemisphere_n=12"
-         " --set /trc/delta_max=4 --no-preview --output " + out + "/f.####.exr";
+  return " --integrator trc --resolution 32x24 --spp 1 --set /ic/hemisphere_m=12 --set "
+         "/ic/hemisphere_n=12"
+         " --set /trc/delta_max=4 --no-preview --output " +
+         out + "/f.####.exr";
 }
-
 
 }  // namespace
 
 TEST(TemporalPasses, ShadingFromTheCacheFileMatchesTheOneProcessRun) {
-  std::string a = temp_dir("trc_one") + "/not/yet", b = temp_dir("trc_file");  // folders made as needed
+  std::string a = temp_dir("trc_one") + "/not/yet",
+              b = temp_dir("trc_file");  // folders made as needed
   ASSERT_EQ(run_trc("render " + kCube + " --frames 20-29" + flags(a)), 0);
   ASSERT_TRUE(fs::exists(a + "/records.trccache"));
   // Any subset of frames, from the file and the scene alone.
-  ASSERT_EQ(run_trc("render " + kCube + " --frames 23-25" + flags(b) + " --cache " + a + "/records.trccache"), 0);
+  ASSERT_EQ(run_trc("render " + kCube + " --frames 23-25" + flags(b) + " --cache " + a +
+                    "/records.trccache"),
+            0);
   // The record pass alone, from the CLI, writes the same file.
   std::string c = temp_dir("trc_records");
   ASSERT_EQ(run_trc("records " + kCube + " --frames 20-29" + flags(c)), 0);
-  std::ifstream f1(a + "/records.trccache", std::ios::binary), f2(c + "/records.trccache", std::ios::binary);
-  std::string s1((std::istreambuf_iterator<char>(f1)), {}), s2((std::istreambuf_iterator<char>(f2)), {});
+  std::ifstream f1(a + "/records.trccache", std::ios::binary),
+      f2(c + "/records.trccache", std::ios::binary);
+  std::string s1((std::istreambuf_iterator<char>(f1)), {}),
+      s2((std::istreambuf_iterator<char>(f2)), {});
   EXPECT_EQ(s1.substr(s1.find("\"records\"")), s2.substr(s2.find("\"records\"")));  // same records
   for (int f : {23, 24, 25}) {
     std::string name = "/f.00" + std::to_string(f) + ".exr";
@@ -69,7 +76,8 @@ TEST(TemporalPasses, BadCacheFilesAreRefusedAndNothingIsOverwritten) {
   std::string cache = dir + "/records.trccache";
   std::ifstream in(cache, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  auto expect_refused = [&](const std::string& file, const std::string& scene, const std::string& what) {
+  auto expect_refused = [&](const std::string& file, const std::string& scene,
+                            const std::string& what) {
     auto before = fs::last_write_time(dir + "/f.0002.exr");
     std::string log = dir + "/log.txt";
     std::string cmd = std::string(TRC_BINARY) + " render " + scene + " --frames 2-2" + flags(dir) +
@@ -98,8 +106,12 @@ TEST(TemporalPasses, ReferenceWithTheSameSamplesEveryFrameIsStillWhereTheSceneIs
   // Two frames of cube_in_a_box: with common random numbers, a pixel whose
   // paths never meet the moving cube is bit-equal in both; without, none is.
   auto equal_share = [](bool same) {
-    TestJob j(kCube, {{"/integrator", "path"}, {"/resolution", Json::array({16, 12})}, {"/spp", 4},
-                      {"/frames/start", 0}, {"/frames/end", 1}, {"/sampler/same_every_frame", same}});
+    TestJob j(kCube, {{"/integrator", "path"},
+                      {"/resolution", Json::array({16, 12})},
+                      {"/spp", 4},
+                      {"/frames/start", 0},
+                      {"/frames/end", 1},
+                      {"/sampler/same_every_frame", same}});
     auto pt = create_integrator(j.settings);
     std::vector<Film> f = j.render_all(*pt);
     int equal = 0, lit = 0;  // among pixels with indirect light (not the background or the lamp)
@@ -111,8 +123,8 @@ TEST(TemporalPasses, ReferenceWithTheSameSamplesEveryFrameIsStillWhereTheSceneIs
     return double(equal) / double(std::max(1, lit));
   };
   double with = equal_share(true), without = equal_share(false);
-  std::printf("pixels equal in frames 0 and 1: %.0f %% with the same samples, %.0f %% without\n", 100 * with,
-              100 * without);
+  std::printf("pixels equal in frames 0 and 1: %.0f %% with the same samples, %.0f %% without\n",
+              100 * with, 100 * without);
   EXPECT_GT(with, 0.3);
   EXPECT_LT(without, 0.05);
 }
@@ -124,9 +136,15 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
   // reference, so its own noise does not swamp the metric); flicker on the
   // indirect AOV.
   std::vector<std::pair<std::string, Json>> base = {
-      {"/resolution", Json::array({40, 30})}, {"/frames/start", 100}, {"/frames/end", 139},
-      {"/spp", 1}, {"/ic/hemisphere_m", 32}, {"/ic/hemisphere_n", 32}, {"/trc/delta_max", 20},
-      {"/trc/a_t", 0.05}, {"/trc/cache_file", temp_dir("trc_flicker") + "/r.trccache"}};
+      {"/resolution", Json::array({40, 30})},
+      {"/frames/start", 100},
+      {"/frames/end", 139},
+      {"/spp", 1},
+      {"/ic/hemisphere_m", 32},
+      {"/ic/hemisphere_n", 32},
+      {"/trc/delta_max", 20},
+      {"/trc/a_t", 0.05},
+      {"/trc/cache_file", temp_dir("trc_flicker") + "/r.trccache"}};
   // Indirect AOV averaged over 4x4 blocks: what is left of the reference's
   // noise where the cube changes the light.
   auto ind = [](const std::vector<Film>& films) {
@@ -177,9 +195,16 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
 }
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
-  TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({64, 48})}, {"/frames/start", 0},
-                 {"/frames/end", 23}, {"/spp", 1}, {"/ic/hemisphere_m", 12}, {"/ic/hemisphere_n", 12},
-                 {"/trc/delta_max", 3}, {"/trc/cache_file", ""}, {"/output/path", temp_dir("trc_loc") + "/f.####.exr"}});
+  TestJob j(kCube, {{"/integrator", "trc"},
+                    {"/resolution", Json::array({64, 48})},
+                    {"/frames/start", 0},
+                    {"/frames/end", 23},
+                    {"/spp", 1},
+                    {"/ic/hemisphere_m", 12},
+                    {"/ic/hemisphere_n", 12},
+                    {"/trc/delta_max", 3},
+                    {"/trc/cache_file", ""},
+                    {"/output/path", temp_dir("trc_loc") + "/f.####.exr"}});
   TemporalCacheIntegrator trc(ic_params(j.settings), trc_params(j.settings, j.job));
   Session session(j.scene, j.job, j.settings);
   trc.record_pass(0, 23, [&](int f) { return session.frame(f); });
@@ -196,7 +221,8 @@ TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
         EXPECT_EQ(vs[i]->record.p, vs[i - 1]->record.p);
         // The same life after neighbour clamping shrank it: smaller, and on the same line.
         EXPECT_LT(vs[i]->record.R, vs[i - 1]->record.R);
-        EXPECT_NEAR(vs[i - 1]->at(vs[i]->born).E.x, vs[i]->record.E.x, 1e-5f + 1e-5f * vs[i]->record.E.x);
+        EXPECT_NEAR(vs[i - 1]->at(vs[i]->born).E.x, vs[i]->record.E.x,
+                    1e-5f + 1e-5f * vs[i]->record.E.x);
         EXPECT_EQ(vs[i]->gE, vs[i - 1]->gE);
         ++parts;
         continue;
@@ -219,9 +245,14 @@ TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
 }
 
 TEST(TemporalPasses, SevenHundredFiftyFramesStayBounded) {
-  TestJob j(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({16, 12})}, {"/frames/start", 0},
-                 {"/frames/end", 749}, {"/spp", 1}, {"/ic/hemisphere_m", 6}, {"/ic/hemisphere_n", 6},
-                 {"/trc/gradients", "extrapolated"}});
+  TestJob j(kCube, {{"/integrator", "trc"},
+                    {"/resolution", Json::array({16, 12})},
+                    {"/frames/start", 0},
+                    {"/frames/end", 749},
+                    {"/spp", 1},
+                    {"/ic/hemisphere_m", 6},
+                    {"/ic/hemisphere_n", 6},
+                    {"/trc/gradients", "extrapolated"}});
   auto in = create_integrator(j.settings);
   Session session(j.scene, j.job, j.settings);
   size_t lo = SIZE_MAX, hi = 0;
@@ -235,9 +266,12 @@ TEST(TemporalPasses, SevenHundredFiftyFramesStayBounded) {
       if (k == "record_bytes") bytes = v;
       if (k == "reprojection_hit_bytes") hit_bytes = v;
     }
-    if (f >= 50) lo = std::min(lo, size_t(alive)), hi = std::max(hi, size_t(alive)), bytes_hi = std::max(bytes_hi, bytes);
+    if (f >= 50)
+      lo = std::min(lo, size_t(alive)), hi = std::max(hi, size_t(alive)),
+      bytes_hi = std::max(bytes_hi, bytes);
     EXPECT_LT(hit_bytes, 1e7) << f;
   }
   EXPECT_LT(double(hi), 2.0 * double(lo) + 10);
-  EXPECT_LT(bytes_hi, 400.0 * double(hi) + 65536);  // memory follows the records alive, not the frame count
+  EXPECT_LT(bytes_hi,
+            400.0 * double(hi) + 65536);  // memory follows the records alive, not the frame count
 }

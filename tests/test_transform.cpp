@@ -16,7 +16,8 @@ void expect_near(const V3f& a, const V3f& b, float eps = 1e-5f) {
 TEST(Transform, TrsAppliesScaleThenRotationThenTranslation) {
   Trs trs;
   trs.translation = V3f(1, 2, 3);
-  trs.rotation = Quatf(std::cos(float(M_PI / 4)), 0, 0, std::sin(float(M_PI / 4)));  // 90 deg about z
+  trs.rotation =
+      Quatf(std::cos(float(M_PI / 4)), 0, 0, std::sin(float(M_PI / 4)));  // 90 deg about z
   trs.scale = V3f(2, 2, 2);
   // (1,0,0) -> scale (2,0,0) -> rotate (0,2,0) -> translate (1,4,3)
   expect_near(transform_point(trs_matrix(trs), V3f(1, 0, 0)), V3f(1, 4, 3));
@@ -35,7 +36,8 @@ TEST(Transform, ChildInheritsParent) {
   Scene s;
   s.nodes.resize(2);
   s.nodes[0].rest.translation = V3f(10, 0, 0);
-  s.nodes[0].rest.rotation = Quatf(std::cos(float(M_PI / 4)), 0, std::sin(float(M_PI / 4)), 0);  // 90 about y
+  s.nodes[0].rest.rotation =
+      Quatf(std::cos(float(M_PI / 4)), 0, std::sin(float(M_PI / 4)), 0);  // 90 about y
   s.nodes[0].children = {1};
   s.nodes[1].parent = 0;
   s.nodes[1].rest.translation = V3f(1, 0, 0);

@@ -93,7 +93,8 @@ std::string reference_key(const std::string& scene_file, const Settings& s, int 
   std::string text = hex(file_hash(scene_file)) + hex(file_hash(job.scene)) + " " +
                      std::to_string(first) + "-" + std::to_string(last) + " " + std::to_string(w) +
                      "x" + std::to_string(h) + " spp " + std::to_string(spp) + " bounces " +
-                     s.at("/path/max_bounces").dump() + " seed " + s.at("/seed").dump() + " same samples every frame";
+                     s.at("/path/max_bounces").dump() + " seed " + s.at("/seed").dump() +
+                     " same samples every frame";
   return hex(bytes_hash(text));
 }
 
@@ -117,7 +118,8 @@ double loglog_at(std::vector<std::pair<double, double>> pts, double x) {
   size_t k = 1;
   while (k + 1 < pts.size() && pts[k].first < x) ++k;
   double x0 = std::log(pts[k - 1].first), x1 = std::log(pts[k].first);
-  double y0 = std::log(std::max(1e-30, pts[k - 1].second)), y1 = std::log(std::max(1e-30, pts[k].second));
+  double y0 = std::log(std::max(1e-30, pts[k - 1].second)),
+         y1 = std::log(std::max(1e-30, pts[k].second));
   if (x1 == x0) return pts[k].second;
   return std::exp(y0 + (y1 - y0) * (std::log(x) - x0) / (x1 - x0));
 }
@@ -175,13 +177,17 @@ std::string markdown_tables(const json& s) {
     o += b;
   }
   if (s.contains("equal_time") && !s["equal_time"].empty()) {
-    o += "\nEqual time: trc against the path tracer at trc's seconds per frame (path interpolated in log-log)\n\n"
-         "| scene | trc s/frame | trc RMSE | path RMSE | ratio | trc flicker | path flicker | ratio | ic edge RMSE | "
+    o += "\nEqual time: trc against the path tracer at trc's seconds per frame (path interpolated "
+         "in log-log)\n\n"
+         "| scene | trc s/frame | trc RMSE | path RMSE | ratio | trc flicker | path flicker | "
+         "ratio | ic edge RMSE | "
          "path edge RMSE (same spp) |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [name, e] : s["equal_time"].items()) {
-      std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.2f | %.4f | %.4f | %.2f | %.4f | %.4f |\n", name.c_str(),
-                    e["trc_seconds_per_frame"].get<double>(), e["trc_rmse"].get<double>(),
-                    e["path_rmse"].get<double>(), e["rmse_ratio"].get<double>(), e["trc_flicker"].get<double>(),
+      std::snprintf(b, sizeof b,
+                    "| %s | %.3f | %.4f | %.4f | %.2f | %.4f | %.4f | %.2f | %.4f | %.4f |\n",
+                    name.c_str(), e["trc_seconds_per_frame"].get<double>(),
+                    e["trc_rmse"].get<double>(), e["path_rmse"].get<double>(),
+                    e["rmse_ratio"].get<double>(), e["trc_flicker"].get<double>(),
                     e["path_flicker"].get<double>(), e["flicker_ratio"].get<double>(),
                     e["ic_rmse_edges"].get<double>(), e["path_rmse_edges_same_spp"].get<double>());
       o += b;
@@ -192,14 +198,17 @@ std::string markdown_tables(const json& s) {
   for (const auto& [name, se] : speed.items()) {
     if (!se.is_object() || !se.contains("points")) continue;  // an older summary's layout
     o += "\nSpeed against error (" + name +
-         ")\n\n| run | s per frame | RMSE | RMSE edges | RMSE indirect | flicker | Pareto (RMSE) | Pareto (edges) | "
+         ")\n\n| run | s per frame | RMSE | RMSE edges | RMSE indirect | flicker | Pareto (RMSE) | "
+         "Pareto (edges) | "
          "Pareto (flicker) |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const json& p : se["points"]) {
       std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.4f | %.4f | %s | %s | %s |\n",
                     p["label"].get<std::string>().c_str(), p["seconds_per_frame"].get<double>(),
-                    p["rmse"].get<double>(), p["rmse_edges"].get<double>(), p["rmse_indirect"].get<double>(),
-                    p["flicker"].get<double>(), p["pareto_rmse"].get<bool>() ? "yes" : "",
-                    p["pareto_rmse_edges"].get<bool>() ? "yes" : "", p["pareto_flicker"].get<bool>() ? "yes" : "");
+                    p["rmse"].get<double>(), p["rmse_edges"].get<double>(),
+                    p["rmse_indirect"].get<double>(), p["flicker"].get<double>(),
+                    p["pareto_rmse"].get<bool>() ? "yes" : "",
+                    p["pareto_rmse_edges"].get<bool>() ? "yes" : "",
+                    p["pareto_flicker"].get<bool>() ? "yes" : "");
       o += b;
     }
   }
@@ -349,10 +358,10 @@ json run_bench(const BenchOptions& o) {
     // still where the scene is, and stays out of the flicker metric.
     rs.push_back({"/sampler/same_every_frame", true});
     Run refrun = run_job(file, rs, ref, true, o.threads);
-    write_text_file(ref_dir + "/key.txt", file + " frames " + std::to_string(first) + "-" +
-                                              std::to_string(last) + " " + std::to_string(p.width) +
-                                              "x" + std::to_string(p.height) + " path " +
-                                              std::to_string(p.ref_spp) + " spp, the same samples every frame\n");
+    write_text_file(ref_dir + "/key.txt",
+                    file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +
+                        std::to_string(p.width) + "x" + std::to_string(p.height) + " path " +
+                        std::to_string(p.ref_spp) + " spp, the same samples every frame\n");
     summary["references"][bs.name] = {{"folder", ref_dir}, {"reused", reused}, {"spp", p.ref_spp}};
 
     std::vector<Run> runs;
@@ -452,7 +461,9 @@ json run_bench(const BenchOptions& o) {
       json pts = json::array();
       std::vector<std::pair<double, double>> te, tg, tf, path_e, path_f;
       auto edges = [](const Run& r) {
-        return r.compare["overall"].contains("edges") ? r.compare["overall"]["edges"]["rmse"].get<double>() : 0.0;
+        return r.compare["overall"].contains("edges")
+                   ? r.compare["overall"]["edges"]["rmse"].get<double>()
+                   : 0.0;
       };
       for (const Run& r : runs) {
         double spf = r.seconds / frames;
@@ -466,7 +477,8 @@ json run_bench(const BenchOptions& o) {
         te.push_back({spf, beauty(r, "rmse")});
         tg.push_back({spf, edges(r)});
         tf.push_back({spf, beauty(r, "flicker")});
-        if (r.kind == "path") path_e.push_back({spf, beauty(r, "rmse")}), path_f.push_back({spf, beauty(r, "flicker")});
+        if (r.kind == "path")
+          path_e.push_back({spf, beauty(r, "rmse")}), path_f.push_back({spf, beauty(r, "flicker")});
       }
       auto fe = pareto(te), fg = pareto(tg), ff = pareto(tf);
       for (size_t i = 0; i < pts.size(); ++i) {
@@ -477,15 +489,16 @@ json run_bench(const BenchOptions& o) {
       summary["speed_error"][bs.name] = {{"points", pts}};
       // trc (the preset's spp) against the path tracer at the same time.
       double t = tr.seconds / frames, pe = loglog_at(path_e, t), pf = loglog_at(path_f, t);
-      summary["equal_time"][bs.name] = {{"trc_seconds_per_frame", t},
-                                        {"trc_rmse", beauty(tr, "rmse")},
-                                        {"path_rmse", pe},
-                                        {"rmse_ratio", beauty(tr, "rmse") / std::max(1e-12, pe)},
-                                        {"trc_flicker", beauty(tr, "flicker")},
-                                        {"path_flicker", pf},
-                                        {"flicker_ratio", beauty(tr, "flicker") / std::max(1e-12, pf)},
-                                        {"ic_rmse_edges", edges(ic)},
-                                        {"path_rmse_edges_same_spp", 0.0}};
+      summary["equal_time"][bs.name] = {
+          {"trc_seconds_per_frame", t},
+          {"trc_rmse", beauty(tr, "rmse")},
+          {"path_rmse", pe},
+          {"rmse_ratio", beauty(tr, "rmse") / std::max(1e-12, pe)},
+          {"trc_flicker", beauty(tr, "flicker")},
+          {"path_flicker", pf},
+          {"flicker_ratio", beauty(tr, "flicker") / std::max(1e-12, pf)},
+          {"ic_rmse_edges", edges(ic)},
+          {"path_rmse_edges_same_spp", 0.0}};
       for (const Run& r : runs)
         if (r.kind == "path" && r.label == "path " + std::to_string(p.ic_spp) + " spp")
           summary["equal_time"][bs.name]["path_rmse_edges_same_spp"] = edges(r);

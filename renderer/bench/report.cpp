@@ -130,7 +130,8 @@ void write_report(const json& s, const std::string& out) {
          "floored at 5 % of"
       << " the median. Reprojection: " << fmt(e["ms_per_estimate"]) << " ms an estimate against "
       << fmt(e["ms_per_record"])
-      << " ms a record's gather (each on one thread).</p>\n<table id=\"estimate\"><tr><th>estimate</th><th>min</th>"
+      << " ms a record's gather (each on one thread).</p>\n<table "
+         "id=\"estimate\"><tr><th>estimate</th><th>min</th>"
       << "<th>max</th><th>mean</th><th>median</th></tr>\n";
     for (const char* m : {"reprojection", "constant"}) {
       h << "<tr><td>" << m << "</td>";
@@ -155,17 +156,20 @@ void write_report(const json& s, const std::string& out) {
 
   // trc against the path tracer at equal time.
   if (s.contains("equal_time") && !s["equal_time"].empty()) {
-    h << "<h2>Equal time: trc against the path tracer</h2>\n<p>The path tracer's RMSE and flicker at trc's "
+    h << "<h2>Equal time: trc against the path tracer</h2>\n<p>The path tracer's RMSE and flicker "
+         "at trc's "
          "seconds per frame, interpolated in log-log between its runs.</p>\n"
-      << "<table id=\"equal_time\"><tr><th>scene</th><th>trc s per frame</th><th>trc RMSE</th><th>path "
-         "RMSE</th><th>ratio</th><th>trc flicker</th><th>path flicker</th><th>ratio</th><th>ic edge RMSE</th>"
+      << "<table id=\"equal_time\"><tr><th>scene</th><th>trc s per frame</th><th>trc "
+         "RMSE</th><th>path "
+         "RMSE</th><th>ratio</th><th>trc flicker</th><th>path flicker</th><th>ratio</th><th>ic "
+         "edge RMSE</th>"
          "<th>path edge RMSE (same spp)</th></tr>\n";
     for (const auto& [name, e] : s["equal_time"].items()) {
       std::string k = "/equal_time/" + name + "/";
-      h << "<tr><td>" << html_escape(name) << "</td>" << cell(s, k + "trc_seconds_per_frame") << cell(s, k + "trc_rmse")
-        << cell(s, k + "path_rmse") << cell(s, k + "rmse_ratio") << cell(s, k + "trc_flicker")
-        << cell(s, k + "path_flicker") << cell(s, k + "flicker_ratio") << cell(s, k + "ic_rmse_edges")
-        << cell(s, k + "path_rmse_edges_same_spp") << "</tr>\n";
+      h << "<tr><td>" << html_escape(name) << "</td>" << cell(s, k + "trc_seconds_per_frame")
+        << cell(s, k + "trc_rmse") << cell(s, k + "path_rmse") << cell(s, k + "rmse_ratio")
+        << cell(s, k + "trc_flicker") << cell(s, k + "path_flicker") << cell(s, k + "flicker_ratio")
+        << cell(s, k + "ic_rmse_edges") << cell(s, k + "path_rmse_edges_same_spp") << "</tr>\n";
     }
     h << "</table>\n";
   }
@@ -177,14 +181,17 @@ void write_report(const json& s, const std::string& out) {
     if (!se.is_object() || !se.contains("points")) continue;  // an older summary's layout
     h << "<h2>Speed against error (" << html_escape(name) << ")</h2>\n"
       << "<table id=\"speed_error_" << html_escape(name)
-      << "\"><tr><th>run</th><th>s per frame</th><th>RMSE</th><th>RMSE edges</th><th>RMSE indirect</th>"
-      << "<th>flicker</th><th>Pareto (RMSE)</th><th>Pareto (edges)</th><th>Pareto (flicker)</th></tr>\n";
+      << "\"><tr><th>run</th><th>s per frame</th><th>RMSE</th><th>RMSE edges</th><th>RMSE "
+         "indirect</th>"
+      << "<th>flicker</th><th>Pareto (RMSE)</th><th>Pareto (edges)</th><th>Pareto "
+         "(flicker)</th></tr>\n";
     for (size_t i = 0; i < se["points"].size(); ++i) {
       const json& p = se["points"][i];
       std::string k = "/speed_error/" + name + "/points/" + std::to_string(i) + "/";
-      h << "<tr><td>" << html_escape(p["label"].get<std::string>()) << "</td>" << cell(s, k + "seconds_per_frame")
-        << cell(s, k + "rmse") << cell(s, k + "rmse_edges") << cell(s, k + "rmse_indirect") << cell(s, k + "flicker")
-        << "<td>" << (p["pareto_rmse"].get<bool>() ? "yes" : "") << "</td><td>"
+      h << "<tr><td>" << html_escape(p["label"].get<std::string>()) << "</td>"
+        << cell(s, k + "seconds_per_frame") << cell(s, k + "rmse") << cell(s, k + "rmse_edges")
+        << cell(s, k + "rmse_indirect") << cell(s, k + "flicker") << "<td>"
+        << (p["pareto_rmse"].get<bool>() ? "yes" : "") << "</td><td>"
         << (p["pareto_rmse_edges"].get<bool>() ? "yes" : "") << "</td><td>"
         << (p["pareto_flicker"].get<bool>() ? "yes" : "") << "</td></tr>\n";
     }
@@ -206,12 +213,13 @@ void write_report(const json& s, const std::string& out) {
       front.color = "#999999";
       std::vector<std::pair<double, double>> f;
       for (const json& pt : se["points"])
-        if (pt[std::string("pareto_") + m].get<bool>()) f.push_back({pt["seconds_per_frame"], pt[m]});
+        if (pt[std::string("pareto_") + m].get<bool>())
+          f.push_back({pt["seconds_per_frame"], pt[m]});
       std::sort(f.begin(), f.end());
       front.points = f;
       ser.push_back(front);
-      h << svg_plot(name + "_speed_" + m, name + ": time against " + m + " (log-log)", "seconds per frame", m, ser,
-                    560, 320, true);
+      h << svg_plot(name + "_speed_" + m, name + ": time against " + m + " (log-log)",
+                    "seconds per frame", m, ser, 560, 320, true);
     }
   }
 

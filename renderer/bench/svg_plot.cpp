@@ -30,7 +30,8 @@ std::string svg_plot(const std::string& id, const std::string& title, const std:
         y = y > 0 ? std::log10(y) : NAN;
       }
   auto label = [&](double v) { return fmt(log_axes ? std::pow(10.0, v) : v); };
-  double x0 = INFINITY, x1 = -INFINITY, y0 = log_axes ? INFINITY : 0, y1 = -INFINITY;  // linear y from 0: errors
+  double x0 = INFINITY, x1 = -INFINITY, y0 = log_axes ? INFINITY : 0,
+         y1 = -INFINITY;  // linear y from 0: errors
   for (const PlotSeries& s : series)
     for (auto [x, y] : s.points) {
       if (!std::isfinite(x) || !std::isfinite(y)) continue;

@@ -56,7 +56,8 @@ inline uint32_t sobol2_reversed_slow(uint32_t i) {
 struct Sobol2Tables {
   uint32_t t[2][256];
   Sobol2Tables() {
-    for (uint32_t b = 0; b < 256; ++b) t[0][b] = sobol2_reversed_slow(b), t[1][b] = sobol2_reversed_slow(b << 8);
+    for (uint32_t b = 0; b < 256; ++b)
+      t[0][b] = sobol2_reversed_slow(b), t[1][b] = sobol2_reversed_slow(b << 8);
   }
 };
 inline const Sobol2Tables kSobol2Tables;
@@ -64,7 +65,9 @@ inline uint32_t sobol2_reversed(uint32_t i) {
   if (i >> 16) return sobol2_reversed_slow(i);
   return kSobol2Tables.t[0][i & 255u] ^ kSobol2Tables.t[1][i >> 8];
 }
-inline uint32_t sobol2(uint32_t i) { return reverse_bits(sobol2_reversed(i)); }
+inline uint32_t sobol2(uint32_t i) {
+  return reverse_bits(sobol2_reversed(i));
+}
 
 // Laine-Karras hash on a bit-reversed value: each step changes a bit only by
 // the bits below it (additions and products carry upward), so in the
@@ -78,7 +81,9 @@ inline uint32_t laine_karras(uint32_t v, uint32_t seed) {
   v ^= v * 0x8d22f6e6u;
   return v;
 }
-inline uint32_t owen_scramble(uint32_t v, uint32_t seed) { return reverse_bits(laine_karras(reverse_bits(v), seed)); }
+inline uint32_t owen_scramble(uint32_t v, uint32_t seed) {
+  return reverse_bits(laine_karras(reverse_bits(v), seed));
+}
 
 // A pseudo-random permutation of [0, n), element i: an invertible mix on the
 // smallest power-of-two range holding n (xor, odd multiplier, xorshift: each

@@ -18,7 +18,7 @@ namespace {
 struct Images {
   int width = 0, height = 0;
   std::vector<Color> beauty, indirect;  // indirect empty when absent
-  std::vector<uint8_t> edges;           // silhouette pixels, from depth and normal (empty when absent)
+  std::vector<uint8_t> edges;  // silhouette pixels, from depth and normal (empty when absent)
 };
 
 Images load(const std::string& path, int frame) {
@@ -84,7 +84,6 @@ std::vector<float> heat(const std::vector<Color>& x, const std::vector<Color>& r
   }
   return rgb;
 }
-
 
 }  // namespace
 

@@ -23,7 +23,8 @@ inline double rmse(const std::vector<Color>& x, const std::vector<Color>& r) {
 inline double rel_mse(const std::vector<Color>& x, const std::vector<Color>& r) {
   double s = 0;
   for (size_t i = 0; i < x.size(); ++i)
-    for (int c = 0; c < 3; ++c) s += std::pow(double(x[i][c]) - r[i][c], 2) / (double(r[i][c]) * r[i][c] + 0.01);
+    for (int c = 0; c < 3; ++c)
+      s += std::pow(double(x[i][c]) - r[i][c], 2) / (double(r[i][c]) * r[i][c] + 0.01);
   return x.empty() ? 0 : s / (3.0 * double(x.size()));
 }
 
@@ -37,7 +38,8 @@ inline double mean(const std::vector<Color>& x) {
 // depth jumps by over 5 % of the nearer depth, or the normal turns by over
 // ~25 degrees, or hit meets background, between a pixel and a 4-neighbour.
 // depth 0 is background. Pure function of the reference's AOVs.
-inline std::vector<uint8_t> edge_mask(const std::vector<float>& depth, const std::vector<V3f>& normal, int w, int h) {
+inline std::vector<uint8_t> edge_mask(const std::vector<float>& depth,
+                                      const std::vector<V3f>& normal, int w, int h) {
   std::vector<uint8_t> m(depth.size(), 0);
   auto jump = [&](size_t a, size_t b) {
     bool ha = depth[a] > 0, hb = depth[b] > 0;
@@ -56,7 +58,8 @@ inline std::vector<uint8_t> edge_mask(const std::vector<float>& depth, const std
 }
 
 // RMSE over the pixels where mask is set (0 when none is).
-inline double masked_rmse(const std::vector<Color>& x, const std::vector<Color>& r, const std::vector<uint8_t>& mask) {
+inline double masked_rmse(const std::vector<Color>& x, const std::vector<Color>& r,
+                          const std::vector<uint8_t>& mask) {
   double s = 0;
   size_t n = 0;
   for (size_t i = 0; i < x.size(); ++i)
@@ -68,14 +71,16 @@ inline double masked_rmse(const std::vector<Color>& x, const std::vector<Color>&
 }
 
 // Sequences of frames (each a pixel buffer), result x against reference r.
-inline double flicker(const std::vector<std::vector<Color>>& x, const std::vector<std::vector<Color>>& r) {
+inline double flicker(const std::vector<std::vector<Color>>& x,
+                      const std::vector<std::vector<Color>>& r) {
   if (x.size() < 2) return 0;
   double s = 0, m = 0;
   size_t n = 0;
   for (size_t t = 1; t < x.size(); ++t)
     for (size_t i = 0; i < x[t].size(); ++i)
       for (int c = 0; c < 3; ++c) {
-        s += std::abs((double(x[t][i][c]) - x[t - 1][i][c]) - (double(r[t][i][c]) - r[t - 1][i][c]));
+        s +=
+            std::abs((double(x[t][i][c]) - x[t - 1][i][c]) - (double(r[t][i][c]) - r[t - 1][i][c]));
         ++n;
       }
   for (const auto& f : r) m += mean(f);

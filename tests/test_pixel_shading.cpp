@@ -1,0 +1,123 @@
+// Sub-pixel cache shading: on a sharp silhouette between a bright plate and a
+// dark floor, the caches' indirect light per camera sample (interpolated at
+// the sample's hit, reflected with its kd) matches the path tracer's mean on
+// the edge pixels within noise, where interpolating once at the pixel centre
+// and reflecting with the centre's kd does not; both gathers give the same
+// bits there.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cache/interpolation.h"
+#include "gltf_builder.h"
+#include "integrators/irradiance_cache.h"
+#include "test_job.h"
+
+using namespace trc;
+using namespace trc::test;
+
+namespace {
+
+// Looking down at a dark floor (kd 0.05) half covered by a bright plate (kd
+// 0.9, 0.4 above it, edge along x = 0), under a white ceiling lit from below
+// by a point light: both surfaces get indirect light from the ceiling.
+std::string silhouette_scene() {
+  std::string dir = temp_dir("silhouette");
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.05f))}});
+  b.node({{"mesh", b.mesh({-3, 0.4f, -3, -3, 0.4f, 3, 0, 0.4f, 3, 0, 0.4f, -3}, {0, 1, 2, 0, 2, 3},
+                          b.lambert(0.9f))}});
+  b.node({{"mesh", b.quad_y(6, 3, b.lambert(0.8f), true)}});
+  b.light({{"type", "point"}, {"intensity", 2000.0}}, {0.7f, 2.2f, 0.3f});
+  b.camera({0.05f, 1.6f, 0}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
+  b.write(dir);
+  return write_settings(
+      dir, {{"scene", "scene.gltf"}, {"resolution", {32, 32}}, {"path", {{"max_bounces", 2}}}});
+}
+
+}  // namespace
+
+TEST(PixelShading, SilhouetteEdgesMatchThePathTracerPerSampleNotPerPixelCentre) {
+  std::string file = silhouette_scene();
+  const std::vector<std::pair<std::string, Json>> cache = {{"/integrator", "ic"},
+                                                           {"/spp", 16},
+                                                           {"/ic/a", 0.15},
+                                                           {"/ic/hemisphere_m", 32},
+                                                           {"/ic/hemisphere_n", 32}};
+  TestJob ic(file, cache);
+  auto in = create_integrator(ic.settings);
+  auto& icr = dynamic_cast<IrradianceCacheIntegrator&>(*in);
+  Session session(ic.scene, ic.job, ic.settings);
+  FrameContext ctx = session.frame(0);
+  FrameStats st;
+  Film film = session.render(icr, ctx, st);
+
+  TestJob ref(file, {{"/integrator", "path"}, {"/spp", 2048}}),
+      ref2(file, {{"/integrator", "path"}, {"/spp", 2048}, {"/seed", 1}});
+  Film pt = ref.render(), pt2 = ref2.render();  // two seeds: the reference's own noise
+
+  // Edge pixels: the camera rays through a pixel's left and right edges meet different surfaces.
+  auto surface = [&](float x, float y) {
+    Ray r = ctx.camera.generate(x, y);
+    Hit h = ctx.accel->intersect(r);
+    return h.valid() ? r.o.y + r.d.y * h.t : -1.f;  // height of the hit: 0 floor, 0.4 plate
+  };
+  const GBuffer& gb = icr.gbuffer();
+  double se_sample = 0, se_centre = 0, se_ref = 0, se_inner = 0, se_inner_ref = 0, se_refs = 0;
+  double sum_sample = 0, sum_centre = 0, sum_ref = 0;
+  int edges = 0, inner = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      size_t i = film.index(x, y);
+      double want = pt.indirect[i].x;
+      float a = surface(float(x) + 0.02f, float(y) + 0.5f),
+            c = surface(float(x) + 0.98f, float(y) + 0.5f);
+      if (std::abs(a - c) < 0.2f) {  // one surface: the noise level the edges are held to
+        se_inner += std::pow(film.indirect[i].x - want, 2);
+        se_inner_ref += want * want;
+        ++inner;
+        continue;
+      }
+      ++edges;
+      // The pixel-centre version: irradiance at the centre's point, times the centre's kd, for
+      // every sample.
+      std::vector<std::pair<uint32_t, float>> scratch;
+      Interpolated e = interpolate(icr.store(), gb.p[i], gb.n[i], scratch);
+      double centre = gb.kd[i].x * e.value.x * kInvPi;
+      se_sample += std::pow(film.indirect[i].x - want, 2);
+      se_refs += std::pow(double(pt2.indirect[i].x) - want, 2);
+      sum_sample += film.indirect[i].x, sum_centre += centre, sum_ref += want;
+      se_centre += std::pow(centre - want, 2);
+      se_ref += want * want;
+    }
+  ASSERT_GE(edges, 20);  // one column of the image, or so
+  double rms_ref = std::sqrt(se_ref / edges), e_sample = std::sqrt(se_sample / edges) / rms_ref,
+         e_centre = std::sqrt(se_centre / edges) / rms_ref,
+         e_inner = std::sqrt(se_inner / se_inner_ref);
+  double noise = std::sqrt(se_refs / 2 / edges) / rms_ref;  // the reference's own, per pixel
+  double bias_sample = (sum_sample - sum_ref) / sum_ref,
+         bias_centre = (sum_centre - sum_ref) / sum_ref;
+  std::printf(
+      "edge pixels %d: relative RMSE per sample %.3f (bias %+.3f), per pixel centre %.3f (bias "
+      "%+.3f); "
+      "reference noise %.3f; other pixels %.3f\n",
+      edges, e_sample, bias_sample, e_centre, bias_centre, noise, e_inner);
+  // Within noise: per pixel, the reference's noise and the records' (32x32
+  // gathers, a few percent as off the edges) add up to the error; over the
+  // edge column, the mean is unbiased to the reference's standard error plus
+  // the records' own few percent. The pixel-centre version is far off.
+  EXPECT_LT(e_sample, std::sqrt(noise * noise + std::pow(2 * e_inner, 2)));
+  EXPECT_LT(std::abs(bias_sample), 4 * noise / std::sqrt(double(edges)) + 0.03);
+  EXPECT_GT(std::abs(bias_centre), 0.2);
+  EXPECT_GT(e_centre, 3 * e_sample);
+
+  // Octree = splat on the same scene, bit for bit.
+  auto with_splat = cache;
+  with_splat.push_back({"/ic/gather", "splat"});
+  TestJob sp(file, with_splat);
+  Film s = sp.render();
+  for (size_t i = 0; i < s.pixel_count(); ++i) {
+    ASSERT_EQ(s.indirect[i], film.indirect[i]) << "pixel " << i;
+    ASSERT_EQ(s.beauty[i], film.beauty[i]) << "pixel " << i;
+  }
+}
