@@ -49,12 +49,158 @@ bool finite(const Color& c) {
 
 void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                                              const ProgressFn& progress) {
-  const int W = film.width, H = film.height, spp = p_.path.spp;
+  const int W = film.width, H = film.height, spp = p_.path.spp, L = p_.light_samples;
   const int K = p_.radiance ? hsh::count(p_.rc_order) : 0;
   strongest_.assign(size_t(W) * size_t(H), 0);
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
   double trace_seconds = 0, gather_seconds = 0;
-  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0};
+  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, adaptive{0};
+
+  // Traces camera sample s of `count` of pixel (x, y) into point i of g:
+  // direct light, traced glossy light, its G-buffer point.
+  auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i,
+                   int x, int y, int s, int count, uint64_t& local, uint64_t& local_dropped) {
+    const int per_pixel = count / spp;  // 1, or the adaptive factor
+    Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel);
+    float jx = sampler.next(), jy = sampler.next();
+    Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
+    Hit hit = ctx.accel->intersect(cam);
+    ++local;
+    if (!hit.valid()) return;
+    // The direct light at the hit: one light sample from the camera sample's
+    // own stream, or L from streams s L + j of the pixel's count L, so that
+    // all its light points are one stratified set.
+    auto light_stream = [&](int j) {
+      Sampler ls = camera_sampler(p_.path, ctx.frame, film.index(x, y), s * L + j, per_pixel * L);
+      ls.set_dimension(2);
+      return ls;
+    };
+    Sampler first_light = L > 1 ? light_stream(0) : sampler;
+    PathRadiance r = direct_.radiance(ctx, cam, 0, 0.f, first_light, local, &hit);
+    if (L > 1) {
+      Color one = r.one_bounce;
+      for (int j = 1; j < L; ++j) {
+        Sampler ls = light_stream(j);
+        one += direct_.radiance(ctx, cam, 0, 0.f, ls, local, &hit).one_bounce;
+      }
+      r.one_bounce = one / float(L);
+    }
+    const SurfacePoint& sp = r.first;
+    SampleShade& o = shade[i];
+    const PhongHshTable* tab =
+        p_.radiance && sp.material->is_glossy() ? table(sp.exponent) : nullptr;
+    Color gl(0);
+    if (sp.material->is_glossy() && !is_black(sp.ks) && !tab) {
+      // The glossy lobe's indirect light, by one lobe sample and path continuation.
+      sampler.set_dimension(1000);
+      V3f wo = -cam.d;
+      Frame lobe(reflect(wo, sp.ns));
+      float u1 = sampler.next(), u2 = sampler.next();
+      V3f wi = lobe.to_world(warp::phong_lobe(sp.exponent, u1, u2));
+      float cos_i = wi.dot(sp.ns);
+      if (cos_i > 0.f && wi.dot(sp.ng) > 0.f) {
+        PathRadiance c = full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 1, 0.f, sampler, local);
+        gl = mul(sp.ks, c.reflected()) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
+      }
+    }
+    o.direct = r.emitted + r.one_bounce;
+    o.traced = gl;
+    if (!finite(o.direct) || !finite(o.traced)) {
+      o.state = SampleShade::Dropped;  // never let one NaN sample poison a pixel; counted, reported
+      ++local_dropped;
+      return;
+    }
+    o.state = SampleShade::Hit;
+    o.ks = sp.ks;
+    o.albedo = sp.kd + sp.ks;
+    o.normal = sp.ns;
+    o.depth = r.hit.t;
+    g.p[i] = sp.p;
+    g.n[i] = sp.ns;
+    g.ng[i] = sp.ng;
+    g.kd[i] = sp.kd;
+    g.diffuse[i] = !is_black(sp.kd);
+    g.wo[i] = -cam.d;
+    g.material[i] = int(sp.material - ctx.scene->materials.data());
+    g.glossy[i] = tab != nullptr;
+    if (tab) tab->eval(Frame(sp.ns).to_local(g.wo[i]), &F[i * size_t(K)]);
+  };
+
+  // Pixel `pix` from its n samples at g's points first..first+n-1: the film's
+  // values; returns its noise, the standard error of the samples' mean
+  // luminance over the square root of that mean (as Cycles' adaptive
+  // sampling measures it: between absolute and relative error).
+  auto resolve = [&](const GBuffer& g, const std::vector<SampleShade>& shade,
+                     const std::vector<Color>& E, const std::vector<float>& weight,
+                     const std::vector<uint32_t>& strongest, const std::vector<Color>& G,
+                     size_t first, int n, size_t pix, Film& out,
+                     std::vector<std::pair<uint32_t, float>>& scratch, uint64_t& local_uncovered) {
+    // A diffuse sample that no record reaches (off the pixel centre, past
+    // the edge of the last record's sphere) takes the mean of its pixel's
+    // covered samples, else the irradiance at the pixel centre, which
+    // placement covered.
+    Color fallback(0);
+    int covered = 0, missing = 0;
+    for (int s = 0; s < n; ++s)
+      if (g.diffuse[first + size_t(s)]) {
+        if (weight[first + size_t(s)] > 0.f)
+          fallback += E[first + size_t(s)], ++covered;
+        else
+          ++missing;
+      }
+    if (covered)
+      fallback /= float(covered);
+    else if (missing && gb_.diffuse[pix]) {
+      Interpolated in = interpolate(*store_, gb_.p[pix], gb_.n[pix], scratch);
+      if (in.weight > 0.f) fallback = in.value, covered = 1;
+    }
+    Color direct(0), indirect(0), albedo(0);
+    V3f normal(0);
+    float depth = 0;
+    int kept = 0;
+    double sum = 0, sum2 = 0;
+    bool first_covered = false;
+    for (int s = 0; s < n; ++s) {
+      size_t i = first + size_t(s);
+      const SampleShade& o = shade[i];
+      if (o.state == SampleShade::Dropped) continue;
+      ++kept;
+      if (o.state == SampleShade::Background) continue;
+      Color ind = o.traced;
+      if (g.diffuse[i]) {
+        Color e = E[i];
+        if (weight[i] <= 0.f) {
+          e = fallback;
+          if (!covered) ++local_uncovered;
+        } else if (!first_covered) {
+          first_covered = true;
+          strongest_[pix] = strongest[i];
+          pixel_weight[pix] = weight[i];
+        }
+        ind += mul(g.kd[i], e) * kInvPi;
+      }
+      if (g.glossy[i])
+        ind +=
+            mul(o.ks, Color(std::max(G[i].x, 0.f), std::max(G[i].y, 0.f), std::max(G[i].z, 0.f)));
+      direct += o.direct;
+      indirect += ind;
+      albedo += o.albedo;
+      normal += o.normal;
+      depth += o.depth;
+      double l = luminance(o.direct + ind);
+      sum += l, sum2 += l * l;
+    }
+    float inv = kept ? 1.f / float(kept) : 0.f;
+    out.direct[pix] = direct * inv;
+    out.indirect[pix] = indirect * inv;
+    out.beauty[pix] = out.direct[pix] + out.indirect[pix];
+    out.albedo[pix] = albedo * inv;
+    out.normal[pix] = normalize_or(normal, V3f(0));
+    out.depth[pix] = depth * inv;
+    if (kept < 2) return 0.0;
+    double mean = sum / kept, var = std::max(0.0, (sum2 / kept - mean * mean) * kept / (kept - 1));
+    return std::sqrt(var / kept) / std::sqrt(std::max(mean, 1e-3));
+  };
 
   GBuffer sb;
   std::vector<SampleShade> shade;
@@ -65,62 +211,14 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     shade.assign(sb.size(), SampleShade());
     if (K) F.assign(sb.size() * size_t(K), 0.f);
 
-    // 1. Trace each camera sample to its hit: direct light, traced glossy light, its G-buffer
-    // point.
+    // 1. Trace each camera sample to its hit.
     auto t0 = std::chrono::steady_clock::now();
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
       uint64_t local = 0, local_dropped = 0;
       for (int x = 0; x < W; ++x)
-        for (int s = 0; s < spp; ++s) {
-          size_t i = sb.index(x, y, s);
-          Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s);
-          float jx = sampler.next(), jy = sampler.next();
-          Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
-          PathRadiance r = direct_.radiance(ctx, cam, 0, 0.f, sampler, local);
-          if (!r.hit.valid()) continue;
-          const SurfacePoint& sp = r.first;
-          SampleShade& o = shade[i];
-          const PhongHshTable* tab =
-              p_.radiance && sp.material->is_glossy() ? table(sp.exponent) : nullptr;
-          Color g(0);
-          if (sp.material->is_glossy() && !is_black(sp.ks) && !tab) {
-            // The glossy lobe's indirect light, by one lobe sample and path continuation.
-            sampler.set_dimension(1000);
-            V3f wo = -cam.d;
-            Frame lobe(reflect(wo, sp.ns));
-            float u1 = sampler.next(), u2 = sampler.next();
-            V3f wi = lobe.to_world(warp::phong_lobe(sp.exponent, u1, u2));
-            float cos_i = wi.dot(sp.ns);
-            if (cos_i > 0.f && wi.dot(sp.ng) > 0.f) {
-              PathRadiance c =
-                  full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 1, 0.f, sampler, local);
-              g = mul(sp.ks, c.reflected()) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
-            }
-          }
-          o.direct = r.emitted + r.one_bounce;
-          o.traced = g;
-          if (!finite(o.direct) || !finite(o.traced)) {
-            o.state =
-                SampleShade::Dropped;  // never let one NaN sample poison a pixel; counted, reported
-            ++local_dropped;
-            continue;
-          }
-          o.state = SampleShade::Hit;
-          o.ks = sp.ks;
-          o.albedo = sp.kd + sp.ks;
-          o.normal = sp.ns;
-          o.depth = r.hit.t;
-          sb.p[i] = sp.p;
-          sb.n[i] = sp.ns;
-          sb.ng[i] = sp.ng;
-          sb.kd[i] = sp.kd;
-          sb.diffuse[i] = !is_black(sp.kd);
-          sb.wo[i] = -cam.d;
-          sb.material[i] = int(sp.material - ctx.scene->materials.data());
-          sb.glossy[i] = tab != nullptr;
-          if (tab) tab->eval(Frame(sp.ns).to_local(sb.wo[i]), &F[i * size_t(K)]);
-        }
+        for (int s = 0; s < spp; ++s)
+          trace(sb, shade, F, sb.index(x, y, s), x, y, s, spp, local, local_dropped);
       rays += local;
       dropped += local_dropped;
     });
@@ -177,74 +275,55 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     }
     gather_seconds += since(t0);
 
-    // 3. Each pixel: the mean of its samples.
+    // 3. Each pixel: the mean of its samples; a noisy one shaded again with more.
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
-      uint64_t local_uncovered = 0;
+      uint64_t local_uncovered = 0, local = 0, local_dropped = 0, local_adaptive = 0;
       std::vector<std::pair<uint32_t, float>> scratch;
+      GBuffer ab;  // an adaptive pixel's samples
+      std::vector<SampleShade> ashade;
+      std::vector<float> aF, aw;
+      std::vector<Color> aE, aG;
+      std::vector<uint32_t> astrong;
       for (int x = 0; x < W; ++x) {
-        size_t pix = film.index(x, y), first = sb.index(x, y, 0);
-        // A diffuse sample that no record reaches (off the pixel centre, past
-        // the edge of the last record's sphere) takes the mean of its pixel's
-        // covered samples, else the irradiance at the pixel centre, which
-        // placement covered.
-        Color fallback(0);
-        int covered = 0, missing = 0;
-        for (int s = 0; s < spp; ++s)
-          if (sb.diffuse[first + size_t(s)]) {
-            if (weight[first + size_t(s)] > 0.f)
-              fallback += E[first + size_t(s)], ++covered;
-            else
-              ++missing;
+        size_t pix = film.index(x, y);
+        double err = resolve(sb, shade, E, weight, strongest, G, sb.index(x, y, 0), spp, pix, film,
+                             scratch, local_uncovered);
+        if (!(err > p_.adaptive_threshold) || p_.adaptive_factor <= 1) continue;
+        // The pixel again with spp * factor samples of its own stratified
+        // set, gathered by the octree (the same bits as the splat).
+        ++local_adaptive;
+        int n = spp * p_.adaptive_factor;
+        ab.resize(1, 1, n, 0);
+        ashade.assign(size_t(n), SampleShade());
+        if (K) aF.assign(size_t(n) * size_t(K), 0.f);
+        aE.assign(size_t(n), Color(0));
+        aG.assign(p_.radiance ? size_t(n) : 0, Color(0));
+        aw.assign(size_t(n), 0.f);
+        astrong.assign(size_t(n), 0);
+        for (int s = 0; s < n; ++s) {
+          trace(ab, ashade, aF, size_t(s), x, y, s, n, local, local_dropped);
+          size_t i = size_t(s);
+          if (ab.diffuse[i]) {
+            Interpolated in = interpolate(*store_, ab.p[i], ab.n[i], scratch);
+            aE[i] = in.value, aw[i] = in.weight, astrong[i] = in.strongest;
           }
-        if (covered)
-          fallback /= float(covered);
-        else if (missing && gb_.diffuse[pix]) {
-          Interpolated in = interpolate(*store_, gb_.p[pix], gb_.n[pix], scratch);
-          if (in.weight > 0.f) fallback = in.value, covered = 1;
+          if (ab.glossy[i])
+            aG[i] =
+                interpolate(
+                    *rstore_, ab.p[i], ab.n[i],
+                    [&](const RadianceRecord& r) {
+                      return glossy_contribution(r, ab.p[i], Frame(ab.n[i]), &aF[i * size_t(K)]);
+                    },
+                    scratch)
+                    .value;
         }
-        Color direct(0), indirect(0), albedo(0);
-        V3f normal(0);
-        float depth = 0;
-        int kept = 0;
-        bool first_covered = false;
-        for (int s = 0; s < spp; ++s) {
-          size_t i = first + size_t(s);
-          const SampleShade& o = shade[i];
-          if (o.state == SampleShade::Dropped) continue;
-          ++kept;
-          if (o.state == SampleShade::Background) continue;
-          Color ind = o.traced;
-          if (sb.diffuse[i]) {
-            Color e = E[i];
-            if (weight[i] <= 0.f) {
-              e = fallback;
-              if (!covered) ++local_uncovered;
-            } else if (!first_covered) {
-              first_covered = true;
-              strongest_[pix] = strongest[i];
-              pixel_weight[pix] = weight[i];
-            }
-            ind += mul(sb.kd[i], e) * kInvPi;
-          }
-          if (sb.glossy[i])
-            ind += mul(o.ks,
-                       Color(std::max(G[i].x, 0.f), std::max(G[i].y, 0.f), std::max(G[i].z, 0.f)));
-          direct += o.direct;
-          indirect += ind;
-          albedo += o.albedo;
-          normal += o.normal;
-          depth += o.depth;
-        }
-        float inv = kept ? 1.f / float(kept) : 0.f;
-        film.direct[pix] = direct * inv;
-        film.indirect[pix] = indirect * inv;
-        film.beauty[pix] = film.direct[pix] + film.indirect[pix];
-        film.albedo[pix] = albedo * inv;
-        film.normal[pix] = normalize_or(normal, V3f(0));
-        film.depth[pix] = depth * inv;
+        resolve(ab, ashade, aE, aw, astrong, aG, 0, n, pix, film, scratch, local_uncovered);
       }
       uncovered += local_uncovered;
+      rays += local;
+      dropped += local_dropped;
+      adaptive += local_adaptive;
     });
     progress(double(y0 + h) / double(H));
   }
@@ -283,6 +362,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("records_alive", double(store_->size()));
   stats.add("holes", placement_.holes);
   stats.add("uncovered_samples", double(uncovered));
+  stats.add("adaptive_pixels", double(adaptive));
   stats.add("record_rays", double(record_rays_));
   if (p_.radiance) {
     stats.add("radiance_records_created", rplacement_.created);

@@ -22,6 +22,17 @@ void add_ic_settings(SettingsRegistry& reg) {
   reg.add({"/ic/gather", T::String, "octree",
            "irradiance cache: how pixels gather records (same image either way)", -INFINITY, INFINITY,
            {"octree", "splat"}});
+  reg.add({"/ic/light_samples", T::Int, 1,
+           "cache integrators: direct-light samples at each camera sample's hit (its indirect light is "
+           "interpolated once); all of a pixel's light samples form one stratified set",
+           1, 1024});
+  reg.add({"/ic/adaptive_threshold", T::Number, 0.1,
+           "cache integrators: a pixel whose noise (standard error of its samples' mean luminance over the "
+           "square root of that mean) exceeds this is shaded again with /ic/adaptive_factor times /spp samples "
+           "(a visible lamp's edge, a hard shadow's); 0 or factor 1: every pixel takes /spp",
+           0, 1e6});
+  reg.add({"/ic/adaptive_factor", T::Int, 8,
+           "cache integrators: how many times /spp samples a noisy pixel takes (1 = no adaptive sampling)", 1, 256});
   reg.add({"/ic/hemisphere_m", T::Int, 64, "irradiance cache: hemisphere cells in elevation (M)", 2, 1024});
   reg.add({"/ic/hemisphere_n", T::Int, 64, "irradiance cache: hemisphere cells in azimuth (N)", 2, 1024});
   reg.add({"/ic/min_radius_px", T::Number, 1.5,
@@ -52,6 +63,9 @@ IcParams ic_params(const Settings& s, bool radiance) {
   p.rc_order = s.get_int("/rc/bands");
   p.a = float(s.get_number("/ic/a"));
   p.splat = s.get_string("/ic/gather") == "splat";
+  p.light_samples = s.get_int("/ic/light_samples");
+  p.adaptive_threshold = float(s.get_number("/ic/adaptive_threshold"));
+  p.adaptive_factor = s.get_int("/ic/adaptive_factor");
   p.gather.M = s.get_int("/ic/hemisphere_m");
   p.gather.N = s.get_int("/ic/hemisphere_n");
   p.gather.packets = s.get_bool("/ic/packets");

@@ -22,9 +22,11 @@ struct PathParams {
 
 // The stream of camera sample s of a pixel (every integrator's): dimensions
 // 1-2 jitter the pixel, then each bounce b takes pairs from 2 + 8 b on.
-inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int s) {
+// With `per_sample` > 1, stream s of the pixel's spp * per_sample (several
+// light samples per camera sample, one stratified set).
+inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int s, int per_sample = 1) {
   return Sampler::camera(p.sampler, p.seed, p.same_samples_every_frame ? 0u : uint32_t(frame), pixel, uint32_t(s),
-                         uint32_t(p.spp));
+                         uint32_t(p.spp * per_sample));
 }
 
 void add_path_settings(SettingsRegistry& reg);
