@@ -289,7 +289,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         size_t pix = film.index(x, y);
         double err = resolve(sb, shade, E, weight, strongest, G, sb.index(x, y, 0), spp, pix, film,
                              scratch, local_uncovered);
-        if (!(err > p_.adaptive_threshold) || p_.adaptive_factor <= 1) continue;
+        if (p_.adaptive_threshold <= 0 || !(err > p_.adaptive_threshold) || p_.adaptive_factor <= 1) continue;
         // The pixel again with spp * factor samples of its own stratified
         // set, gathered by the octree (the same bits as the splat).
         ++local_adaptive;

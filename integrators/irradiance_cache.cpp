@@ -29,7 +29,7 @@ void add_ic_settings(SettingsRegistry& reg) {
   reg.add({"/ic/adaptive_threshold", T::Number, 0.1,
            "cache integrators: a pixel whose noise (standard error of its samples' mean luminance over the "
            "square root of that mean) exceeds this is shaded again with /ic/adaptive_factor times /spp samples "
-           "(a visible lamp's edge, a hard shadow's); 0 or factor 1: every pixel takes /spp",
+           "(a visible lamp's edge, a hard shadow's); 0 turns it off",
            0, 1e6});
   reg.add({"/ic/adaptive_factor", T::Int, 8,
            "cache integrators: how many times /spp samples a noisy pixel takes (1 = no adaptive sampling)", 1, 256});

@@ -121,3 +121,46 @@ TEST(PixelShading, SilhouetteEdgesMatchThePathTracerPerSampleNotPerPixelCentre) 
     ASSERT_EQ(s.beauty[i], film.beauty[i]) << "pixel " << i;
   }
 }
+
+TEST(PixelShading, AdaptiveSamplingLowersTheErrorOfAVisibleLampsEdges) {
+  // A bright lamp seen against a dark floor: its edge pixels are the noisy
+  // ones, and adaptive sampling re-shades them (and few others) with more
+  // samples. Error against a 4096-spp path-traced reference.
+  std::string dir = temp_dir("lamp_edges");
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.3f))}});
+  b.node(
+      {{"mesh", b.mesh({-0.5f, 0.3f, -0.4f, -0.5f, 0.3f, 0.4f, 0.4f, 0.3f, 0.5f, 0.5f, 0.3f, -0.5f},
+                       {0, 1, 2, 0, 2, 3}, b.lambert(0, 20))}});
+  b.camera({0.03f, 2.f, 0.02f}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
+  b.write(dir);
+  std::string file = write_settings(
+      dir, {{"scene", "scene.gltf"}, {"resolution", {32, 32}}, {"path", {{"max_bounces", 1}}}});
+  std::vector<std::pair<std::string, Json>> sets = {
+      {"/integrator", "ic"}, {"/spp", 8}, {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
+  TestJob plain(file, sets);
+  plain.settings.set("/ic/adaptive_threshold", 0, "test");
+  sets.push_back({"/ic/adaptive_threshold", 0.1});
+  TestJob adaptive(file, sets);
+  TestJob ref(file, {{"/integrator", "path"}, {"/spp", 4096}});
+  FrameStats sp, sa;
+  Film p = plain.render(&sp), a = adaptive.render(&sa), r = ref.render();
+  auto rmse = [&](const Film& f) {
+    double s = 0;
+    for (size_t i = 0; i < f.pixel_count(); ++i)
+      s += std::pow(double(f.beauty[i].x) - r.beauty[i].x, 2);
+    return std::sqrt(s / double(f.pixel_count()));
+  };
+  double ep = rmse(p), ea = rmse(a), share = stat(sa, "adaptive_pixels") / double(a.pixel_count());
+  std::printf(
+      "beauty RMSE %.4f without, %.4f with adaptive sampling (%.1f %% of the pixels re-shaded)\n",
+      ep, ea, 100 * share);
+  EXPECT_EQ(stat(sp, "adaptive_pixels"), 0);
+  EXPECT_GT(share, 0.02);  // the lamp's outline, about 4 of 32 columns and rows...
+  EXPECT_LT(share, 0.3);   // ...not the whole image
+  EXPECT_LT(ea, 0.5 * ep);
+  // Deterministic: the same pixels on one thread.
+  Film a1 = adaptive.render(nullptr, 1);
+  for (size_t i = 0; i < a.pixel_count(); ++i)
+    ASSERT_EQ(a1.beauty[i], a.beauty[i]) << "pixel " << i;
+}
