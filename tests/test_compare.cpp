@@ -117,7 +117,8 @@ TEST(Compare, RefusesBadInputWithoutWriting) {
       {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "nan.0001.exr"},  // names the file
       {dir + "/nan.0001.exr " + dir + "/b.0001.exr", "is not finite"},
       {dir + "/y.0001.exr " + dir + "/b.0001.exr",
-       "has no R, G, B channels"},  // another channel set
+       "has no R, G, B channels"},                                     // another channel set
+      {dir + "/a.####.exr " + dir + "/b.####.exr", "needs --frames"},  // not frame 0 alone
   };
   for (const Case& c : cases) {
     std::string out = dir + "/out";

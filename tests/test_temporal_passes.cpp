@@ -44,6 +44,16 @@ std::string flags(const std::string& out) {
 
 }  // namespace
 
+TEST(TemporalPasses, RecordsCommandMakesTheRadianceRecordsTheRenderAsksFor) {
+  // `trc records` on a job with /trc/radiance: its file must serve `trc render --cache` of that
+  // job.
+  std::string d = temp_dir("trc_records_radiance");
+  std::string job = kGlossy + " --frames 40-42" + flags(d) + " --set /trc/radiance=true";
+  ASSERT_EQ(run_trc("records " + job), 0);
+  ASSERT_EQ(run_trc("render " + job + " --cache " + d + "/records.trccache"), 0);
+  EXPECT_TRUE(fs::exists(d + "/f.0042.exr"));
+}
+
 TEST(TemporalPasses, ShadingFromTheCacheFileMatchesTheOneProcessRun) {
   std::string a = temp_dir("trc_one") + "/not/yet",
               b = temp_dir("trc_file");  // folders made as needed

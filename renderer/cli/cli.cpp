@@ -87,7 +87,9 @@ int cmd_records(const std::vector<std::string>& a) {
   Job job = Job::from(settings);
   Scene scene = load_gltf(job.scene);
   TemporalParams tp = trc_params(settings, job);
-  TemporalCacheIntegrator trc(ic_params(settings), tp);
+  // The radiance records too when the job asks for them, as `trc render`
+  // would make them: else its file would not serve that render.
+  TemporalCacheIntegrator trc(ic_params(settings, settings.get_bool("/trc/radiance")), tp);
   Session session(scene, job, settings);
   ThreadLimit limit(job.threads);
   log::info("record pass over frames " + std::to_string(job.frame_start) + "-" +
@@ -101,9 +103,11 @@ int cmd_records(const std::vector<std::string>& a) {
 int cmd_compare(const std::vector<std::string>& a) {
   CompareJob job;
   std::vector<std::string> pos;
+  bool frames = false;
   for (size_t i = 1; i < a.size(); ++i) {
     if (a[i] == "--frames" && i + 1 < a.size()) {
       std::tie(job.first, job.last) = parse_frame_range("--frames", a[++i]);
+      frames = true;
     } else if (a[i] == "--out" && i + 1 < a.size()) {
       job.out = a[++i];
     } else if (!a[i].empty() && a[i][0] == '-') {
@@ -117,6 +121,11 @@ int cmd_compare(const std::vector<std::string>& a) {
                      "usage: trc compare RESULT REFERENCE [--frames A-B] [--out DIR]");
   job.result = pos[0];
   job.reference = pos[1];
+  // A sequence without a range would silently compare frame 0 alone.
+  if (!frames &&
+      (job.result.find('#') != std::string::npos || job.reference.find('#') != std::string::npos))
+    throw InputError("command line", "--frames",
+                     "comparing sequences needs --frames A-B (the frames that must all exist)");
   nlohmann::json s = compare_sequences(job);
   std::printf("%s", s["overall"].dump(2).c_str());
   std::printf("\n");
