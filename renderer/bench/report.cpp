@@ -217,7 +217,7 @@ void write_report(const json& s, const std::string& out) {
           f.push_back({pt["seconds_per_frame"], pt[m]});
       std::sort(f.begin(), f.end());
       front.points = f;
-      ser.push_back(front);
+      ser.insert(ser.begin(), front);  // drawn first: under the runs' points
       h << svg_plot(name + "_speed_" + m, name + ": time against " + m + " (log-log)",
                     "seconds per frame", m, ser, 560, 320, true);
     }
