@@ -47,6 +47,7 @@ struct RadianceVersion {
 };
 
 constexpr uint32_t kCacheFileVersion = 2;
+constexpr int64_t kMaxCacheFrame = 10000000;  // as /frames/start and /frames/end
 
 void write_cache_file(const std::string& path, const nlohmann::json& header,
                       const std::vector<RecordVersion>& versions,
@@ -58,7 +59,10 @@ struct CacheFileData {
   std::vector<RadianceVersion> radiance;
 };
 // Throws InputError naming the file: unreadable, not a cache file, another
-// version, truncated or corrupt (checksum).
+// version, truncated or corrupt (checksum), or any field the checksum cannot
+// vouch for (a file made by someone else): the header's keys and types, counts
+// against the header and the bytes left, lives inside the header's frames,
+// slots below the count and never alive twice at once, finite values.
 CacheFileData read_cache_file(const std::string& path);
 
 // FNV-1a of bytes (names and keys).

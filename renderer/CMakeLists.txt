@@ -8,6 +8,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/generated/renderer/film/trc_ocio_config.h
   "// Generated from renderer/film/trc.ocio by CMake.\n#pragma once\nstatic const char kTrcOcioConfig[] = R\"trcocio(${TRC_OCIO_TEXT})trcocio\";\n")
 
 add_library(trc_renderer STATIC
+  core/files.cpp
   core/log.cpp
   core/parallel.cpp
   core/progress.cpp
@@ -15,6 +16,7 @@ add_library(trc_renderer STATIC
   scene/scene.cpp
   scene/gltf_accessor.cpp
   scene/gltf_loader.cpp
+  scene/gltf_precheck.cpp
   scene/json_syntax.cpp
   accel/accel.cpp
   film/film.cpp

@@ -14,6 +14,7 @@
 #include "cache/cache_file.h"
 #include "renderer/cli/args.h"
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 #include "renderer/core/html.h"
 #include "renderer/core/log.h"
 #include "renderer/farm/farm_job.h"
@@ -21,6 +22,7 @@
 #include "renderer/film/image_io.h"
 #include "renderer/film/video.h"
 #include "renderer/render/job.h"
+#include "renderer/scene/json_syntax.h"
 
 namespace trc {
 namespace fs = std::filesystem;
@@ -51,22 +53,53 @@ const char* kFarmUsage = R"(usage:
 )";
 
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
+  try {
+    return read_input_file(path, kMaxJsonFileBytes, "farm file");
+  } catch (const InputError&) {
+    return "";
+  }
 }
 
 std::string farm_file(const std::string& dir) {
   return dir + "/farm.json";
 }
 
+// farm.json, every field the commands read checked: an object with a job
+// and a list of submissions, each stage an object with an optional Slurm job
+// id (a string) and, for record and shade, the task ids it submitted.
 json load_farm(const std::string& dir) {
   std::string file = farm_file(dir);
   if (!fs::exists(file)) throw InputError(file, "", "no farm job here (trc farm submit writes it)");
-  try {
-    return json::parse(slurp(file));
-  } catch (const json::exception& e) {
-    throw InputError(file, "", std::string("not valid JSON: ") + e.what());
+  std::string text = read_input_file(file, kMaxJsonFileBytes, "farm file");
+  check_json_syntax(text, file);
+  json state = json::parse(text);
+  auto bad = [&](const std::string& where, const std::string& what) {
+    throw InputError(file, where, what);
+  };
+  if (!state.is_object() || !state.contains("job")) bad("/job", "missing");
+  if (!state.contains("submissions") || !state["submissions"].is_array())
+    bad("/submissions", "expected an array");
+  for (size_t i = 0; i < state["submissions"].size(); ++i) {
+    const json& sub = state["submissions"][i];
+    std::string w = "/submissions/" + std::to_string(i);
+    if (!sub.is_object()) bad(w, "expected an object");
+    if (sub.contains("time") && !sub["time"].is_string()) bad(w + "/time", "expected a string");
+    for (const char* stage : {"record", "shade", "final"}) {
+      if (!sub.contains(stage)) continue;
+      const json& st = sub[stage];
+      std::string sw = w + "/" + stage;
+      if (!st.is_object()) bad(sw, "expected an object");
+      if (st.contains("job") && !st["job"].is_string())
+        bad(sw + "/job", "expected a Slurm job id (a string)");
+      if (std::string(stage) == "final") continue;
+      if (!st.contains("tasks") || !st["tasks"].is_array())
+        bad(sw + "/tasks", "expected an array of task ids");
+      for (const json& t : st["tasks"])
+        if (!t.is_number_integer() || t.get<int64_t>() < 0 || t.get<int64_t>() > kMaxFarmFrame)
+          bad(sw + "/tasks", "expected task ids (integers >= 0)");
+    }
   }
+  return state;
 }
 
 std::string now_text() {
@@ -353,8 +386,9 @@ std::vector<TaskView> task_views(const FarmJob& job, const json& sub) {
   auto submitted = [&](const std::string& stage, int task) {
     if (!sub.contains(stage)) return false;
     if (task < 0) return true;
-    for (int t : sub[stage]["tasks"])
-      if (t == task) return true;
+    if (!sub[stage].contains("tasks")) return false;
+    for (const json& t : sub[stage]["tasks"])
+      if (t.get<int>() == task) return true;
     return false;
   };
   auto view = [&](const std::string& stage, int task, const std::string& marker, bool finished) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <sstream>
 
 #include "renderer/core/error.h"
@@ -38,14 +39,23 @@ void validate(const FarmJob& job) {
   auto bad = [](const std::string& flag, const std::string& what) {
     throw InputError("command line", flag, what);
   };
+  // The same frame bound as /frames/start and /frames/end, so that no segment
+  // or chunk arithmetic can overflow an int.
+  constexpr int kMax = kMaxFarmFrame;
+  if (job.first < 0 || job.last > kMax)
+    bad("--frames", "frames must be in [0, " + std::to_string(kMax) + "]");
   if (job.last < job.first) bad("--frames", "the range is empty");
-  if (job.chunk < 1) bad("--chunk", "must be at least 1 frame");
-  if (job.segment < 0) bad("--segment", "must be 0 (one record job) or a number of frames");
-  if (job.overlap < 0) bad("--overlap", "must be 0 or more frames");
+  if (job.chunk < 1 || job.chunk > kMax)
+    bad("--chunk", "must be 1 to " + std::to_string(kMax) + " frames");
+  if (job.segment < 0 || job.segment > kMax)
+    bad("--segment",
+        "must be 0 (one record job) or a number of frames up to " + std::to_string(kMax));
+  if (job.overlap < 0 || job.overlap > kMax)
+    bad("--overlap", "must be 0 to " + std::to_string(kMax) + " frames");
   if (job.segment > 0 && !job.record)
     bad("--segment", "only the trc integrator with interpolated gradients has a record pass");
-  if (job.cpus < 1) bad("--cpus", "must be at least 1");
-  if (job.record_cpus < 1) bad("--record-cpus", "must be at least 1");
+  if (job.cpus < 1 || job.cpus > 4096) bad("--cpus", "must be 1 to 4096");
+  if (job.record_cpus < 1 || job.record_cpus > 4096) bad("--record-cpus", "must be 1 to 4096");
 }
 
 nlohmann::json to_json(const FarmJob& j) {
@@ -71,6 +81,21 @@ nlohmann::json to_json(const FarmJob& j) {
 
 FarmJob farm_job_from_json(const nlohmann::json& j, const std::string& file) {
   FarmJob f;
+  if (!j.is_object()) throw InputError(file, "/job", "expected an object");
+  // Integers must be integers that fit an int (a 2^64 - 1 chunk would wrap to -1).
+  for (const char* key : {"chunk", "segment", "overlap", "cpus", "record_cpus"}) {
+    const auto* v = j.contains(key) ? &j[key] : nullptr;
+    if (!v || !v->is_number_integer() || v->get<int64_t>() < INT32_MIN ||
+        v->get<int64_t>() > INT32_MAX ||
+        (v->is_number_unsigned() && v->get<uint64_t>() > uint64_t(INT32_MAX)))
+      throw InputError(file, std::string("/job/") + key, "expected an integer");
+  }
+  const auto fr = j.contains("frames") ? j["frames"] : nlohmann::json();
+  if (!fr.is_array() || fr.size() != 2 || !fr[0].is_number_integer() ||
+      !fr[1].is_number_integer() || fr[0].get<int64_t>() < 0 ||
+      fr[1].get<int64_t>() > kMaxFarmFrame)
+    throw InputError(file, "/job/frames",
+                     "expected [first, last] in [0, " + std::to_string(kMaxFarmFrame) + "]");
   try {
     f.scene = j.at("scene");
     f.workdir = j.at("workdir");
@@ -93,6 +118,12 @@ FarmJob farm_job_from_json(const nlohmann::json& j, const std::string& file) {
     f.render_args = j.at("render_args").get<std::vector<std::string>>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file, "/job", std::string("not a trc farm job: ") + e.what());
+  }
+  try {
+    validate(f);
+  } catch (const InputError& e) {
+    throw InputError(file, "/job",
+                     std::string("not a job trc farm would have written: ") + e.what());
   }
   return f;
 }

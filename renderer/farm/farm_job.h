@@ -53,11 +53,14 @@ struct Chunk {
 std::vector<Segment> segments(const FarmJob& job);
 std::vector<Chunk> chunks(const FarmJob& job);
 
-// Throws InputError (file "command line") on a job that cannot run.
+constexpr int kMaxFarmFrame = 10000000;  // as /frames/end
+
+// Throws InputError (file "command line") on a job that cannot run: an empty
+// or out-of-bounds frame range, chunk, segment, overlap or CPU count.
 void validate(const FarmJob& job);
 
 nlohmann::json to_json(const FarmJob& job);
-// `file` names the JSON in errors.
+// `file` names the JSON in errors; every field is checked (types, ranges, validate()).
 FarmJob farm_job_from_json(const nlohmann::json& j, const std::string& file);
 
 std::string record_script(const FarmJob& job);

@@ -1,5 +1,6 @@
 #include "renderer/film/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
@@ -13,12 +14,6 @@ namespace trc {
 
 namespace fs = std::filesystem;
 
-std::string temporary_name(const std::string& path) {
-  fs::path p(path);
-  return (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid())))
-      .string();
-}
-
 std::string pattern_path(const std::string& pattern, int frame) {
   size_t a = pattern.find('#');
   if (a == std::string::npos) return pattern;
@@ -29,57 +24,34 @@ std::string pattern_path(const std::string& pattern, int frame) {
   return pattern.substr(0, a) + num + pattern.substr(b);
 }
 
-void publish_file(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw RenderError("cannot rename " + tmp + " to " + path);
-  }
-}
-
 namespace {
 
-void ensure_folder(const std::string& path) {
-  fs::path dir = fs::path(path).parent_path();
-  std::error_code ec;
-  if (!dir.empty()) fs::create_directories(dir, ec);
-  if (ec) throw RenderError("cannot create folder " + dir.string() + ": " + ec.message());
-}
-
+// Encodes in memory, then writes the bytes through write_file_atomically, whose
+// every write is checked: OIIO's writers do not all report a full disk.
 void write_with(const char* format, const std::string& path, const OIIO::ImageSpec& spec,
                 const float* data) {
-  ensure_folder(path);
-  std::string tmp = temporary_name(path);
   auto out = OIIO::ImageOutput::create(format);
   if (!out) throw RenderError(std::string("OIIO has no ") + format + " writer");
-  bool ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::FLOAT, data);
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput proxy(bytes);
+  if (!out->supports("ioproxy") || !out->set_ioproxy(&proxy))
+    throw RenderError(std::string("OIIO's ") + format + " writer cannot write to memory");
+  bool ok = out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, data);
   ok = out->close() && ok;
-  if (!ok) {
-    std::string err = out->geterror();
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw RenderError("cannot write " + path + ": " + err);
-  }
-  publish_file(tmp, path);
+  if (!ok || bytes.empty()) throw RenderError("cannot encode " + path + ": " + out->geterror());
+  write_file_atomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace
 
 void write_text_file(const std::string& path, const std::string& text) {
-  ensure_folder(path);
-  std::string tmp = temporary_name(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw RenderError("cannot write " + tmp);
-  }
-  publish_file(tmp, path);
+  write_file_atomically(path, text);
 }
 
 void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
   std::string bad = film.find_non_finite();
-  if (!bad.empty()) throw RenderError(path + ": non-finite pixel value in " + bad + "; not written");
+  if (!bad.empty())
+    throw RenderError(path + ": non-finite pixel value in " + bad + "; not written");
   std::vector<std::string> names = {"R", "G", "B"};
   std::vector<const std::vector<Color>*> colors = {&film.direct, &film.indirect, &film.albedo};
   const char* layer_names[] = {"direct", "indirect", "albedo"};
@@ -107,7 +79,8 @@ void write_exr(const std::string& path, const Film& film, const ImageMetadata& m
     for (const auto& e : film.extra) put(e.second[i]);
     d[k++] = film.depth[i];
   }
-  OIIO::ImageSpec spec(film.width, film.height, int(nc), half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  OIIO::ImageSpec spec(film.width, film.height, int(nc),
+                       half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
   spec.channelformats.assign(nc, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelformats.back() = OIIO::TypeDesc::FLOAT;  // depth keeps full precision

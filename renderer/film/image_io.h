@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/core/files.h"
 #include "renderer/core/math.h"
 #include "renderer/film/film.h"
 
@@ -47,8 +48,5 @@ std::string pattern_path(const std::string& pattern, int frame);
 // its folder created when needed; RenderError when it cannot be written.
 void write_text_file(const std::string& path, const std::string& text);
 
-// Renames `tmp` to `path` (same folder), creating the folder first when needed.
-void publish_file(const std::string& tmp, const std::string& path);
-std::string temporary_name(const std::string& path);
 
 }  // namespace trc

@@ -29,6 +29,7 @@ const CameraDesc& select_camera(const Scene& scene, const Job& job) {
 
 Session::Session(const Scene& scene, const Job& job, const Settings& settings)
     : scene_(scene), job_(job), settings_(settings), camera_(&select_camera(scene, job)) {
+  scene.check_bounds(scene.at(0.f), "at rest");  // static geometry is built from this state
   accel_ = std::make_unique<Accel>(scene);
 }
 
@@ -42,6 +43,7 @@ FrameContext Session::frame(int frame) {
   ctx.accel = accel_.get();
   ctx.job = &job_;
   ctx.state = scene_.at(ctx.time);
+  scene_.check_bounds(ctx.state, "at frame " + std::to_string(frame));
   accel_->update(ctx.state);
   ctx.camera = Camera(*camera_, ctx.state.world[size_t(camera_->node)], job_.width, job_.height);
   ctx.lights = FrameLights(scene_, ctx.state, *accel_);

@@ -1,15 +1,18 @@
 #include "renderer/render/settings.h"
 
 #include <cmath>
-#include <fstream>
+#include <cstdint>
 #include <sstream>
 
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 #include "renderer/scene/json_syntax.h"
 
 namespace trc {
 
-void SettingsRegistry::add(SettingSpec spec) { specs_.push_back(std::move(spec)); }
+void SettingsRegistry::add(SettingSpec spec) {
+  specs_.push_back(std::move(spec));
+}
 
 const SettingSpec* SettingsRegistry::find(const std::string& pointer) const {
   for (const SettingSpec& s : specs_)
@@ -21,24 +24,41 @@ namespace {
 
 const char* type_name(SettingType t) {
   switch (t) {
-    case SettingType::Bool: return "bool";
-    case SettingType::Int: return "int";
-    case SettingType::Number: return "number";
-    case SettingType::String: return "string";
-    case SettingType::IntPair: return "[int, int]";
-    case SettingType::IntOrString: return "int or string";
+    case SettingType::Bool:
+      return "bool";
+    case SettingType::Int:
+      return "int";
+    case SettingType::Number:
+      return "number";
+    case SettingType::String:
+      return "string";
+    case SettingType::IntPair:
+      return "[int, int]";
+    case SettingType::IntOrString:
+      return "int or string";
   }
   return "";
 }
 
-bool in_range(const SettingSpec& s, double v) { return v >= s.min && v <= s.max; }
+// Integers are read as int: a larger one would wrap (4294967296 would mean 0).
+bool fits_int(const Json& v) {
+  if (v.is_number_unsigned()) return v.get<uint64_t>() <= uint64_t(INT32_MAX);
+  return v.get<int64_t>() >= INT32_MIN && v.get<int64_t>() <= INT32_MAX;
+}
+
+bool in_range(const SettingSpec& s, double v) {
+  return v >= s.min && v <= s.max;
+}
 
 std::string range_text(const SettingSpec& s) {
   std::ostringstream o;
   o.precision(12);
-  if (std::isfinite(s.min) && std::isfinite(s.max)) o << "in [" << s.min << ", " << s.max << "]";
-  else if (std::isfinite(s.min)) o << ">= " << s.min;
-  else if (std::isfinite(s.max)) o << "<= " << s.max;
+  if (std::isfinite(s.min) && std::isfinite(s.max))
+    o << "in [" << s.min << ", " << s.max << "]";
+  else if (std::isfinite(s.min))
+    o << ">= " << s.min;
+  else if (std::isfinite(s.max))
+    o << "<= " << s.max;
   return o.str();
 }
 
@@ -49,7 +69,7 @@ std::string validate(const SettingSpec& s, const Json& v) {
       if (!v.is_boolean()) return "expected true or false";
       return "";
     case SettingType::Int:
-      if (!v.is_number_integer()) return "expected an integer";
+      if (!v.is_number_integer() || !fits_int(v)) return "expected an integer";
       if (!in_range(s, v.get<double>())) return "must be " + range_text(s);
       return "";
     case SettingType::Number:
@@ -67,13 +87,14 @@ std::string validate(const SettingSpec& s, const Json& v) {
       }
       return "";
     case SettingType::IntPair:
-      if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() ||
+          !v[1].is_number_integer() || !fits_int(v[0]) || !fits_int(v[1]))
         return "expected [int, int]";
       if (!in_range(s, v[0].get<double>()) || !in_range(s, v[1].get<double>()))
         return "each must be " + range_text(s);
       return "";
     case SettingType::IntOrString:
-      if (v.is_number_integer() && v.get<int>() >= 0) return "";
+      if (v.is_number_integer() && fits_int(v) && v.get<int64_t>() >= 0) return "";
       if (v.is_string()) return "";
       return "expected an index >= 0 or a name";
   }
@@ -82,12 +103,14 @@ std::string validate(const SettingSpec& s, const Json& v) {
 
 // Leaves of a JSON object as (pointer, value); a key that names a setting is a
 // leaf even when its value is an array or object.
-void flatten(const Json& j, const std::string& prefix, std::vector<std::pair<std::string, Json>>& out,
-             const SettingsRegistry& reg) {
+void flatten(const Json& j, const std::string& prefix,
+             std::vector<std::pair<std::string, Json>>& out, const SettingsRegistry& reg) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     std::string p = prefix + "/" + it.key();
-    if (it->is_object() && !reg.find(p)) flatten(*it, p, out, reg);
-    else out.emplace_back(p, *it);
+    if (it->is_object() && !reg.find(p))
+      flatten(*it, p, out, reg);
+    else
+      out.emplace_back(p, *it);
   }
 }
 
@@ -122,8 +145,10 @@ std::string SettingsRegistry::help_text() const {
   std::ostringstream o;
   for (const SettingSpec& s : specs_) {
     o << "  " << s.pointer << "  (" << type_name(s.type);
-    if (!s.default_value.is_null()) o << ", default " << s.default_value.dump();
-    else o << ", required";
+    if (!s.default_value.is_null())
+      o << ", default " << s.default_value.dump();
+    else
+      o << ", required";
     std::string r = range_text(s);
     if (!r.empty()) o << ", " << r;
     if (!s.choices.empty()) {
@@ -140,12 +165,8 @@ Settings::Settings(const SettingsRegistry& reg, const std::string& file) : reg_(
 }
 
 Settings Settings::load(const SettingsRegistry& reg, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open settings file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  check_json_syntax(text, path);
+  std::string text = read_input_file(path, kMaxJsonFileBytes, "settings file");
+  check_json_syntax(text, path);  // also bounds the nesting that flatten() recurses through
   Json j = Json::parse(text);
   if (!j.is_object()) throw InputError(path, "", "the top level must be a JSON object");
   Settings s(reg, path);
@@ -159,9 +180,12 @@ void Settings::set(const std::string& pointer, const Json& value, const std::str
   const SettingSpec* spec = reg_->find(pointer);
   // Settings that moved: name the new place rather than a near miss.
   static const std::map<std::string, std::string> moved = {
-      {"/path/spp", "/spp"}, {"/ic/spp", "/spp"}, {"/path/same_samples_every_frame", "/sampler/same_every_frame"}};
+      {"/path/spp", "/spp"},
+      {"/ic/spp", "/spp"},
+      {"/path/same_samples_every_frame", "/sampler/same_every_frame"}};
   if (!spec && moved.count(pointer))
-    throw InputError(origin, pointer, "setting moved to " + moved.at(pointer) + " (one count for every integrator)");
+    throw InputError(origin, pointer,
+                     "setting moved to " + moved.at(pointer) + " (one count for every integrator)");
   if (!spec) {
     std::string hint = nearest(pointer, *reg_);
     throw InputError(origin, pointer,

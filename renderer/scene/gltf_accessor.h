@@ -23,6 +23,8 @@ class AccessorReader {
   // A SCALAR accessor of unsigned integers (mesh indices).
   std::vector<uint32_t> indices(int index, const std::string& where) const;
   size_t count(int index, const std::string& where) const;
+  // Its componentType (TINYGLTF_COMPONENT_TYPE_*).
+  int component_type(int index, const std::string& where) const;
 
  private:
   const tinygltf::Model& model_;

@@ -3,17 +3,15 @@
 #include <tiny_gltf.h>
 
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 #include "renderer/core/log.h"
 #include "renderer/scene/gltf_accessor.h"
-#include "renderer/scene/json_syntax.h"
+#include "renderer/scene/gltf_precheck.h"
 
 namespace trc {
 namespace {
@@ -21,8 +19,12 @@ namespace {
 namespace fs = std::filesystem;
 using tinygltf::Value;
 
-std::string str(size_t i) { return std::to_string(i); }
-std::string str(int i) { return std::to_string(i); }
+std::string str(size_t i) {
+  return std::to_string(i);
+}
+std::string str(int i) {
+  return std::to_string(i);
+}
 
 void unsupported(const std::string& file, const std::string& feature) {
   log::warn_once("gltf:" + feature, file + ": " + feature + " not supported; ignored");
@@ -34,46 +36,36 @@ bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string
   return true;
 }
 
-bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
-
-std::string uri_decode(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size()) {
-      out += char(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
+bool is_data_uri(const std::string& uri) {
+  return uri.rfind("data:", 0) == 0;
 }
 
-// Before tinygltf sees a .gltf: a JSON syntax error with its line and column,
-// and a missing .bin or image named by its pointer (tinygltf reports neither).
-void precheck_json(const std::string& path, const fs::path& dir) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  check_json_syntax(text, path);
-  nlohmann::json j = nlohmann::json::parse(text);
-  if (!j.is_object()) throw InputError(path, "", "not a glTF document (top level is not an object)");
-  for (const char* section : {"buffers", "images"}) {
-    if (!j.contains(section) || !j[section].is_array()) continue;
-    for (size_t i = 0; i < j[section].size(); ++i) {
-      const auto& e = j[section][i];
-      if (!e.is_object() || !e.contains("uri") || !e["uri"].is_string()) continue;
-      std::string uri = e["uri"];
-      if (is_data_uri(uri)) continue;
-      fs::path p = dir / uri_decode(uri);
-      if (!fs::is_regular_file(p))
-        throw InputError(path, "/" + std::string(section) + "/" + str(i) + "/uri",
-                         "cannot read '" + p.string() + "'");
-    }
+// tinygltf reads buffers through these: only regular files, at most
+// kMaxBinaryFileBytes (a uri "." would otherwise be read as a folder of 2^63 bytes).
+bool file_exists(const std::string& path, void*) {
+  return fs::is_regular_file(path);
+}
+std::string expand_path(const std::string& path, void*) {
+  return path;
+}
+bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                     void*) {
+  try {
+    std::string b = read_input_file(path, kMaxBinaryFileBytes, "glTF buffer");
+    out->assign(b.begin(), b.end());
+    return true;
+  } catch (const InputError& e) {
+    if (err) *err += e.what();
+    return false;
   }
 }
+bool write_whole_file(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
+  return false;
+}
+
+// Emitted radiance (and punctual W/sr) bound: a sun-lit scene's lamps are many
+// orders below it, and power sums over huge emitters stay finite in float.
+constexpr float kMaxEmission = 1e12f;
 
 bool all_finite(const std::vector<double>& v) {
   for (double d : v)
@@ -92,14 +84,19 @@ class Loader {
   Scene load() {
     tinygltf::TinyGLTF gltf;
     gltf.SetImageLoader(keep_image_undecoded, nullptr);
+    gltf.SetFsCallbacks({file_exists, expand_path, read_whole_file, write_whole_file, nullptr});
     std::string err, warn;
-    std::string ext = fs::path(path_).extension().string();
+    std::string bytes =
+        read_input_file(path_, uint64_t(1) << 31, "glTF file");  // tinygltf takes 32-bit sizes
+    GltfText text = precheck_gltf(bytes, path_, dir_.string());
     bool ok;
-    if (ext == ".glb") {
-      ok = gltf.LoadBinaryFromFile(&m_, &err, &warn, path_);
+    std::string base = dir_.empty() ? "." : dir_.string();
+    if (text.binary) {
+      ok = gltf.LoadBinaryFromMemory(&m_, &err, &warn,
+                                     reinterpret_cast<const unsigned char*>(bytes.data()),
+                                     unsigned(bytes.size()), base);
     } else {
-      precheck_json(path_, dir_);
-      ok = gltf.LoadASCIIFromFile(&m_, &err, &warn, path_);
+      ok = gltf.LoadASCIIFromString(&m_, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
     }
     if (!warn.empty()) log::warn(path_ + ": " + warn);
     if (!ok) throw InputError(path_, "", err.empty() ? "cannot load glTF" : trim(err));
@@ -146,8 +143,8 @@ class Loader {
   // Texture index -> TextureSet id, or -1 (embedded images are not supported).
   int texture(int index, const std::string& where) {
     if (index < 0 || size_t(index) >= m_.textures.size())
-      fail(where, "texture " + str(index) + " out of range (" + str(m_.textures.size()) +
-                      " textures)");
+      fail(where,
+           "texture " + str(index) + " out of range (" + str(m_.textures.size()) + " textures)");
     auto it = texture_ids_.find(index);
     if (it != texture_ids_.end()) return it->second;
     const tinygltf::Texture& t = m_.textures[size_t(index)];
@@ -168,7 +165,8 @@ class Loader {
         wt = wrap(m_.samplers[size_t(t.sampler)].wrapT);
         nearest = m_.samplers[size_t(t.sampler)].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
       }
-      std::string file = (dir_ / uri_decode(img.uri)).string();
+      std::string file =
+          (dir_ / decode_uri(img.uri, path_, "/images/" + str(t.source) + "/uri")).string();
       id = scene_.textures.add(file, ws, wt, nearest, path_, "/images/" + str(t.source) + "/uri");
     }
     texture_ids_[index] = id;
@@ -215,7 +213,8 @@ class Loader {
         mat.exponent = 0;
       }
       if (pbr.baseColorTexture.index >= 0) {
-        if (pbr.baseColorTexture.texCoord != 0) unsupported(path_, "texture coordinate sets other than 0");
+        if (pbr.baseColorTexture.texCoord != 0)
+          unsupported(path_, "texture coordinate sets other than 0");
         mat.base_color_texture =
             texture(pbr.baseColorTexture.index, w + "/pbrMetallicRoughness/baseColorTexture/index");
       }
@@ -237,6 +236,12 @@ class Loader {
         strength = float(s);
       }
       mat.emission = rgb(g.emissiveFactor, Color(0)) * strength;
+      if (!(max_component(mat.emission) <= kMaxEmission))
+        fail(w + (es != g.extensions.end()
+                      ? "/extensions/KHR_materials_emissive_strength/emissiveStrength"
+                      : "/emissiveFactor"),
+             "emission " + std::to_string(max_component(mat.emission)) +
+                 " is beyond 1e12 (sums of it overflow)");
       mat.double_sided = g.doubleSided;
       if (g.extras.Has("trc")) {
         const Value& t = g.extras.Get("trc");
@@ -256,7 +261,8 @@ class Loader {
         }
       }
       if (max_component(mat.kd + mat.ks) > 1.f)
-        log::warn(path_ + ": " + w + ": kd + ks exceeds 1: the material reflects more than it receives");
+        log::warn(path_ + ": " + w +
+                  ": kd + ks exceeds 1: the material reflects more than it receives");
       scene_.materials.push_back(mat);
     }
     default_material_ = int(scene_.materials.size());
@@ -284,20 +290,27 @@ class Loader {
         if (pos == p.attributes.end()) fail(w + "/attributes", "primitive has no POSITION");
         Mesh mesh;
         mesh.name = gm.name.empty() ? "mesh" + str(mi) : gm.name;
+        if (acc.component_type(pos->second, w + "/attributes/POSITION") !=
+            TINYGLTF_COMPONENT_TYPE_FLOAT)
+          fail("/accessors/" + str(pos->second) + "/componentType",
+               "POSITION must be float (5126)");
         std::vector<float> v = acc.floats(pos->second, 3, w + "/attributes/POSITION");
         size_t nv = v.size() / 3;
-        for (size_t i = 0; i < nv; ++i) mesh.positions.emplace_back(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+        for (size_t i = 0; i < nv; ++i)
+          mesh.positions.emplace_back(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
         auto nrm = p.attributes.find("NORMAL");
         if (nrm != p.attributes.end()) {
           std::vector<float> n = acc.floats(nrm->second, 3, w + "/attributes/NORMAL");
           if (n.size() != v.size()) fail(w + "/attributes/NORMAL", "count differs from POSITION's");
           for (size_t i = 0; i < nv; ++i)
-            mesh.normals.push_back(normalize_or(V3f(n[3 * i], n[3 * i + 1], n[3 * i + 2]), V3f(0, 0, 1)));
+            mesh.normals.push_back(
+                normalize_or(V3f(n[3 * i], n[3 * i + 1], n[3 * i + 2]), V3f(0, 0, 1)));
         }
         auto uv = p.attributes.find("TEXCOORD_0");
         if (uv != p.attributes.end()) {
           std::vector<float> t = acc.floats(uv->second, 2, w + "/attributes/TEXCOORD_0");
-          if (t.size() / 2 != nv) fail(w + "/attributes/TEXCOORD_0", "count differs from POSITION's");
+          if (t.size() / 2 != nv)
+            fail(w + "/attributes/TEXCOORD_0", "count differs from POSITION's");
           for (size_t i = 0; i < nv; ++i) mesh.uvs.emplace_back(t[2 * i], t[2 * i + 1]);
         }
         std::vector<uint32_t> idx;
@@ -314,12 +327,15 @@ class Loader {
         if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
           for (size_t i = 2; i < idx.size(); ++i) {
             bool even = (i % 2) == 0;
-            tris.insert(tris.end(), {idx[i - 2], even ? idx[i - 1] : idx[i], even ? idx[i] : idx[i - 1]});
+            tris.insert(tris.end(),
+                        {idx[i - 2], even ? idx[i - 1] : idx[i], even ? idx[i] : idx[i - 1]});
           }
         } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-          for (size_t i = 2; i < idx.size(); ++i) tris.insert(tris.end(), {idx[0], idx[i - 1], idx[i]});
+          for (size_t i = 2; i < idx.size(); ++i)
+            tris.insert(tris.end(), {idx[0], idx[i - 1], idx[i]});
         } else {
-          if (idx.size() % 3) fail(w + "/indices", "count " + str(idx.size()) + " is not a multiple of 3");
+          if (idx.size() % 3)
+            fail(w + "/indices", "count " + str(idx.size()) + " is not a multiple of 3");
           tris = idx;
         }
         for (size_t t = 0; t < tris.size(); t += 3) {
@@ -336,6 +352,7 @@ class Loader {
                                     str(m_.materials.size()) + " materials)");
         mesh.material = p.material >= 0 ? p.material : default_material_;
         if (mesh.indices.empty()) continue;
+        mesh.bound();
         mesh_prims_[mi].push_back(int(scene_.meshes.size()));
         scene_.meshes.push_back(std::move(mesh));
       }
@@ -360,6 +377,11 @@ class Loader {
       pl.name = l.name.empty() ? "light" + str(i) : l.name;
       if (!all_finite(l.color) || !std::isfinite(l.intensity) || l.intensity < 0)
         fail(w, "color and intensity must be finite, intensity >= 0");
+      if (l.intensity * std::max({1.0, l.color.size() > 2 ? std::abs(l.color[0]) : 1.0,
+                                  l.color.size() > 2 ? std::abs(l.color[1]) : 1.0,
+                                  l.color.size() > 2 ? std::abs(l.color[2]) : 1.0}) >
+          683.0 * kMaxEmission)
+        fail(w + "/intensity", "intensity times color is beyond 6.8e14 (sums of it overflow)");
       // Photometric to radiometric at 683 lm/W, as Blender's glTF I/O and Cycles agree.
       Color c = rgb(l.color, Color(1)) * float(l.intensity / 683.0);
       pl.intensity = c;
@@ -400,29 +422,35 @@ class Loader {
       if (!g.translation.empty()) {
         if (g.translation.size() != 3 || !all_finite(g.translation))
           fail(w + "/translation", "must be 3 finite numbers");
-        node.rest.translation = V3f(float(g.translation[0]), float(g.translation[1]), float(g.translation[2]));
+        node.rest.translation =
+            V3f(float(g.translation[0]), float(g.translation[1]), float(g.translation[2]));
       }
       if (!g.rotation.empty()) {
         if (g.rotation.size() != 4 || !all_finite(g.rotation))
           fail(w + "/rotation", "must be 4 finite numbers");
-        Quatf q(float(g.rotation[3]), float(g.rotation[0]), float(g.rotation[1]), float(g.rotation[2]));
+        Quatf q(float(g.rotation[3]), float(g.rotation[0]), float(g.rotation[1]),
+                float(g.rotation[2]));
         if (q.length() < 1e-6f) fail(w + "/rotation", "quaternion has length 0");
         node.rest.rotation = q.normalized();
       }
       if (!g.scale.empty()) {
-        if (g.scale.size() != 3 || !all_finite(g.scale)) fail(w + "/scale", "must be 3 finite numbers");
+        if (g.scale.size() != 3 || !all_finite(g.scale))
+          fail(w + "/scale", "must be 3 finite numbers");
         node.rest.scale = V3f(float(g.scale[0]), float(g.scale[1]), float(g.scale[2]));
       }
       if (g.mesh >= 0 && size_t(g.mesh) >= m_.meshes.size())
-        fail(w + "/mesh", "mesh " + str(g.mesh) + " out of range (" + str(m_.meshes.size()) + " meshes)");
+        fail(w + "/mesh",
+             "mesh " + str(g.mesh) + " out of range (" + str(m_.meshes.size()) + " meshes)");
       if (g.camera >= 0 && size_t(g.camera) >= m_.cameras.size())
-        fail(w + "/camera", "camera " + str(g.camera) + " out of range (" + str(m_.cameras.size()) + " cameras)");
+        fail(w + "/camera",
+             "camera " + str(g.camera) + " out of range (" + str(m_.cameras.size()) + " cameras)");
       if (g.skin >= 0) unsupported(path_, "skins");
       if (!g.weights.empty()) unsupported(path_, "morph target weights");
       for (size_t c = 0; c < g.children.size(); ++c) {
         int ch = g.children[c];
         if (ch < 0 || size_t(ch) >= n)
-          fail(w + "/children/" + str(c), "node " + str(ch) + " out of range (" + str(n) + " nodes)");
+          fail(w + "/children/" + str(c),
+               "node " + str(ch) + " out of range (" + str(n) + " nodes)");
         if (scene_.nodes[size_t(ch)].parent >= 0 || size_t(ch) == i)
           fail(w + "/children/" + str(c), "node " + str(ch) + " has more than one parent");
         scene_.nodes[size_t(ch)].parent = int(i);
@@ -495,33 +523,44 @@ class Loader {
           continue;
         }
         Track t;
-        if (ch.target_path == "translation") t.path = TrsPath::Translation;
-        else if (ch.target_path == "rotation") t.path = TrsPath::Rotation;
-        else if (ch.target_path == "scale") t.path = TrsPath::Scale;
-        else fail(w + "/target/path", "unknown path '" + ch.target_path + "'");
+        if (ch.target_path == "translation")
+          t.path = TrsPath::Translation;
+        else if (ch.target_path == "rotation")
+          t.path = TrsPath::Rotation;
+        else if (ch.target_path == "scale")
+          t.path = TrsPath::Scale;
+        else
+          fail(w + "/target/path", "unknown path '" + ch.target_path + "'");
         if (ch.target_node < 0 || size_t(ch.target_node) >= m_.nodes.size())
           fail(w + "/target/node", "node " + str(ch.target_node) + " out of range");
         if (scene_.nodes[size_t(ch.target_node)].has_matrix)
-          fail(w + "/target/node", "animated node " + str(ch.target_node) + " has a matrix (glTF forbids this)");
+          fail(w + "/target/node",
+               "animated node " + str(ch.target_node) + " has a matrix (glTF forbids this)");
         t.node = ch.target_node;
         if (ch.sampler < 0 || size_t(ch.sampler) >= ga.samplers.size())
           fail(w + "/sampler", "sampler " + str(ch.sampler) + " out of range");
         const tinygltf::AnimationSampler& s = ga.samplers[size_t(ch.sampler)];
         std::string sw = "/animations/" + str(a) + "/samplers/" + str(ch.sampler);
-        if (s.interpolation == "LINEAR" || s.interpolation.empty()) t.interpolation = Interpolation::Linear;
-        else if (s.interpolation == "STEP") t.interpolation = Interpolation::Step;
-        else if (s.interpolation == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
-        else fail(sw + "/interpolation", "unknown interpolation '" + s.interpolation + "'");
+        if (s.interpolation == "LINEAR" || s.interpolation.empty())
+          t.interpolation = Interpolation::Linear;
+        else if (s.interpolation == "STEP")
+          t.interpolation = Interpolation::Step;
+        else if (s.interpolation == "CUBICSPLINE")
+          t.interpolation = Interpolation::CubicSpline;
+        else
+          fail(sw + "/interpolation", "unknown interpolation '" + s.interpolation + "'");
         t.times = acc.floats(s.input, 1, sw + "/input");
         if (t.times.empty()) fail(sw + "/input", "no keys");
         for (size_t k = 1; k < t.times.size(); ++k)
           if (!(t.times[k] > t.times[k - 1]))
             fail(sw + "/input", "key times must increase (key " + str(k) + ")");
         t.values = acc.floats(s.output, t.components(), sw + "/output");
-        size_t per_key = size_t(t.components()) * (t.interpolation == Interpolation::CubicSpline ? 3 : 1);
+        size_t per_key =
+            size_t(t.components()) * (t.interpolation == Interpolation::CubicSpline ? 3 : 1);
         if (t.values.size() != t.times.size() * per_key)
           fail(sw + "/output", "has " + str(t.values.size() / size_t(t.components())) +
-                                   " elements, expected " + str(t.times.size() * per_key / size_t(t.components())));
+                                   " elements, expected " +
+                                   str(t.times.size() * per_key / size_t(t.components())));
         if (t.path == TrsPath::Rotation && t.interpolation != Interpolation::CubicSpline)
           for (size_t k = 0; k < t.times.size(); ++k) {
             const float* q = &t.values[4 * k];
@@ -561,6 +600,8 @@ class Loader {
 
 }  // namespace
 
-Scene load_gltf(const std::string& path) { return Loader(path).load(); }
+Scene load_gltf(const std::string& path) {
+  return Loader(path).load();
+}
 
 }  // namespace trc

@@ -24,7 +24,7 @@ class PointerSax : public nlohmann::json_sax<Json> {
   bool binary(binary_t&) override { return value(); }
   bool start_object(std::size_t) override {
     stack_.push_back({false, 0, ""});
-    return true;
+    return check_depth();
   }
   bool key(string_t& k) override {
     stack_.back().key = k;
@@ -33,7 +33,7 @@ class PointerSax : public nlohmann::json_sax<Json> {
   bool end_object() override { return end(); }
   bool start_array(std::size_t) override {
     stack_.push_back({true, 0, ""});
-    return true;
+    return check_depth();
   }
   bool end_array() override { return end(); }
 
@@ -41,14 +41,17 @@ class PointerSax : public nlohmann::json_sax<Json> {
                    const nlohmann::detail::exception& ex) override {
     size_t line = 1, col = 1;
     for (size_t i = 0; i + 1 < position && i < text_.size(); ++i) {
-      if (text_[i] == '\n') line++, col = 1;
-      else col++;
+      if (text_[i] == '\n')
+        line++, col = 1;
+      else
+        col++;
     }
     std::string what = ex.id == 406 ? "number '" + last_token + "' overflows (not finite)"
                                     : "malformed JSON near '" + last_token + "'";
     std::string ptr = pointer();
-    throw InputError(file_, (ptr.empty() ? "" : ptr + " ") + "(line " + std::to_string(line) +
-                                ", column " + std::to_string(col) + ")",
+    throw InputError(file_,
+                     (ptr.empty() ? "" : ptr + " ") + "(line " + std::to_string(line) +
+                         ", column " + std::to_string(col) + ")",
                      what);
   }
 
@@ -58,6 +61,13 @@ class PointerSax : public nlohmann::json_sax<Json> {
     size_t index;
     std::string key;
   };
+  // Readers after this one (tinygltf's parser, recursive walks) recurse per level.
+  bool check_depth() {
+    if (stack_.size() <= size_t(kMaxJsonDepth)) return true;
+    stack_.resize(size_t(kMaxJsonDepth));
+    throw InputError(file_, pointer(),
+                     "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  }
   bool value() {
     if (!stack_.empty() && stack_.back().array) stack_.back().index++;
     return true;
@@ -69,8 +79,10 @@ class PointerSax : public nlohmann::json_sax<Json> {
   std::string pointer() const {
     std::string p;
     for (const Level& l : stack_) {
-      if (l.array) p += "/" + std::to_string(l.index);
-      else if (!l.key.empty()) p += "/" + l.key;
+      if (l.array)
+        p += "/" + std::to_string(l.index);
+      else if (!l.key.empty())
+        p += "/" + l.key;
     }
     return p;
   }

@@ -1,5 +1,10 @@
 #include "renderer/scene/scene.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "renderer/core/error.h"
+
 namespace trc {
 
 SceneState Scene::at(float time) const {
@@ -10,9 +15,15 @@ SceneState Scene::at(float time) const {
   for (const Track& t : tracks) {
     Trs& x = trs[size_t(t.node)];
     switch (t.path) {
-      case TrsPath::Translation: x.translation = sample_vec3(t, time); break;
-      case TrsPath::Rotation: x.rotation = sample_quat(t, time); break;
-      case TrsPath::Scale: x.scale = sample_vec3(t, time); break;
+      case TrsPath::Translation:
+        x.translation = sample_vec3(t, time);
+        break;
+      case TrsPath::Rotation:
+        x.rotation = sample_quat(t, time);
+        break;
+      case TrsPath::Scale:
+        x.scale = sample_vec3(t, time);
+        break;
     }
   }
   s.world.assign(nodes.size(), M44f());
@@ -23,6 +34,47 @@ SceneState Scene::at(float time) const {
     s.world[i] = n.parent >= 0 ? local * s.world[size_t(n.parent)] : local;
   }
   return s;
+}
+
+void Mesh::bound() {
+  lo = hi = positions.empty() ? V3f(0) : positions[0];
+  for (const V3f& p : positions) {
+    lo = V3f(std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z));
+    hi = V3f(std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z));
+  }
+}
+
+namespace {
+
+bool in_bounds(const V3f& p) {
+  return std::abs(p.x) <= kMaxCoordinate && std::abs(p.y) <= kMaxCoordinate &&
+         std::abs(p.z) <= kMaxCoordinate;
+}
+
+}  // namespace
+
+void Scene::check_bounds(const SceneState& s, const std::string& when) const {
+  auto fail = [&](int node, const std::string& what) {
+    throw InputError(
+        file, "/nodes/" + std::to_string(node),
+        what + " " + when + " is not finite or beyond +-1e10 (translation or scale too large)");
+  };
+  for (const Instance& in : instances) {
+    const Mesh& m = meshes[size_t(in.mesh)];
+    const M44f& w = s.world[size_t(in.node)];
+    for (int c = 0; c < 8; ++c) {  // the corners of its object-space box bound it in the world
+      V3f p((c & 1) ? m.hi.x : m.lo.x, (c & 2) ? m.hi.y : m.lo.y, (c & 4) ? m.hi.z : m.lo.z);
+      if (!in_bounds(transform_point(w, p))) fail(in.node, "mesh '" + m.name + "'");
+    }
+  }
+  for (const CameraDesc& c : cameras)
+    if (!in_bounds(transform_point(s.world[size_t(c.node)], V3f(0))) ||
+        !in_bounds(transform_dir(s.world[size_t(c.node)], V3f(0, 0, 1))))
+      fail(c.node, "camera '" + c.name + "'");
+  for (const PunctualLight& l : lights)
+    if (!in_bounds(transform_point(s.world[size_t(l.node)], V3f(0))) ||
+        !in_bounds(transform_dir(s.world[size_t(l.node)], V3f(0, 0, 1))))
+      fail(l.node, "light '" + l.name + "'");
 }
 
 size_t Scene::triangle_count() const {

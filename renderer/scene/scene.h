@@ -14,6 +14,10 @@
 
 namespace trc {
 
+// The largest world coordinate trc traces (10 million km): far below Embree's
+// limit (1.8e19), and squared areas times emission stay finite in float.
+constexpr float kMaxCoordinate = 1e10f;
+
 struct Mesh {  // one glTF primitive, triangles only
   std::string name;
   std::vector<V3f> positions;
@@ -21,7 +25,9 @@ struct Mesh {  // one glTF primitive, triangles only
   std::vector<V2f> uvs;      // empty, or one per position
   std::vector<uint32_t> indices;  // three per triangle, degenerate ones removed
   int material = 0;
+  V3f lo{0}, hi{0};  // object-space bounds of its positions (set by bound())
   size_t triangle_count() const { return indices.size() / 3; }
+  void bound();
 };
 
 struct Node {
@@ -80,6 +86,10 @@ class Scene {
   float anim_start = 0, anim_end = 0;  // seconds covered by animation keys
 
   SceneState at(float time) const;
+  // Throws InputError naming the node when a mesh, camera or light of `s` is
+  // not finite or lies beyond kMaxCoordinate (Embree refuses such rays, and
+  // products of such numbers overflow); `when` names the frame.
+  void check_bounds(const SceneState& s, const std::string& when) const;
   bool instance_animated(size_t i) const { return nodes[size_t(instances[i].node)].animated; }
   size_t triangle_count() const;
   size_t emissive_triangle_count() const;
