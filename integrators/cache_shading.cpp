@@ -27,6 +27,10 @@ namespace {
 
 constexpr int kStripRows = 32;  // a multiple of the splat's 16-pixel tiles
 
+// A G-buffer entry (point, normals, footprint, kd, flags, view, material) with
+// its splat sums and per-pixel tables, rounded up.
+constexpr uint64_t kGbufferEntryBytes = 160;
+
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -46,6 +50,14 @@ bool finite(const Color& c) {
 }
 
 }  // namespace
+
+uint64_t IrradianceCacheIntegrator::working_bytes(const Job& job) const {
+  // The pixel-centre G-buffer, and one strip of samples (adaptive pixels are
+  // gathered one at a time).
+  uint64_t pixels = uint64_t(job.width) * uint64_t(job.height);
+  uint64_t strip = uint64_t(kStripRows) * uint64_t(job.width) * uint64_t(std::max(1, p_.path.spp));
+  return (pixels + strip) * kGbufferEntryBytes;
+}
 
 void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                                              const ProgressFn& progress) {

@@ -53,6 +53,7 @@ class IrradianceCacheIntegrator : public Integrator {
   explicit IrradianceCacheIntegrator(const IcParams& p);
   std::string name() const override { return p_.radiance ? "rc" : "ic"; }
   int spp() const override { return p_.path.spp; }
+  uint64_t working_bytes(const Job& job) const override;
   void prepare_frame(const FrameContext& ctx) override;
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;

@@ -7,6 +7,7 @@
 #include "integrators/reprojected_hits.h"
 #include "cache/splat.h"
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 #include "renderer/core/log.h"
 #include "renderer/core/parallel.h"
 #include "renderer/render/direct.h"
@@ -422,6 +423,9 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
   FrameContext ctx;
   for (int f = first; f <= last; ++f) {
     ctx = frame_at(f);
+    // Before the pass's work: its file can be written, and replaces only a cache file.
+    if (f == first && !t_.cache_out.empty() && ctx.job)
+      check_output_path(t_.cache_out, kCacheMagic, ctx.job->settings_file, "/trc/cache_file");
     advance(ctx);
     count_coverage();
   }

@@ -25,6 +25,7 @@ add_executable(trc_tests
   test_temporal_radiance.cpp
   test_compare.cpp
   test_farm.cpp
+  test_hardening.cpp
 )
 target_link_libraries(trc_tests PRIVATE trc_integrators trc_farm trc_renderer GTest::gtest_main)
 target_compile_definitions(trc_tests PRIVATE

@@ -89,6 +89,10 @@ void publish_file(const std::string& tmp, const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& bytes) {
+  publish_file(stage_file(path, bytes), path);
+}
+
+std::string stage_file(const std::string& path, const std::string& bytes) {
   fs::path dir = fs::path(path).parent_path();
   std::error_code ec;
   if (!dir.empty()) fs::create_directories(dir, ec);
@@ -116,7 +120,7 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
     f.fd = -1;
     if (::close(fd) != 0) fail("closing");
   }
-  publish_file(tmp, path);
+  return tmp;
 }
 
 void check_output_path(const std::string& path, const std::string& magic, const std::string& origin,

@@ -24,6 +24,11 @@ std::string read_input_file(const std::string& path, uint64_t max_bytes, const s
 // throws RenderError, leaving what was at `path` untouched.
 void write_file_atomically(const std::string& path, const std::string& bytes);
 
+// The first half of write_file_atomically: the bytes written and synced under
+// a temporary name beside `path`, which is returned (for publish_file). Lets a
+// caller publish several files only once all of them are written.
+std::string stage_file(const std::string& path, const std::string& bytes);
+
 // Renames `tmp` over `path`; refuses (removing tmp) when `path` is something
 // other than a regular file.
 void publish_file(const std::string& tmp, const std::string& path);

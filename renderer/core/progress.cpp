@@ -10,13 +10,17 @@ namespace {
 std::mutex g_draw;
 std::string format_duration(double s) {
   char buf[32];
-  int t = int(s + 0.5);
-  if (t >= 3600)
-    std::snprintf(buf, sizeof buf, "%dh%02dm", t / 3600, (t / 60) % 60);
+  double r = s + 0.5;
+  if (r >= 86400.0 * 1e6) return ">1e6 days";
+  long t = long(r);
+  if (t >= 86400)
+    std::snprintf(buf, sizeof buf, "%ldd%02ldh", t / 86400, (t / 3600) % 24);
+  else if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
   else if (t >= 60)
-    std::snprintf(buf, sizeof buf, "%dm%02ds", t / 60, t % 60);
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
   else
-    std::snprintf(buf, sizeof buf, "%ds", t);
+    std::snprintf(buf, sizeof buf, "%lds", t);
   return buf;
 }
 }  // namespace
@@ -27,8 +31,20 @@ Progress::Progress(int total_frames, bool force_plain)
 }
 
 void Progress::frame_progress(int frame, double fraction) {
-  if (!tty_) return;
   auto now = std::chrono::steady_clock::now();
+  if (!tty_) {
+    // Farm logs: one estimate up front, once the first frame has run long
+    // enough to tell (a render that takes days says so in its first minute).
+    if (eta_logged_ || fraction <= 0 || now - start_ < std::chrono::seconds(10)) return;
+    std::unique_lock<std::mutex> lock(g_draw, std::try_to_lock);
+    if (!lock.owns_lock() || eta_logged_) return;
+    eta_logged_ = true;
+    double elapsed = std::chrono::duration<double>(now - start_).count();
+    double done = done_ + fraction;
+    std::fprintf(stderr, "trc: estimated %s for the %d frames (frame %d %.0f%% done)\n",
+                 format_duration(elapsed * total_ / done).c_str(), total_, frame, fraction * 100);
+    return;
+  }
   std::unique_lock<std::mutex> lock(g_draw, std::try_to_lock);
   if (!lock.owns_lock() || now - last_draw_ < std::chrono::milliseconds(200)) return;
   last_draw_ = now;

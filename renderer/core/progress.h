@@ -1,7 +1,10 @@
 // Progress for a frame sequence: a redrawn bar with ETA and rays/s on a
-// terminal, one plain log line per frame otherwise (farm logs).
+// terminal, one plain log line per frame otherwise (farm logs), plus one
+// estimate of the whole run's time after its first ten seconds. Durations
+// past a day read as days (3d04h).
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -21,6 +24,7 @@ class Progress {
   void draw(int frame, double fraction);
   int total_, done_ = 0;
   bool tty_;
+  std::atomic<bool> eta_logged_{false};
   uint64_t rays_ = 0;
   double busy_seconds_ = 0;
   std::chrono::steady_clock::time_point start_, last_draw_;

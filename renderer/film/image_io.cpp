@@ -28,8 +28,8 @@ namespace {
 
 // Encodes in memory, then writes the bytes through write_file_atomically, whose
 // every write is checked: OIIO's writers do not all report a full disk.
-void write_with(const char* format, const std::string& path, const OIIO::ImageSpec& spec,
-                const float* data) {
+std::string encode(const char* format, const std::string& path, const OIIO::ImageSpec& spec,
+                   const float* data) {
   auto out = OIIO::ImageOutput::create(format);
   if (!out) throw RenderError(std::string("OIIO has no ") + format + " writer");
   std::vector<unsigned char> bytes;
@@ -39,7 +39,7 @@ void write_with(const char* format, const std::string& path, const OIIO::ImageSp
   bool ok = out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, data);
   ok = out->close() && ok;
   if (!ok || bytes.empty()) throw RenderError("cannot encode " + path + ": " + out->geterror());
-  write_file_atomically(path, std::string(bytes.begin(), bytes.end()));
+  return std::string(bytes.begin(), bytes.end());
 }
 
 }  // namespace
@@ -48,7 +48,7 @@ void write_text_file(const std::string& path, const std::string& text) {
   write_file_atomically(path, text);
 }
 
-void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
+std::string encode_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
   std::string bad = film.find_non_finite();
   if (!bad.empty())
     throw RenderError(path + ": non-finite pixel value in " + bad + "; not written");
@@ -91,12 +91,20 @@ void write_exr(const std::string& path, const Film& film, const ImageMetadata& m
     spec.attribute("worldtocamera", OIIO::TypeMatrix, &meta.world_to_camera);
     spec.attribute("worldtoscreen", OIIO::TypeMatrix, &meta.world_to_ndc);
   }
-  write_with("openexr", path, spec, data.data());
+  return encode("openexr", path, spec, data.data());
+}
+
+void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
+  write_file_atomically(path, encode_exr(path, film, meta, half));
+}
+
+std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width, int height) {
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  return encode("png", path, spec, rgb.data());
 }
 
 void write_png(const std::string& path, const std::vector<float>& rgb, int width, int height) {
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  write_with("png", path, spec, rgb.data());
+  write_file_atomically(path, encode_png(path, rgb, width, height));
 }
 
 int ImageData::channel(const std::string& name) const {

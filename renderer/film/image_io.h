@@ -23,9 +23,12 @@ struct ImageMetadata {
 // Beauty as R,G,B; AOV layers as direct.R, indirect.R, albedo.R, normal.X, depth.Z, ...
 // Throws RenderError when a value is not finite or the file cannot be written.
 void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half);
+// The file's bytes, in memory (`path` names it in errors); RenderError on a non-finite value.
+std::string encode_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half);
 
 // 8-bit sRGB-encoded RGB (already display-transformed), row-major, top row first.
 void write_png(const std::string& path, const std::vector<float>& rgb, int width, int height);
+std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width, int height);
 
 struct ImageData {
   int width = 0, height = 0;

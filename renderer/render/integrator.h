@@ -55,6 +55,9 @@ class Integrator {
   virtual void end_frame(const FrameContext& /*ctx*/, FrameStats& /*stats*/) {}
   // Samples per pixel, for metadata.
   virtual int spp() const { return 0; }
+  // Bytes a frame needs beyond the film (G-buffers, per-pixel tables), for
+  // the memory estimate checked before a job starts; records are not counted.
+  virtual uint64_t working_bytes(const Job& /*job*/) const { return 0; }
 };
 
 }  // namespace trc

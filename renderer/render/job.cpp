@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <unistd.h>
+
 #include "renderer/core/error.h"
 #include "renderer/film/image_io.h"
 
@@ -44,6 +46,10 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            {"half", "float"}});
   reg.add({"/output/preview", T::Bool, true,
            "also write a PNG preview per frame (display transform through OCIO)"});
+  reg.add({"/limits/memory_gb", T::Number, 0,
+           "memory a render may use, in GiB (0 = 80% of this machine's physical memory): a job whose "
+           "estimate (film, EXR buffer, G-buffers) is above it is refused before anything is allocated",
+           0, 1e6});
   reg.add({"/output/resume", T::Bool, false,
            "skip frames whose EXR already exists (a finished frame is never rewritten)"});
 }
@@ -78,7 +84,14 @@ Job Job::from(const Settings& s) {
   j.half = s.get_string("/output/pixel") == "half";
   j.preview = s.get_bool("/output/preview");
   j.resume = s.get_bool("/output/resume");
+  j.memory_limit_gb = s.get_number("/limits/memory_gb");
   return j;
+}
+
+uint64_t Job::memory_limit_bytes() const {
+  if (memory_limit_gb > 0) return uint64_t(memory_limit_gb * double(uint64_t(1) << 30));
+  long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? uint64_t(double(pages) * double(page) * 0.8) : uint64_t(8) << 30;
 }
 
 std::string Job::frame_path(int frame) const { return pattern_path(output, frame); }

@@ -3,6 +3,7 @@
 // job.cpp's add_render_settings().
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "renderer/render/settings.h"
@@ -23,6 +24,8 @@ struct Job {
   bool half = true;       // EXR pixel type
   bool preview = true;    // PNG beside each EXR
   bool resume = false;    // skip frames whose EXR exists
+  double memory_limit_gb = 0;  // /limits/memory_gb (0 = 80% of physical memory)
+  uint64_t memory_limit_bytes() const;
 
   static Job from(const Settings& s);
   float time_of(int frame) const { return float(frame / fps); }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 #include "renderer/core/log.h"
 #include "renderer/core/parallel.h"
 #include "renderer/film/color.h"
@@ -74,9 +75,18 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
                  {"trc/rays", float(stats.rays)},
                  {"trc/dropped_samples", float(stats.dropped_samples)}};
   for (const auto& [k, v] : stats.numbers) meta.floats.emplace_back("trc/" + k, float(v));
+  // Refused before anything is written, so no preview of a frame that has no EXR.
+  std::string bad = film.find_non_finite();
+  if (!bad.empty())
+    throw RenderError(job_.frame_path(ctx.frame) + ": non-finite pixel value in " + bad + "; frame not written");
   meta.has_camera = true;
   meta.world_to_camera = ctx.camera.world_to_camera();
   meta.world_to_ndc = ctx.camera.world_to_ndc();
+  // Both files are encoded and written under temporary names before either is
+  // published: a failed write (a full disk) leaves no preview of a frame
+  // without its EXR, and never replaces a good file with a partial one.
+  std::string exr = job_.frame_path(ctx.frame), png = job_.preview_path(ctx.frame);
+  std::string exr_bytes = encode_exr(exr, film, meta, job_.half), png_tmp;
   if (job_.preview) {
     static const DisplayTransform display;
     std::vector<float> rgb(film.pixel_count() * 3);
@@ -86,10 +96,47 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
       rgb[3 * i + 2] = film.beauty[i].z;
     }
     display.apply(rgb, film.width, film.height);
-    write_png(job_.preview_path(ctx.frame), rgb, film.width, film.height);
+    png_tmp = stage_file(png, encode_png(png, rgb, film.width, film.height));
   }
+  std::string exr_tmp;
+  try {
+    exr_tmp = stage_file(exr, exr_bytes);
+  } catch (...) {
+    std::error_code ec;
+    if (!png_tmp.empty()) std::filesystem::remove(png_tmp, ec);
+    throw;
+  }
+  if (!png_tmp.empty()) publish_file(png_tmp, png);
   // The EXR last: its existence marks the frame done (--resume, trc farm).
-  write_exr(job_.frame_path(ctx.frame), film, meta, job_.half);
+  publish_file(exr_tmp, exr);
+}
+
+uint64_t Session::memory_estimate(const Integrator& integrator) const {
+  // Film layers (beauty, direct, indirect, albedo, normal, depth: 64 B), up to
+  // three debug AOVs, the interleaved EXR buffer (up to 28 floats), the PNG.
+  uint64_t pixels = uint64_t(job_.width) * uint64_t(job_.height);
+  return pixels * (64 + 3 * 12 + 28 * 4 + 12) + integrator.working_bytes(job_);
+}
+
+void Session::check_job(const Integrator& integrator, const std::vector<int>& todo) const {
+  uint64_t need = memory_estimate(integrator), limit = job_.memory_limit_bytes();
+  auto gib = [](uint64_t b) {
+    std::ostringstream o;
+    o.precision(3);
+    o << double(b) / double(uint64_t(1) << 30) << " GiB";
+    return o.str();
+  };
+  if (need > limit)
+    throw InputError(job_.settings_file, "/resolution",
+                     std::to_string(job_.width) + "x" + std::to_string(job_.height) + " at " +
+                         std::to_string(integrator.spp()) + " spp needs about " + gib(need) + ", more than " +
+                         gib(limit) + " (/limits/memory_gb)");
+  log::info("memory estimate " + gib(need) + " of " + gib(limit) + " (/limits/memory_gb)");
+  // Every output can be written, before any frame (or record pass) is rendered.
+  for (int f : todo) {
+    check_output_path(job_.frame_path(f), kExrMagic, job_.settings_file, "/output/path");
+    if (job_.preview) check_output_path(job_.preview_path(f), kPngMagic, job_.settings_file, "/output/preview");
+  }
 }
 
 int Session::run(Integrator& integrator, bool plain_progress) {
@@ -99,6 +146,7 @@ int Session::run(Integrator& integrator, bool plain_progress) {
   std::vector<int> todo;
   for (int f : frames)
     if (!(job_.resume && std::filesystem::exists(job_.frame_path(f)))) todo.push_back(f);
+  check_job(integrator, todo);
   integrator.begin_sequence(todo, [this](int f) { return frame(f); });
   Progress progress(int(frames.size()), plain_progress);
   int rendered = 0;

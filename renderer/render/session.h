@@ -26,6 +26,11 @@ class Session {
   // The whole job: every frame in the range, skipping existing ones under resume.
   // Returns the number of frames rendered.
   int run(Integrator& integrator, bool plain_progress = false);
+  // Bytes the job needs per frame (film, EXR buffer, the integrator's working set).
+  uint64_t memory_estimate(const Integrator& integrator) const;
+  // Before any work: the memory estimate against /limits/memory_gb, and every
+  // frame's outputs writable and replaceable. InputError naming the setting.
+  void check_job(const Integrator& integrator, const std::vector<int>& todo) const;
 
   Accel& accel() { return *accel_; }
 
