@@ -10,8 +10,15 @@ endif()
 
 option(TRC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TRC_TESTS "Build the tests" ON)
+option(TRC_FUZZ "Build the libFuzzer targets (clang; tools/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
+if(TRC_FUZZ)
+  # Every library instrumented for coverage and checked; the targets add libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(TRC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -37,6 +44,9 @@ add_subdirectory(integrators)
 add_subdirectory(cache)
 add_subdirectory(tools)
 
+if(TRC_TESTS OR TRC_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(TRC_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

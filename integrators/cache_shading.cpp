@@ -12,6 +12,7 @@
 // on the same sample G-buffer and sum records in ascending id: same bits.
 #include <atomic>
 #include <chrono>
+#include <thread>
 
 #include "cache/hsh.h"
 #include "cache/interpolation.h"
@@ -52,11 +53,15 @@ bool finite(const Color& c) {
 }  // namespace
 
 uint64_t IrradianceCacheIntegrator::working_bytes(const Job& job) const {
-  // The pixel-centre G-buffer, and one strip of samples (adaptive pixels are
-  // gathered one at a time).
+  // The pixel-centre G-buffer, one strip of samples, and per worker row one
+  // adaptive pixel's samples and one gather's hemisphere cells.
   uint64_t pixels = uint64_t(job.width) * uint64_t(job.height);
-  uint64_t strip = uint64_t(kStripRows) * uint64_t(job.width) * uint64_t(std::max(1, p_.path.spp));
-  return (pixels + strip) * kGbufferEntryBytes;
+  uint64_t spp = uint64_t(std::max(1, p_.path.spp));
+  uint64_t strip = uint64_t(kStripRows) * uint64_t(job.width) * spp;
+  uint64_t workers = uint64_t(std::max(1u, std::thread::hardware_concurrency()));
+  uint64_t adaptive = p_.adaptive_factor > 1 ? spp * uint64_t(p_.adaptive_factor) : 0;
+  uint64_t cells = uint64_t(p_.gather.M) * uint64_t(p_.gather.N) * 64;
+  return (pixels + strip + workers * adaptive) * kGbufferEntryBytes + workers * cells;
 }
 
 void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
@@ -301,7 +306,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         size_t pix = film.index(x, y);
         double err = resolve(sb, shade, E, weight, strongest, G, sb.index(x, y, 0), spp, pix, film,
                              scratch, local_uncovered);
-        if (p_.adaptive_threshold <= 0 || !(err > p_.adaptive_threshold) || p_.adaptive_factor <= 1) continue;
+        if (p_.adaptive_threshold <= 0 || !(err > p_.adaptive_threshold) || p_.adaptive_factor <= 1)
+          continue;
         // The pixel again with spp * factor samples of its own stratified
         // set, gathered by the octree (the same bits as the splat).
         ++local_adaptive;

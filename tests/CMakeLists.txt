@@ -26,8 +26,9 @@ add_executable(trc_tests
   test_compare.cpp
   test_farm.cpp
   test_hardening.cpp
+  test_fuzz_corpus.cpp
 )
-target_link_libraries(trc_tests PRIVATE trc_integrators trc_farm trc_renderer GTest::gtest_main)
+target_link_libraries(trc_tests PRIVATE trc_fuzz_targets trc_integrators trc_farm trc_renderer GTest::gtest_main)
 target_compile_definitions(trc_tests PRIVATE
   TRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TRC_BINARY="$<TARGET_FILE:trc>")

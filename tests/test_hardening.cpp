@@ -53,7 +53,7 @@ void put(const std::string& path, const std::string& bytes) {
 
 #define EXPECT_REFUSED(r, text)                                                                 \
   do {                                                                                          \
-    RunResult r_ = (r);                                                                               \
+    RunResult r_ = (r);                                                                         \
     EXPECT_EQ(r_.rc, 2) << r_.log;                                                              \
     EXPECT_NE(r_.log.find(text), std::string::npos) << "want '" << text << "' in:\n" << r_.log; \
   } while (0)
@@ -229,8 +229,8 @@ TEST(Hardening, ForgedCacheFileExitsTwoThroughTheCli) {
 TEST(Hardening, FarmFileFieldsAreChecked) {
   std::string d = temp_dir("hard_farm");
   RunResult r = run("farm submit " + kCube +
-              " --frames 0-3 --integrator path --resolution 16x12 --dry-run --dir " + d +
-              " --output " + d + "/f.####.exr");
+                    " --frames 0-3 --integrator path --resolution 16x12 --dry-run --dir " + d +
+                    " --output " + d + "/f.####.exr");
   ASSERT_EQ(r.rc, 0) << r.log;
   Json good = Json::parse(slurp(d + "/farm.json"));
   auto status_of = [&](const Json& j) {

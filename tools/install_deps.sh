@@ -14,6 +14,7 @@ pkgs=(
   libstb-dev             # tinygltf's image decoder headers
   libtbb-dev             # parallel tiles (oneTBB)
   libgtest-dev libbenchmark-dev
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes (a Recommends) for tools/fuzz.sh
 )
 missing=()
 for p in "${pkgs[@]}"; do

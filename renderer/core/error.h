@@ -31,7 +31,8 @@ class RenderError : public std::runtime_error {
 };
 
 // Invariant check that prints the failing expression; for programmer errors, not user input.
-[[noreturn]] void check_failed(const char* expr, const char* file, int line, const std::string& msg);
+[[noreturn]] void check_failed(const char* expr, const char* file, int line,
+                               const std::string& msg);
 #define TRC_CHECK(cond, msg)                                          \
   do {                                                                \
     if (!(cond)) ::trc::check_failed(#cond, __FILE__, __LINE__, msg); \

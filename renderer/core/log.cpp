@@ -23,15 +23,25 @@ void emit(Level l, const char* tag, const std::string& msg) {
 }
 }  // namespace
 
-void set_level(Level level) { g_level = int(level); }
-Level level() { return Level(g_level.load()); }
-void debug(const std::string& msg) { emit(Level::Debug, "debug: ", msg); }
-void info(const std::string& msg) { emit(Level::Info, "", msg); }
+void set_level(Level level) {
+  g_level = int(level);
+}
+Level level() {
+  return Level(g_level.load());
+}
+void debug(const std::string& msg) {
+  emit(Level::Debug, "debug: ", msg);
+}
+void info(const std::string& msg) {
+  emit(Level::Info, "", msg);
+}
 void warn(const std::string& msg) {
   ++g_warnings;
   emit(Level::Warn, "warning: ", msg);
 }
-void error(const std::string& msg) { emit(Level::Error, "error: ", msg); }
+void error(const std::string& msg) {
+  emit(Level::Error, "error: ", msg);
+}
 bool warn_once(const std::string& key, const std::string& msg) {
   {
     std::lock_guard<std::mutex> lock(g_mutex);
@@ -40,7 +50,9 @@ bool warn_once(const std::string& key, const std::string& msg) {
   warn(msg);
   return true;
 }
-int warning_count() { return g_warnings.load(); }
+int warning_count() {
+  return g_warnings.load();
+}
 
 }  // namespace trc::log
 

@@ -21,13 +21,21 @@ using Color = Imath::C3f;
 constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvPi = 1.0f / kPi;
 
-inline float luminance(const Color& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
-inline float max_component(const Color& c) { return std::max(c.x, std::max(c.y, c.z)); }
-inline bool is_black(const Color& c) { return c.x == 0.f && c.y == 0.f && c.z == 0.f; }
+inline float luminance(const Color& c) {
+  return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+}
+inline float max_component(const Color& c) {
+  return std::max(c.x, std::max(c.y, c.z));
+}
+inline bool is_black(const Color& c) {
+  return c.x == 0.f && c.y == 0.f && c.z == 0.f;
+}
 inline bool is_finite(const V3f& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
-inline Color mul(const Color& a, const Color& b) { return Color(a.x * b.x, a.y * b.y, a.z * b.z); }
+inline Color mul(const Color& a, const Color& b) {
+  return Color(a.x * b.x, a.y * b.y, a.z * b.z);
+}
 
 inline V3f normalize_or(const V3f& v, const V3f& fallback) {
   float l = v.length();
@@ -35,7 +43,9 @@ inline V3f normalize_or(const V3f& v, const V3f& fallback) {
 }
 
 // Mirror direction of w about n (both unit, w pointing away from the surface).
-inline V3f reflect(const V3f& w, const V3f& n) { return 2.f * w.dot(n) * n - w; }
+inline V3f reflect(const V3f& w, const V3f& n) {
+  return 2.f * w.dot(n) * n - w;
+}
 
 // Orthonormal basis around a unit normal (Duff et al. 2017, branchless).
 struct Frame {

@@ -24,10 +24,9 @@ int ThreadLimit::hardware_threads() {
 }
 
 void parallel_for(size_t n, const std::function<void(size_t)>& fn) {
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) fn(i);
-                    });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) fn(i);
+  });
 }
 
 }  // namespace trc

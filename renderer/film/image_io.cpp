@@ -48,7 +48,8 @@ void write_text_file(const std::string& path, const std::string& text) {
   write_file_atomically(path, text);
 }
 
-std::string encode_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half) {
+std::string encode_exr(const std::string& path, const Film& film, const ImageMetadata& meta,
+                       bool half) {
   std::string bad = film.find_non_finite();
   if (!bad.empty())
     throw RenderError(path + ": non-finite pixel value in " + bad + "; not written");
@@ -98,7 +99,8 @@ void write_exr(const std::string& path, const Film& film, const ImageMetadata& m
   write_file_atomically(path, encode_exr(path, film, meta, half));
 }
 
-std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width, int height) {
+std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width,
+                       int height) {
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
   return encode("png", path, spec, rgb.data());
 }

@@ -1,9 +1,9 @@
 #include "renderer/render/job.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
-
-#include <unistd.h>
 
 #include "renderer/core/error.h"
 #include "renderer/film/image_io.h"
@@ -18,38 +18,53 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            1, 16384});
   reg.add({"/frames/start", T::Int, 0, "first frame to render (inclusive)", 0, 1e7});
   reg.add({"/frames/end", T::Int, 0, "last frame to render (inclusive, >= start)", 0, 1e7});
-  reg.add({"/fps", T::Number, 24, "frames per second: frame f shows the scene at time f / fps", 1e-3,
-           1e4});
+  reg.add({"/fps", T::Number, 24, "frames per second: frame f shows the scene at time f / fps",
+           1e-3, 1e4});
   reg.add({"/camera", T::IntOrString, 0,
            "camera: index among the scene's camera nodes (glTF order) or camera/node name"});
   reg.add({"/integrator", T::String, "path", "light transport algorithm", -INFINITY, INFINITY,
            integrators});
   reg.add({"/seed", T::Int, 0, "random seed of every sample stream", 0, 2147483647});
   reg.add({"/spp", T::Int, 16,
-           "camera samples per pixel, for every integrator: each sample is shaded at its own hit (the caches "
+           "camera samples per pixel, for every integrator: each sample is shaded at its own hit "
+           "(the caches "
            "interpolate their records there)",
            1, 1 << 20});
-  reg.add({"/sampler/kind", T::String, "sobol",
-           "camera sample streams: 'sobol' (Owen-scrambled (0,2)-sequence per dimension pair: stratified "
-           "pixel jitter, light points and BSDF directions) or 'random' (independent numbers, for comparison)",
-           -INFINITY, INFINITY, {"sobol", "random"}});
+  reg.add({"/sampler/kind",
+           T::String,
+           "sobol",
+           "camera sample streams: 'sobol' (Owen-scrambled (0,2)-sequence per dimension pair: "
+           "stratified "
+           "pixel jitter, light points and BSDF directions) or 'random' (independent numbers, for "
+           "comparison)",
+           -INFINITY,
+           INFINITY,
+           {"sobol", "random"}});
   reg.add({"/sampler/same_every_frame", T::Bool, true,
-           "every frame draws the same sample sequence per pixel (as Cycles' non-animated seed): what does "
-           "not change stays the same from frame to frame, so noise does not flicker; each frame alone is as "
+           "every frame draws the same sample sequence per pixel (as Cycles' non-animated seed): "
+           "what does "
+           "not change stays the same from frame to frame, so noise does not flicker; each frame "
+           "alone is as "
            "accurate"});
-  reg.add({"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0,
-           1024});
+  reg.add(
+      {"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0, 1024});
   reg.add({"/output/path", T::String, "out/frame.####.exr",
            "EXR path pattern, relative to the working directory; a run of '#' is the zero-padded "
            "frame number"});
-  reg.add({"/output/pixel", T::String, "half", "EXR pixel type", -INFINITY, INFINITY,
+  reg.add({"/output/pixel",
+           T::String,
+           "half",
+           "EXR pixel type",
+           -INFINITY,
+           INFINITY,
            {"half", "float"}});
   reg.add({"/output/preview", T::Bool, true,
            "also write a PNG preview per frame (display transform through OCIO)"});
-  reg.add({"/limits/memory_gb", T::Number, 0,
-           "memory a render may use, in GiB (0 = 80% of this machine's physical memory): a job whose "
-           "estimate (film, EXR buffer, G-buffers) is above it is refused before anything is allocated",
-           0, 1e6});
+  reg.add(
+      {"/limits/memory_gb", T::Number, 0,
+       "memory a render may use, in GiB (0 = 80% of this machine's physical memory): a job whose "
+       "estimate (film, EXR buffer, G-buffers) is above it is refused before anything is allocated",
+       0, 1e6});
   reg.add({"/output/resume", T::Bool, false,
            "skip frames whose EXR already exists (a finished frame is never rewritten)"});
 }
@@ -59,16 +74,17 @@ Job Job::from(const Settings& s) {
   Job j;
   j.settings_file = s.file();
   std::filesystem::path scene = s.get_string("/scene");
-  j.scene = scene.is_absolute() ? scene.string() : (std::filesystem::path(s.directory()) / scene).string();
+  j.scene = scene.is_absolute() ? scene.string()
+                                : (std::filesystem::path(s.directory()) / scene).string();
   auto res = s.get_int_pair("/resolution");
   j.width = res[0];
   j.height = res[1];
   j.frame_start = s.get_int("/frames/start");
   j.frame_end = s.get_int("/frames/end");
   if (j.frame_end < j.frame_start)
-    throw InputError(s.file(), "/frames",
-                     "empty frame range " + std::to_string(j.frame_start) + "-" +
-                         std::to_string(j.frame_end));
+    throw InputError(
+        s.file(), "/frames",
+        "empty frame range " + std::to_string(j.frame_start) + "-" + std::to_string(j.frame_end));
   j.fps = s.get_number("/fps");
   j.camera = s.at("/camera");
   j.integrator = s.get_string("/integrator");
@@ -94,7 +110,9 @@ uint64_t Job::memory_limit_bytes() const {
   return pages > 0 && page > 0 ? uint64_t(double(pages) * double(page) * 0.8) : uint64_t(8) << 30;
 }
 
-std::string Job::frame_path(int frame) const { return pattern_path(output, frame); }
+std::string Job::frame_path(int frame) const {
+  return pattern_path(output, frame);
+}
 
 std::string Job::preview_path(int frame) const {
   std::string p = frame_path(frame);

@@ -55,7 +55,8 @@ Film Session::render(Integrator& integrator, const FrameContext& ctx, FrameStats
                      const ProgressFn& progress) {
   Film film(job_.width, job_.height);
   integrator.prepare_frame(ctx);
-  integrator.render_frame(ctx, film, stats, progress ? progress : [](double) {});
+  integrator.render_frame(
+      ctx, film, stats, progress ? progress : [](double) {});
   integrator.end_frame(ctx, stats);
   return film;
 }
@@ -68,17 +69,16 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
                   {"trc/integrator", integrator.name()},
                   {"trc/settings", settings_.to_json().dump()},
                   {"Software", "trc"}};
-  meta.floats = {{"trc/frame", float(ctx.frame)},
-                 {"trc/time", ctx.time},
-                 {"trc/spp", float(integrator.spp())},
-                 {"trc/render_seconds", float(seconds)},
-                 {"trc/rays", float(stats.rays)},
-                 {"trc/dropped_samples", float(stats.dropped_samples)}};
+  meta.floats = {
+      {"trc/frame", float(ctx.frame)},      {"trc/time", ctx.time},
+      {"trc/spp", float(integrator.spp())}, {"trc/render_seconds", float(seconds)},
+      {"trc/rays", float(stats.rays)},      {"trc/dropped_samples", float(stats.dropped_samples)}};
   for (const auto& [k, v] : stats.numbers) meta.floats.emplace_back("trc/" + k, float(v));
   // Refused before anything is written, so no preview of a frame that has no EXR.
   std::string bad = film.find_non_finite();
   if (!bad.empty())
-    throw RenderError(job_.frame_path(ctx.frame) + ": non-finite pixel value in " + bad + "; frame not written");
+    throw RenderError(job_.frame_path(ctx.frame) + ": non-finite pixel value in " + bad +
+                      "; frame not written");
   meta.has_camera = true;
   meta.world_to_camera = ctx.camera.world_to_camera();
   meta.world_to_ndc = ctx.camera.world_to_ndc();
@@ -129,13 +129,14 @@ void Session::check_job(const Integrator& integrator, const std::vector<int>& to
   if (need > limit)
     throw InputError(job_.settings_file, "/resolution",
                      std::to_string(job_.width) + "x" + std::to_string(job_.height) + " at " +
-                         std::to_string(integrator.spp()) + " spp needs about " + gib(need) + ", more than " +
-                         gib(limit) + " (/limits/memory_gb)");
+                         std::to_string(integrator.spp()) + " spp needs about " + gib(need) +
+                         ", more than " + gib(limit) + " (/limits/memory_gb)");
   log::info("memory estimate " + gib(need) + " of " + gib(limit) + " (/limits/memory_gb)");
   // Every output can be written, before any frame (or record pass) is rendered.
   for (int f : todo) {
     check_output_path(job_.frame_path(f), kExrMagic, job_.settings_file, "/output/path");
-    if (job_.preview) check_output_path(job_.preview_path(f), kPngMagic, job_.settings_file, "/output/preview");
+    if (job_.preview)
+      check_output_path(job_.preview_path(f), kPngMagic, job_.settings_file, "/output/preview");
   }
 }
 
@@ -160,7 +161,8 @@ int Session::run(Integrator& integrator, bool plain_progress) {
     FrameContext ctx = frame(f);
     FrameStats stats;
     Film film = render(integrator, ctx, stats, [&](double x) { progress.frame_progress(f, x); });
-    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (stats.dropped_samples)
       log::warn("frame " + std::to_string(f) + ": " + std::to_string(stats.dropped_samples) +
                 " non-finite samples dropped");

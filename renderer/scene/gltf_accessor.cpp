@@ -9,7 +9,7 @@
 namespace trc {
 namespace {
 
-constexpr size_t kMaxZeroElements = size_t(1) << 24;
+constexpr size_t kMaxZeroElements = size_t(1) << 22;  // at most 512 MiB of doubles (MAT4)
 
 struct View {  // where an accessor's elements are in memory
   const unsigned char* data = nullptr;

@@ -1,0 +1,7 @@
+// libFuzzer entry: trc::fuzz::settings (tests/fuzz/fuzz_targets.h).
+#include "fuzz_targets.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  trc::fuzz::settings(data, size);
+  return 0;
+}

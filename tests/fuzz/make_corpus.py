@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""Writes the fuzz targets' seed corpus (tests/fuzz/corpus) and the regression
+corpus of issue 14's findings (tests/fuzz/regressions), from the project's
+scenes and two small cache files made by `trc records`. Standard library only.
+
+usage: make_corpus.py TRC_BINARY
+"""
+import base64, json, os, shutil, struct, subprocess, sys, tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+FUZZ = os.path.join(ROOT, "tests", "fuzz")
+SCENES = ["cube_in_a_box", "furnace", "glossy_box", "moving_light"]
+
+
+def out(kind, target, name, data):
+    d = os.path.join(FUZZ, kind, target)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+
+
+def glb(doc, binary, version=2):
+    j = json.dumps(doc, separators=(",", ":")).encode()
+    j += b" " * (-len(j) % 4)
+    binary += b"\0" * (-len(binary) % 4)
+    body = struct.pack("<II", len(j), 0x4E4F534A) + j
+    if binary:
+        body += struct.pack("<II", len(binary), 0x004E4942) + binary
+    return b"glTF" + struct.pack("<II", version, 12 + len(body)) + body
+
+
+def scene(name):
+    d = os.path.join(ROOT, "scenes", name)
+    doc = json.load(open(os.path.join(d, name + ".gltf")))
+    binary = open(os.path.join(d, doc["buffers"][0]["uri"]), "rb").read()
+    return doc, binary
+
+
+def embedded(doc, binary):
+    e = json.loads(json.dumps(doc))
+    e["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(binary).decode()
+    return e
+
+
+def as_glb(doc, binary, version=2):
+    g = json.loads(json.dumps(doc))
+    del g["buffers"][0]["uri"]
+    return glb(g, binary, version)
+
+
+def fnv1a(b):
+    h = 0xCBF29CE484222325
+    for x in b:
+        h = ((h ^ x) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+class Cache:
+    """A trc cache file split into header and records (cache/cache_file.h)."""
+
+    def __init__(self, data):
+        assert data[:8] == b"TRCCACHE"
+        self.version = struct.unpack_from("<I", data, 8)[0]
+        hl = struct.unpack_from("<Q", data, 12)[0]
+        self.header = json.loads(data[20 : 20 + hl])
+        at = 20 + hl
+        n = struct.unpack_from("<Q", data, at)[0]
+        at += 8
+        self.records = [bytearray(data[at + 209 * i : at + 209 * (i + 1)]) for i in range(n)]
+        self.rest = data[at + 209 * n : -8]  # radiance count and records
+
+    def bytes(self, count=None):
+        h = json.dumps(self.header).encode()
+        n = len(self.records) if count is None else count
+        b = b"TRCCACHE" + struct.pack("<IQ", self.version, len(h)) + h + struct.pack("<Q", n)
+        b += b"".join(bytes(r) for r in self.records) + self.rest
+        return b + struct.pack("<Q", fnv1a(b))
+
+
+def main():
+    trc = sys.argv[1]
+    for kind in ("corpus", "regressions"):
+        shutil.rmtree(os.path.join(FUZZ, kind), ignore_errors=True)
+    # glTF seeds: each small scene self-contained, as .glb and as .gltf with a data URI.
+    for name in SCENES:
+        doc, binary = scene(name)
+        out("corpus", "gltf", name + ".glb", as_glb(doc, binary))
+        out("corpus", "gltf", name + ".gltf", json.dumps(embedded(doc, binary)))
+    doc, binary = scene("cube_in_a_box")
+    e = embedded(doc, binary)
+
+    def bad(name, edit, glb_file=False):
+        d = json.loads(json.dumps(e))
+        edit(d)
+        out("regressions", "gltf", name, as_glb(d, binary) if glb_file else json.dumps(d))
+
+    bad("accessor_offset_wrap.gltf", lambda d: d["accessors"][0].update(byteOffset=2**64 - 8))
+    bad("view_offset_wrap.gltf", lambda d: d["bufferViews"][0].update(byteOffset=2**53 - 4))
+    bad("accessor_offset_large.gltf", lambda d: d["accessors"][0].update(byteOffset=2**53 - 4))
+    bad("accessor_count_huge.gltf", lambda d: d["accessors"][0].update(count=2**31 - 1))
+    bad("accessor_zeros_huge.gltf", lambda d: (d["accessors"][0].pop("bufferView"), d["accessors"][0].update(count=2**31 - 1)))
+    bad("translation_string.gltf", lambda d: d["nodes"][0].update(translation=["a", 0, 0]))
+    bad("double_sided_yes.gltf", lambda d: d["materials"][0].update(doubleSided="yes"))
+    bad("negative_stride.gltf", lambda d: d["bufferViews"][0].update(byteStride=-4))
+    bad("asset_version_3.gltf", lambda d: d["asset"].update(version="3.0"))
+    bad("position_ubyte.gltf", lambda d: d["accessors"][0].update(componentType=5121))
+    bad("uri_bad_escape.gltf", lambda d: d["buffers"][0].update(uri="%zz.bin"))
+    bad("glb_uri_dot.glb", lambda d: d["buffers"].append({"uri": ".", "byteLength": 4}), glb_file=True)
+    light_nodes = [n for n in e["nodes"] if "KHR_lights_punctual" in n.get("extensions", {})]
+    if light_nodes:
+        i = e["nodes"].index(light_nodes[0])
+        bad("light_index_half.gltf", lambda d: d["nodes"][i]["extensions"]["KHR_lights_punctual"].update(light=0.5))
+    out("regressions", "gltf", "glb_version_1.glb", as_glb(doc, binary, 1))
+    text = json.dumps(e)
+    out("regressions", "gltf", "deep_extras.gltf", '{"extras": ' + "[" * 20000 + "]" * 20000 + "," + text[1:])
+    # Settings seeds: the scenes' settings files.
+    for name in SCENES:
+        out("corpus", "settings", name + ".trc.json", open(os.path.join(ROOT, "scenes", name, name + ".trc.json")).read())
+    out("corpus", "settings", "trc_radiance.trc.json",
+        json.dumps({"scene": "s.gltf", "integrator": "trc", "resolution": [32, 24], "spp": 2,
+                    "trc": {"radiance": True, "delta_max": 8}, "ic": {"a": 0.2}}))
+    out("regressions", "settings", "deep_arrays.json", '{"scene": "s.gltf", "x": ' + "[" * 20000 + "]" * 20000 + "}")
+    out("regressions", "settings", "deep_objects.json", '{"scene": "s.gltf", "x": ' + '{"a":' * 20000 + "1" + "}" * 20000 + "}")
+    out("regressions", "settings", "camera_2p32.json", '{"scene": "s.gltf", "camera": 4294967296}')
+    out("regressions", "settings", "spp_2p32.json", '{"scene": "s.gltf", "spp": 4294967297}')
+    # Cache seeds: `trc records` on cube_in_a_box (irradiance) and glossy_box (radiance too).
+    tmp = tempfile.mkdtemp()
+    caches = {}
+    for name, extra in (("cube_in_a_box", []), ("glossy_box", ["--set", "/trc/radiance=true"])):
+        path = os.path.join(tmp, name + ".trccache")
+        subprocess.run([trc, "records", os.path.join(ROOT, "scenes", name, name + ".trc.json"), "--frames", "0-2",
+                        "--integrator", "trc", "--resolution", "16x12", "--spp", "1", "--set", "/ic/hemisphere_m=6",
+                        "--set", "/ic/hemisphere_n=6", "--set", "/rc/bands=2", "--set", "/trc/delta_max=2", "--set",
+                        "/trc/cache_file=" + path] + extra, check=True, stderr=subprocess.DEVNULL)
+        caches[name] = open(path, "rb").read()
+        out("corpus", "cache_file", name + ".trccache", caches[name])
+    shutil.rmtree(tmp)
+
+    def bad_cache(name, edit, count=None):
+        c = Cache(caches["cube_in_a_box"])
+        edit(c)
+        out("regressions", "cache_file", name, c.bytes(count))
+
+    def field(off, fmt, value):
+        return lambda c: struct.pack_into(fmt, c.records[1], off, value)
+
+    for key in ("a", "a_t", "delta_max"):
+        bad_cache("header_without_" + key + ".trccache", lambda c, k=key: c.header.pop(k))
+    bad_cache("frames_empty.trccache", lambda c: c.header.update(frames=[]))
+    bad_cache("frames_one.trccache", lambda c: c.header.update(frames=[0]))
+    bad_cache("born_int_min.trccache", field(4, "<i", -2**31))
+    bad_cache("end_int_max.trccache", field(8, "<i", 2**31 - 1))
+    for slot in (5000, 0x7FFFFFFF, 0xFFFFFFFF, 100000000):
+        bad_cache("slot_%d.trccache" % slot, field(0, "<I", slot))
+    bad_cache("count_2p32.trccache", lambda c: None, count=2**32)
+    bad_cache("count_2p32_in_header.trccache", lambda c: c.header.update(records=2**32), count=2**32)
+    bad_cache("slot_alive_twice.trccache", lambda c: c.records.__setitem__(1, bytearray(c.records[0])))
+
+
+if __name__ == "__main__":
+    main()
