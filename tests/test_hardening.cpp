@@ -521,4 +521,14 @@ TEST(Hardening, HugeNumbersAreRefusedNamingTheirField) {
         b.doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = 1e300;
       },
       "/intensity");
+  refused(
+      [](GltfBuilder& b) {
+        b.doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {1e300, 1, 1, 1};
+      },
+      "baseColorFactor");
+  refused(
+      [](GltfBuilder& b) {
+        b.doc["materials"][0]["extras"]["trc"]["kd"] = {1e300, 0, 0};
+      },
+      "/extras/trc/kd");
 }

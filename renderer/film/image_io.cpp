@@ -116,9 +116,19 @@ int ImageData::channel(const std::string& name) const {
 }
 
 ImageData read_image(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw InputError(path, "", "not a regular file (a folder, device or FIFO, or missing)");
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(path, "", "cannot read image: " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
+  // The header's size is checked before the pixels are allocated: 2^31 floats at most.
+  if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.width > 65536 ||
+      spec.height > 65536 || spec.nchannels > 1024 ||
+      uint64_t(spec.width) * uint64_t(spec.height) * uint64_t(spec.nchannels) > (uint64_t(1) << 31))
+    throw InputError(path, "",
+                     "image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                         "x" + std::to_string(spec.nchannels) + " values is larger than trc reads");
   ImageData img;
   img.width = spec.width;
   img.height = spec.height;

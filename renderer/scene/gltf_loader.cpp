@@ -187,7 +187,7 @@ class Loader {
         !number(v.Get(2), x[2]))
       fail(where + "/" + key, "expected an array of 3 numbers");
     for (double d : x)
-      if (!(d >= 0) || !std::isfinite(d)) fail(where + "/" + key, "must be finite and >= 0");
+      if (!(d >= 0) || !(d <= 1e6)) fail(where + "/" + key, "must be in [0, 1e6]");
     return Color(float(x[0]), float(x[1]), float(x[2]));
   }
 
@@ -200,6 +200,15 @@ class Loader {
       mat.name = g.name;
       if (!all_finite(pbr.baseColorFactor) || !all_finite(g.emissiveFactor))
         fail(w, "non-finite color factor");
+      // glTF defines both in [0, 1]; a factor of 1e300 would be an infinite kd or emission in
+      // float.
+      for (double d : pbr.baseColorFactor)
+        if (!(d >= 0 && d <= 1.001))
+          fail(w + "/pbrMetallicRoughness/baseColorFactor", "must be in [0, 1]");
+      for (double d : g.emissiveFactor)
+        if (!(d >= 0 && d <= 1e6))
+          fail(w + "/emissiveFactor",
+               "must be in [0, 1] (brighter: KHR_materials_emissive_strength)");
       Color base = rgb(pbr.baseColorFactor, Color(1, 1, 1));
       float metallic = float(std::clamp(pbr.metallicFactor, 0.0, 1.0));
       float roughness = float(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
@@ -255,8 +264,8 @@ class Loader {
         mat.ks = extras_color(t, "ks", tw, mat.ks);
         if (t.Has("exponent")) {
           double e;
-          if (!number(t.Get("exponent"), e) || !(e >= 0) || !std::isfinite(e))
-            fail(tw + "/exponent", "must be a finite number >= 0");
+          if (!number(t.Get("exponent"), e) || !(e >= 0) || !(e <= 1e7))
+            fail(tw + "/exponent", "must be a number in [0, 1e7]");
           mat.exponent = float(e);
         }
       }
