@@ -132,7 +132,7 @@ void check_output_path(const std::string& path, const std::string& magic, const 
   fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) refuse("cannot create its folder " + dir.string());
+  if (ec || !fs::is_directory(dir, ec)) refuse("cannot create its folder " + dir.string());
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     refuse("its folder " + dir.string() + " is not writable");
   fs::file_status st = fs::symlink_status(p, ec);

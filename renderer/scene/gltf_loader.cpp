@@ -43,7 +43,8 @@ bool is_data_uri(const std::string& uri) {
 // tinygltf reads buffers through these: only regular files, at most
 // kMaxBinaryFileBytes (a uri "." would otherwise be read as a folder of 2^63 bytes).
 bool file_exists(const std::string& path, void*) {
-  return fs::is_regular_file(path);
+  std::error_code ec;  // a name too long for the OS is "no such file", not an exception through tinygltf
+  return fs::is_regular_file(path, ec);
 }
 std::string expand_path(const std::string& path, void*) {
   return path;

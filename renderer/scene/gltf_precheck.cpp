@@ -313,7 +313,8 @@ GltfText precheck_gltf(const std::string& bytes, const std::string& file, const 
       if (uri.rfind("data:", 0) == 0) continue;
       std::string where = "/" + std::string(section) + "/" + std::to_string(i) + "/uri";
       fs::path p = fs::path(dir) / decode_uri(uri, file, where);
-      if (!fs::is_regular_file(p))
+      std::error_code ec;
+      if (!fs::is_regular_file(p, ec))
         throw InputError(file, where, "cannot read '" + p.string() + "' (not a file)");
     }
   }
