@@ -19,6 +19,7 @@ struct HemisphereSamples {
   std::vector<V3f> dir;     // local (z = normal), per cell j * N + k
   std::vector<Color> L;     // radiance arriving along the cell's sample
   std::vector<float> dist;  // hit distance, INFINITY for a miss
+  uint32_t dropped = 0;     // cells whose shaded radiance was NaN or infinite, taken as 0
   // Kept for the E(t+1) reprojection only (GatherParams::keep_hits): where
   // each cell's ray hit, which instance, and the direct part of L. Transient.
   std::vector<V3f> hit_point;
@@ -31,6 +32,7 @@ struct HemisphereSamples {
   void resize(int m, int n) {
     M = m;
     N = n;
+    dropped = 0;
     dir.resize(size_t(m) * size_t(n));
     L.assign(dir.size(), Color(0));
     dist.assign(dir.size(), INFINITY);

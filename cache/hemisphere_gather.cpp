@@ -47,6 +47,13 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
       out.dist[c] = hits[i].t;
       Sampler s(hash_key(key, c + 1));
       GatherSample g = shade(batch[i], hits[i], c, s);
+      // The one place a non-finite value from shading is stopped: the cell is
+      // dropped (black) and counted, so no record, coefficient, estimate or
+      // pixel ever sees it.
+      if (!is_finite(g.L) || !is_finite(g.direct)) {
+        g.L = g.direct = Color(0);
+        ++out.dropped;
+      }
       out.L[c] = g.L;
       if (params.keep_hits) {
         out.hit_point[c] = std::isfinite(g.x.x) ? g.x : batch[i].o + batch[i].d * hits[i].t;

@@ -39,7 +39,8 @@ struct GatherParams {
   bool keep_hits = false;  // fill the samples' hit points for the E(t+1) reprojection
 };
 
-// Fills `out` (local directions, radiance, distances). `key` seeds every
+// Fills `out` (local directions, radiance, distances). A cell whose shaded
+// radiance is not finite is taken as black and counted in out.dropped. `key` seeds every
 // sample of the record, so its value depends on nothing but the key.
 void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f& ng,
                        const GatherParams& params, uint64_t key, const GatherShader& shade,

@@ -1,5 +1,5 @@
 // Temporal weighting of records (paper section 4.4), pure functions.
-//   tau_K = E(t_K + 1) / E(t_K)                         (eq. 7, on luminance)
+//   tau_K = E(t_K + 1) / E(t_K)                         (eq. 7; per channel, see below)
 //   w^t_K(t) = 1 / (|tau_K - 1| (t - t_K))              (eq. 9)
 //   K is used at frame t iff w^t_K(t) > 1 / a_t  and  t - t_K < delta_max   (eqs. 10, 11)
 // so a record lives min(delta_max, ceil(a_t / |tau - 1|)) frames, its creation
@@ -8,6 +8,7 @@
 // estimate that is NaN, infinite or negative, give tau = infinity (one frame).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -21,6 +22,28 @@ inline float temporal_ratio(float E0, float E1) {
     return std::numeric_limits<float>::infinity();  // no usable estimate: assume change
   if (E0 == 0.f) return E1 == 0.f ? 1.f : std::numeric_limits<float>::infinity();
   return E1 / E0;
+}
+
+// Colour-aware tau (issue 16): the channel whose relative change is largest
+// decides, so red light turning green at equal luminance is a change. A
+// channel's change is taken relative to max(E0_c, kChannelFloor * max_c E0):
+// a channel that is nearly black cannot make noise look like change, but
+// light appearing in it (0 -> 1 while the others stay) still counts, at
+// 1 / kChannelFloor times its share. Grey light gives the luminance tau.
+constexpr float kChannelFloor = 0.05f;
+
+inline float temporal_ratio(const Color& E0, const Color& E1) {
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(E1[c]) || E1[c] < 0.f || !std::isfinite(E0[c]) || E0[c] < 0.f) return inf;
+  float peak = std::max({E0.x, E0.y, E0.z});
+  if (peak == 0.f) return is_black(E1) ? 1.f : inf;
+  float best = 0.f;
+  for (int c = 0; c < 3; ++c) {
+    float d = (E1[c] - E0[c]) / std::max(E0[c], kChannelFloor * peak);
+    if (std::abs(d) > std::abs(best)) best = d;
+  }
+  return 1.f + best;
 }
 
 // Temporal weight at `age` = t - t_K frames (infinite at age 0 or when tau = 1).
@@ -45,10 +68,34 @@ inline int lifespan(float tau, float a_t, int delta_max) {
 // any coefficient relative to the coefficient vector's norm, so coefficients
 // near zero or changing sign cannot blow the ratio up:
 //   tau = 1 + max_k |lambda_k(t+1) - lambda_k(t)| / |lambda(t)|
+// Per channel, as temporal_ratio(Color): each channel's largest coefficient
+// change relative to max(|lambda_c(t)|, kChannelFloor * max_c |lambda_c(t)|).
+// Any non-finite coefficient, at t or t+1, is a change (one frame of life).
+inline float radiance_temporal_ratio(const std::vector<Color>& l0, const std::vector<Color>& l1) {
+  const float inf = std::numeric_limits<float>::infinity();
+  if (l0.size() != l1.size()) return inf;
+  double norm[3] = {0, 0, 0}, change[3] = {0, 0, 0};
+  for (size_t k = 0; k < l0.size(); ++k)
+    for (int c = 0; c < 3; ++c) {
+      if (!std::isfinite(l0[k][c]) || !std::isfinite(l1[k][c])) return inf;
+      norm[c] += double(l0[k][c]) * l0[k][c];
+      change[c] = std::max(change[c], std::abs(double(l1[k][c]) - l0[k][c]));
+    }
+  double peak = 0;
+  for (double& n : norm) peak = std::max(peak, n = std::sqrt(n));
+  if (peak == 0) return change[0] + change[1] + change[2] == 0 ? 1.f : inf;
+  double best = 0;
+  for (int c = 0; c < 3; ++c)
+    best = std::max(best, change[c] / std::max(norm[c], double(kChannelFloor) * peak));
+  return float(1.0 + best);
+}
+
+// Luminance only (the paper's rule), kept for comparison and the tests.
 inline float radiance_temporal_ratio(const std::vector<float>& l0, const std::vector<float>& l1) {
   double norm = 0, change = 0;
   for (size_t k = 0; k < l0.size(); ++k) {
-    if (!std::isfinite(l1[k])) return std::numeric_limits<float>::infinity();
+    if (!std::isfinite(l1[k]) || !std::isfinite(l0[k]))
+      return std::numeric_limits<float>::infinity();
     norm += double(l0[k]) * l0[k];
     change = std::max(change, std::abs(double(l1[k]) - l0[k]));
   }

@@ -375,6 +375,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
 
   stats.rays += rays + record_rays_;
   stats.dropped_samples += dropped;
+  stats.add("dropped_cells", double(dropped_cells_.exchange(0)));
   stats.add("records_created", placement_.created);
   stats.add("records_discarded", placement_.discarded);
   stats.add("records_alive", double(store_->size()));

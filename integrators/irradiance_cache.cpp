@@ -17,41 +17,56 @@ namespace trc {
 
 void add_ic_settings(SettingsRegistry& reg) {
   using T = SettingType;
-  reg.add({"/ic/a", T::Number, 0.2, "irradiance cache: accuracy a; records are used where Ward's error < a",
-           1e-6, 10});
-  reg.add({"/ic/gather", T::String, "octree",
-           "irradiance cache: how pixels gather records (same image either way)", -INFINITY, INFINITY,
+  reg.add({"/ic/a", T::Number, 0.2,
+           "irradiance cache: accuracy a; records are used where Ward's error < a", 1e-6, 10});
+  reg.add({"/ic/gather",
+           T::String,
+           "octree",
+           "irradiance cache: how pixels gather records (same image either way)",
+           -INFINITY,
+           INFINITY,
            {"octree", "splat"}});
-  reg.add({"/ic/light_samples", T::Int, 1,
-           "cache integrators: direct-light samples at each camera sample's hit (its indirect light is "
-           "interpolated once); all of a pixel's light samples form one stratified set",
-           1, 1024});
+  reg.add(
+      {"/ic/light_samples", T::Int, 1,
+       "cache integrators: direct-light samples at each camera sample's hit (its indirect light is "
+       "interpolated once); all of a pixel's light samples form one stratified set",
+       1, 1024});
   reg.add({"/ic/adaptive_threshold", T::Number, 0.1,
-           "cache integrators: a pixel whose noise (standard error of its samples' mean luminance over the "
-           "square root of that mean) exceeds this is shaded again with /ic/adaptive_factor times /spp samples "
+           "cache integrators: a pixel whose noise (standard error of its samples' mean luminance "
+           "over the "
+           "square root of that mean) exceeds this is shaded again with /ic/adaptive_factor times "
+           "/spp samples "
            "(a visible lamp's edge, a hard shadow's); 0 turns it off",
            0, 1e6});
   reg.add({"/ic/adaptive_factor", T::Int, 8,
-           "cache integrators: how many times /spp samples a noisy pixel takes (1 = no adaptive sampling)", 1, 256});
-  reg.add({"/ic/hemisphere_m", T::Int, 64, "irradiance cache: hemisphere cells in elevation (M)", 2, 1024});
-  reg.add({"/ic/hemisphere_n", T::Int, 64, "irradiance cache: hemisphere cells in azimuth (N)", 2, 1024});
+           "cache integrators: how many times /spp samples a noisy pixel takes (1 = no adaptive "
+           "sampling)",
+           1, 256});
+  reg.add({"/ic/hemisphere_m", T::Int, 64, "irradiance cache: hemisphere cells in elevation (M)", 2,
+           1024});
+  reg.add({"/ic/hemisphere_n", T::Int, 64, "irradiance cache: hemisphere cells in azimuth (N)", 2,
+           1024});
   reg.add({"/ic/min_radius_px", T::Number, 1.5,
            "irradiance cache: smallest influence radius a R, in pixels (corners)", 1e-3, 1e4});
   reg.add({"/ic/max_radius_px", T::Number, 20,
-           "irradiance cache: largest influence radius a R, in pixels (>= min_radius_px)", 1e-3, 1e4});
+           "irradiance cache: largest influence radius a R, in pixels (>= min_radius_px)", 1e-3,
+           1e4});
   reg.add({"/ic/packets", T::Bool, true,
            "irradiance cache: trace gather rays as 16-wide Embree packets"});
-  reg.add({"/ic/debug_records", T::Bool, false,
-           "irradiance cache: add a 'records' AOV (each pixel's strongest record, centres in white)"});
+  reg.add(
+      {"/ic/debug_records", T::Bool, false,
+       "irradiance cache: add a 'records' AOV (each pixel's strongest record, centres in white)"});
 }
 
 void add_rc_settings(SettingsRegistry& reg) {
   using T = SettingType;
   reg.add({"/rc/a", T::Number, 0.2,
-           "radiance cache: accuracy a of radiance records (glossy lobes); the rc integrator also reads /ic/*",
+           "radiance cache: accuracy a of radiance records (glossy lobes); the rc integrator also "
+           "reads /ic/*",
            1e-6, 10});
   reg.add({"/rc/bands", T::Int, 4,
-           "radiance cache: hemispherical-harmonics bands n (n^2 coefficients); lobes with exponent > 2 n^2 "
+           "radiance cache: hemispherical-harmonics bands n (n^2 coefficients); lobes with "
+           "exponent > 2 n^2 "
            "are traced",
            1, hsh::kMaxOrder});
 }
@@ -98,7 +113,8 @@ uint64_t IrradianceCacheIntegrator::record_key(const FrameContext& ctx, size_t p
   return hash_key(hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0), pixel);
 }
 
-uint64_t IrradianceCacheIntegrator::radiance_record_key(const FrameContext& ctx, size_t pixel) const {
+uint64_t IrradianceCacheIntegrator::radiance_record_key(const FrameContext& ctx,
+                                                        size_t pixel) const {
   uint64_t frame_key = hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0);
   return hash_key(hash_key(frame_key, 0x676c6f737379ull), pixel);  // "glossy"
 }
@@ -125,13 +141,14 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
   gp.keep_hits = keep_hits;
   gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, out, rays);
   rays += shade_rays;
+  if (out.dropped) dropped_cells_ += out.dropped;
 }
 
 RadianceRecord IrradianceCacheIntegrator::compute_radiance_record(const FrameContext& ctx,
-                                                                 const V3f& p, const V3f& n,
-                                                                 const V3f& ng, float footprint,
-                                                                 uint64_t key, uint64_t& rays,
-                                                                 HemisphereSamples* keep) const {
+                                                                  const V3f& p, const V3f& n,
+                                                                  const V3f& ng, float footprint,
+                                                                  uint64_t key, uint64_t& rays,
+                                                                  HemisphereSamples* keep) const {
   HemisphereSamples hs;
   gather(ctx, p, n, ng, key, hs, rays, keep != nullptr);
   HshProjection proj = project_hsh(hs, p_.rc_order);
@@ -146,12 +163,14 @@ RadianceRecord IrradianceCacheIntegrator::compute_radiance_record(const FrameCon
   float R_min, R_max;
   screen_radius_limits(footprint, p_.rc_a, p_.min_radius_px, p_.max_radius_px, R_min, R_max);
   // Gradient limiting on the mean radiance (the first coefficient).
-  V3f g0[3] = {frame.to_world(proj.grad[0]), frame.to_world(proj.grad[1]), frame.to_world(proj.grad[2])};
+  V3f g0[3] = {frame.to_world(proj.grad[0]), frame.to_world(proj.grad[1]),
+               frame.to_world(proj.grad[2])};
   RadiusResult rr = limit_radius(hi.harmonic_distance, proj.lambda[0], g0, R_min, R_max);
   r.R = rr.R;
   r.lambda = proj.lambda;
   r.grad.resize(proj.grad.size());
-  for (size_t i = 0; i < proj.grad.size(); ++i) r.grad[i] = frame.to_world(proj.grad[i]) * rr.gradient_scale;
+  for (size_t i = 0; i < proj.grad.size(); ++i)
+    r.grad[i] = frame.to_world(proj.grad[i]) * rr.gradient_scale;
   if (keep) *keep = std::move(hs);
   return r;
 }
@@ -165,7 +184,8 @@ const PhongHshTable* IrradianceCacheIntegrator::table(float exponent) const {
 void IrradianceCacheIntegrator::prepare_tables(const Scene& scene) {
   if (!p_.radiance) return;
   for (const Material& m : scene.materials) {
-    if (!m.is_glossy() || m.exponent > max_cached_exponent(p_.rc_order) || table(m.exponent)) continue;
+    if (!m.is_glossy() || m.exponent > max_cached_exponent(p_.rc_order) || table(m.exponent))
+      continue;
     tables_.emplace_back(m.exponent, std::make_unique<PhongHshTable>(m.exponent, p_.rc_order));
   }
 }
@@ -173,7 +193,8 @@ void IrradianceCacheIntegrator::prepare_tables(const Scene& scene) {
 IrradianceRecord IrradianceCacheIntegrator::compute_record(const FrameContext& ctx, const V3f& p,
                                                            const V3f& n, const V3f& ng,
                                                            float footprint, uint64_t key,
-                                                           uint64_t& rays, HemisphereSamples* keep) const {
+                                                           uint64_t& rays,
+                                                           HemisphereSamples* keep) const {
   HemisphereSamples hs;
   gather(ctx, p, n, ng, key, hs, rays, keep != nullptr);
   HemisphereIntegral hi = integrate_hemisphere(hs);
@@ -250,8 +271,8 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     using Q = Placement<RadianceStore>;
     Q::Make rmake = [&](size_t pixel, RadianceRecord& out) {
       uint64_t local = 0;
-      out = compute_radiance_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel],
-                                    radiance_record_key(ctx, pixel), local);
+      out = compute_radiance_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel],
+                                    gb_.footprint[pixel], radiance_record_key(ctx, pixel), local);
       rays += local;
       return true;
     };

@@ -15,6 +15,7 @@
 // already holds it. So `ic`'s indirect AOV estimates exactly the path tracer's.
 #pragma once
 
+#include <atomic>
 #include <memory>
 
 #include "cache/gbuffer.h"
@@ -30,7 +31,7 @@ namespace trc {
 struct IcParams {
   float a = 0.2f;  // spatial accuracy
   bool splat = false;
-  int light_samples = 1;  // direct-light samples per camera sample
+  int light_samples = 1;            // direct-light samples per camera sample
   float adaptive_threshold = 0.1f;  // a pixel noisier than this is shaded again...
   int adaptive_factor = 8;          // ...with this many times its samples
   GatherParams gather;
@@ -81,13 +82,16 @@ class IrradianceCacheIntegrator : public Integrator {
   void fill_gbuffer(const FrameContext& ctx);
   // The sample stream of the record a frame places at a pixel (the same for ic and trc).
   uint64_t record_key(const FrameContext& ctx, size_t pixel) const;
-  uint64_t radiance_record_key(const FrameContext& ctx, size_t pixel) const;  // likewise, radiance records
+  uint64_t radiance_record_key(const FrameContext& ctx,
+                               size_t pixel) const;  // likewise, radiance records
   void prepare_tables(const Scene& scene);
   IcParams p_;
   std::vector<std::pair<float, std::unique_ptr<PhongHshTable>>> tables_;  // per cached exponent
   std::unique_ptr<RadianceStore> rstore_;
   PlacementStats rplacement_;
   double rrecord_seconds_ = 0;
+  mutable std::atomic<uint64_t> dropped_cells_{
+      0};                         // non-finite gather cells since the last frame's stats
   PathIntegrator full_, direct_;  // the transport, and the same with direct light only
   GBuffer gb_;
   std::unique_ptr<RecordStore> store_;

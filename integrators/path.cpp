@@ -31,14 +31,18 @@ PathParams path_params(const Settings& s) {
 }
 
 namespace {
-constexpr uint32_t kDimsPerBounce = 8;  // pairs: light (pick + point), (lobe, roulette), direction, spare
+constexpr uint32_t kDimsPerBounce =
+    8;  // pairs: light (pick + point), (lobe, roulette), direction, spare
 constexpr int kTile = 16;
-bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
+bool finite(const Color& c) {
+  return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
+}
 }  // namespace
 
-PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_ray, int first_bounce,
-                                      float prev_pdf, Sampler& sampler, uint64_t& rays,
-                                      const Hit* first_hit, FirstHitLight* first_light) const {
+PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_ray,
+                                      int first_bounce, float prev_pdf, Sampler& sampler,
+                                      uint64_t& rays, const Hit* first_hit,
+                                      FirstHitLight* first_light) const {
   PathRadiance out;
   RayCount count;
   Ray ray = first_ray;
@@ -63,8 +67,9 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       float w = 1.f;
       if (prev_pdf > 0.f)  // found by BSDF sampling: the other half of direct_light()'s MIS
         w = emitter_mis_weight(ctx.lights, sp, hit.t, ray.d, prev_pdf);
-      Color& sink = bounce == first_bounce ? out.emitted
-                    : bounce == first_bounce + 1 ? out.one_bounce : out.multi;
+      Color& sink = bounce == first_bounce       ? out.emitted
+                    : bounce == first_bounce + 1 ? out.one_bounce
+                                                 : out.multi;
       sink += mul(beta, le) * w;
     }
     if (bounce >= p_.max_bounces + 1) break;  // this hit only gathers emission
@@ -72,8 +77,8 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     V3f wo = -ray.d;
     Bsdf bsdf = sp.bsdf();
     Color ld = first_light && bounce == first_bounce
-                   ? kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, wo, *first_light->sampler, count,
-                                     &first_light->emitter_point)
+                   ? kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, wo,
+                                     *first_light->sampler, count, &first_light->emitter_point)
                    : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
     (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
     // Pairs: (lobe, roulette), then the direction's two values.

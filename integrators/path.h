@@ -6,17 +6,18 @@
 
 #include "renderer/core/sampler.h"
 #include "renderer/render/integrator.h"
-#include "renderer/render/surface.h"
 #include "renderer/render/settings.h"
+#include "renderer/render/surface.h"
 
 namespace trc {
 
 struct PathParams {
-  int spp = 16;  // /spp: camera samples per pixel
+  int spp = 16;         // /spp: camera samples per pixel
   int max_bounces = 4;  // 0: direct light only
   int rr_start = 3;     // bounces before Russian roulette may end a path
   uint64_t seed = 0;
-  bool same_samples_every_frame = true;  // one sample sequence per pixel for every frame (no noise flicker)
+  bool same_samples_every_frame =
+      true;  // one sample sequence per pixel for every frame (no noise flicker)
   SamplerKind sampler = SamplerKind::Sobol;
 };
 
@@ -24,9 +25,10 @@ struct PathParams {
 // 1-2 jitter the pixel, then each bounce b takes pairs from 2 + 8 b on.
 // With `per_sample` > 1, stream s of the pixel's spp * per_sample (several
 // light samples per camera sample, one stratified set).
-inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int s, int per_sample = 1) {
-  return Sampler::camera(p.sampler, p.seed, p.same_samples_every_frame ? 0u : uint32_t(frame), pixel, uint32_t(s),
-                         uint32_t(p.spp * per_sample));
+inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int s,
+                              int per_sample = 1) {
+  return Sampler::camera(p.sampler, p.seed, p.same_samples_every_frame ? 0u : uint32_t(frame),
+                         pixel, uint32_t(s), uint32_t(p.spp * per_sample));
 }
 
 void add_path_settings(SettingsRegistry& reg);
@@ -59,7 +61,8 @@ struct PathRadiance {
 // of the direct light).
 struct FirstHitLight {
   Sampler* sampler = nullptr;
-  V3f emitter_point{NAN, NAN, NAN};  // where its emitter sample landed (NaN: none drawn; inf: not known)
+  V3f emitter_point{NAN, NAN,
+                    NAN};  // where its emitter sample landed (NaN: none drawn; inf: not known)
 };
 
 class PathIntegrator : public Integrator {
@@ -71,8 +74,7 @@ class PathIntegrator : public Integrator {
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
   // Traces one path from the camera ray; exposed for tests.
-  PathSample trace(const FrameContext& ctx, const Ray& ray, Sampler& sampler,
-                   uint64_t& rays) const;
+  PathSample trace(const FrameContext& ctx, const Ray& ray, Sampler& sampler, uint64_t& rays) const;
   // Radiance arriving along `ray`, whose first hit is scattering event number
   // `bounce` of the path (0: a camera ray's hit). `prev_pdf` is the solid-angle
   // pdf of the BSDF sample that made the ray (0: not a BSDF sample, emission

@@ -15,12 +15,18 @@ const std::vector<IntegratorEntry>& integrator_entries() {
        [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s)); }},
       {"rc", "irradiance caching + radiance caching of glossy lobes (HSH records), per frame",
        add_rc_settings,
-       [](const Settings& s) { return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true)); }},
-      {"trc", "temporal radiance caching: records live across frames (E(t+1) by reprojection); glossy lobes "
-               "from temporal radiance records with /trc/radiance",
+       [](const Settings& s) {
+         return std::make_unique<IrradianceCacheIntegrator>(ic_params(s, true));
+       }},
+      {"trc",
+       "temporal radiance caching: records live across frames (E(t+1) by reprojection); glossy "
+       "lobes "
+       "from temporal radiance records with /trc/radiance",
        add_trc_settings,
-       [](const Settings& s) { return std::make_unique<TemporalCacheIntegrator>(ic_params(s, s.get_bool("/trc/radiance")),
-                                                                    trc_params(s, Job::from(s))); }},
+       [](const Settings& s) {
+         return std::make_unique<TemporalCacheIntegrator>(ic_params(s, s.get_bool("/trc/radiance")),
+                                                          trc_params(s, Job::from(s)));
+       }},
   };
   return entries;
 }

@@ -32,7 +32,8 @@ MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSa
   SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
   Sampler s(hit_direct_key(key, cell));
   RayCount count;
-  m.direct = kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, -ray.d, s, count, &m.emitter_point);
+  m.direct =
+      kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, -ray.d, s, count, &m.emitter_point);
   m.x = sp.p;
   m.valid = std::isfinite(m.direct.x + m.direct.y + m.direct.z);
   return m;

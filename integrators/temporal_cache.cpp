@@ -4,8 +4,8 @@
 #include <map>
 #include <mutex>
 
-#include "integrators/reprojected_hits.h"
 #include "cache/splat.h"
+#include "integrators/reprojected_hits.h"
 #include "renderer/core/error.h"
 #include "renderer/core/files.h"
 #include "renderer/core/log.h"
@@ -16,24 +16,33 @@ namespace trc {
 
 void add_trc_settings(SettingsRegistry& reg) {
   using T = SettingType;
-  reg.add({"/trc/a_t", T::Number, 0.05,
-           "temporal cache: temporal accuracy a_t; a record lives while 1 / (|tau - 1| age) > 1 / a_t "
-           "(the trc integrator also reads /ic/*)",
-           1e-6, 10});
+  reg.add(
+      {"/trc/a_t", T::Number, 0.05,
+       "temporal cache: temporal accuracy a_t; a record lives while 1 / (|tau - 1| age) > 1 / a_t "
+       "(the trc integrator also reads /ic/*)",
+       1e-6, 10});
   reg.add({"/trc/delta_max", T::Int, 20,
-           "temporal cache: longest life of a record in frames (1 = per-frame caching, as ic)", 1, 100000});
-  reg.add({"/trc/gradients", T::String, "interpolated",
+           "temporal cache: longest life of a record in frames (1 = per-frame caching, as ic)", 1,
+           100000});
+  reg.add({"/trc/gradients",
+           T::String,
+           "interpolated",
            "temporal cache: temporal gradients: interpolated (record pass, then shading pass), "
            "extrapolated (from the E(t+1) estimate, one pass) or none (one pass)",
-           -INFINITY, INFINITY, {"none", "extrapolated", "interpolated"}});
+           -INFINITY,
+           INFINITY,
+           {"none", "extrapolated", "interpolated"}});
   reg.add({"/trc/cache_file", T::String, "",
-           "temporal cache, interpolated: the record pass's cache file (\"\" = records.trccache beside the "
+           "temporal cache, interpolated: the record pass's cache file (\"\" = records.trccache "
+           "beside the "
            "frames)"});
   reg.add({"/trc/radiance", T::Bool, false,
-           "temporal cache: radiance records for glossy lobes (exponent <= 2 n^2, /rc/a, /rc/bands) that live "
+           "temporal cache: radiance records for glossy lobes (exponent <= 2 n^2, /rc/a, "
+           "/rc/bands) that live "
            "across frames like the irradiance records; false traces glossy lobes, as ic"});
   reg.add({"/trc/cache_in", T::String, "",
-           "temporal cache, interpolated: shade from this cache file instead of running the record pass"});
+           "temporal cache, interpolated: shade from this cache file instead of running the record "
+           "pass"});
 }
 
 TemporalParams trc_params(const Settings& s, const Job& job) {
@@ -41,14 +50,15 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   t.a_t = float(s.get_number("/trc/a_t"));
   t.delta_max = s.get_int("/trc/delta_max");
   std::string g = s.get_string("/trc/gradients");
-  t.gradients = g == "none" ? TemporalGradients::None
+  t.gradients = g == "none"           ? TemporalGradients::None
                 : g == "extrapolated" ? TemporalGradients::Extrapolated
                                       : TemporalGradients::Interpolated;
   t.cache_out = s.get_string("/trc/cache_file");
   if (t.cache_out.empty()) {
     std::string out = job.frame_path(job.frame_start);
     size_t slash = out.find_last_of('/');
-    t.cache_out = (slash == std::string::npos ? std::string(".") : out.substr(0, slash)) + "/records.trccache";
+    t.cache_out = (slash == std::string::npos ? std::string(".") : out.substr(0, slash)) +
+                  "/records.trccache";
   }
   t.cache_in = s.get_string("/trc/cache_in");
   t.radiance = s.get_bool("/trc/radiance");
@@ -65,16 +75,19 @@ double since(std::chrono::steady_clock::time_point t) {
 TemporalCacheIntegrator::TemporalCacheIntegrator(const IcParams& ic, const TemporalParams& t)
     : IrradianceCacheIntegrator(ic), t_(t) {}
 
-HemisphereIntegral TemporalCacheIntegrator::estimate_next(const FrameContext& next, const IrradianceRecord& r,
-                                                          const V3f&, const HemisphereSamples& hits,
-                                                          uint64_t key, const FrameChange* change) const {
+HemisphereIntegral TemporalCacheIntegrator::estimate_next(const FrameContext& next,
+                                                          const IrradianceRecord& r, const V3f&,
+                                                          const HemisphereSamples& hits,
+                                                          uint64_t key,
+                                                          const FrameChange* change) const {
   return integrate_hemisphere(reproject_hits(next, r.p, r.n, hits, key, change));
 }
 
 Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const IrradianceRecord& r,
                                                const HemisphereSamples& hits, uint64_t key,
                                                const FrameChange& change) const {
-  if (!change.usable) return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr));
+  if (!change.usable)
+    return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr));
   for (int inst : hits.hit_instance)
     if (inst >= 0 && change.moved[size_t(inst)])
       return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change));
@@ -93,8 +106,9 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
   return sum * (kPi / float(hits.M * hits.N));
 }
 
-HemisphereSamples TemporalCacheIntegrator::gather_kept(const FrameContext& ctx, const V3f& p, const V3f& n,
-                                                       const V3f& ng, uint64_t key) const {
+HemisphereSamples TemporalCacheIntegrator::gather_kept(const FrameContext& ctx, const V3f& p,
+                                                       const V3f& n, const V3f& ng,
+                                                       uint64_t key) const {
   HemisphereSamples hs;
   uint64_t rays = 0;
   gather(ctx, p, n, ng, key, hs, rays, true);
@@ -116,7 +130,8 @@ void TemporalCacheIntegrator::reset(const FrameContext&) {
   rlife_.clear();
 }
 
-bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const {
+bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3f& p,
+                                               const V3f& n) const {
   float x, y;
   if (!ctx.camera.project(p, x, y)) return false;
   int px = int(x), py = int(y);
@@ -136,7 +151,8 @@ bool TemporalCacheIntegrator::location_visible(const FrameContext& ctx, const V3
          std::abs(gb_.ng[i].dot(gb_.p[i] - p)) <= 0.1f * d + 1e-5f;
 }
 
-void TemporalCacheIntegrator::finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p) {
+void TemporalCacheIntegrator::finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r,
+                                          const V3f* g_p) {
   const Life& l = life_[id];
   // Every part of the life (its radius shrank between them) on one line from the record at birth.
   for (int64_t pi : l.parts) {
@@ -158,7 +174,8 @@ void TemporalCacheIntegrator::finish_life(uint32_t id, int end, const Color& gE,
 void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
   if (id >= open_.size() || open_[id] < 0) return;
   const Life& l = life_[id];  // no successor: no temporal gradient of E (see the header)
-  finish_life(id, end, t_.gradients == TemporalGradients::Interpolated ? Color(0) : l.gE, l.g_r, l.g_p);
+  finish_life(id, end, t_.gradients == TemporalGradients::Interpolated ? Color(0) : l.gE, l.g_r,
+              l.g_p);
 }
 
 void TemporalCacheIntegrator::split_shrunk_versions(int frame) {
@@ -216,13 +233,15 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // 1. E(t_K + 1) for last frame's records, from their kept hits, in this frame's scene.
   std::vector<uint32_t> pending;
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
-    if (store_->alive(id) && !life_[id].estimated && life_[id].born == ctx.frame - 1) pending.push_back(id);
+    if (store_->alive(id) && !life_[id].estimated && life_[id].born == ctx.frame - 1)
+      pending.push_back(id);
   for (uint32_t id : pending) frame_stats_.hit_bytes_peak += life_[id].hits.hit_bytes();
   // E(t_K) is taken again from the kept grid, whose direct parts use the same
   // estimator (and samples) as the reprojection: unchanged light gives tau = 1.
   std::vector<Color> next(pending.size()), now(pending.size());
   auto te = std::chrono::steady_clock::now();
-  FrameSnapshot now_state = t_.delta_max > 1 ? snapshot(ctx) : FrameSnapshot();  // taken once a frame
+  FrameSnapshot now_state =
+      t_.delta_max > 1 ? snapshot(ctx) : FrameSnapshot();  // taken once a frame
   FrameChange change = frame_change(prev_, now_state, *ctx.scene);
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
@@ -233,7 +252,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
     const Color &E1 = next[i], &E0 = now[i];
-    l.tau = temporal_ratio(luminance(E0), luminance(E1));
+    l.tau = temporal_ratio(E0, E1);  // colour-aware: the largest channel change
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
     // Paper eq. 15: the change of E from t_K to t_K + 1, per frame. In
@@ -323,8 +342,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     uint64_t local = 0;
     HemisphereSamples hs;
     uint64_t key = record_key(ctx, pixel);
-    out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel], key, local,
-                         t_.delta_max > 1 ? &hs : nullptr);
+    out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel], key,
+                         local, t_.delta_max > 1 ? &hs : nullptr);
     rays += local;
     std::lock_guard<std::mutex> lock(stash_mutex);
     stash[pixel] = std::move(hs);
@@ -431,7 +450,8 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
   }
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
   for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);
-  if (!t_.cache_out.empty() && last >= first) write_cache_file(t_.cache_out, header(ctx), versions_, rversions_);
+  if (!t_.cache_out.empty() && last >= first)
+    write_cache_file(t_.cache_out, header(ctx), versions_, rversions_);
 }
 
 void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
@@ -442,10 +462,12 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
     CacheFileData d = read_cache_file(t_.cache_in);
     const auto& h = d.header;
     auto bad = [&](const std::string& what) { throw InputError(t_.cache_in, "", what); };
-    if (!h.contains("scene") || !h.contains("frames") || !h.contains("scene_hash")) bad("cache file header is incomplete");
+    if (!h.contains("scene") || !h.contains("frames") || !h.contains("scene_hash"))
+      bad("cache file header is incomplete");
     if (h["scene_hash"].get<std::string>() != std::to_string(file_hash(any.scene->file)))
       bad("made for another scene (" + h["scene"].get<std::string>() + "), not " + any.scene->file);
-    if (h["a"].get<float>() != p_.a || h["delta_max"].get<int>() != t_.delta_max || h["a_t"].get<float>() != t_.a_t)
+    if (h["a"].get<float>() != p_.a || h["delta_max"].get<int>() != t_.delta_max ||
+        h["a_t"].get<float>() != t_.a_t)
       bad("made with other cache settings (/ic/a, /trc/a_t, /trc/delta_max)");
     bool radiance = h.contains("radiance") && h["radiance"].get<bool>();
     if (radiance != p_.radiance ||
@@ -455,8 +477,8 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
     range_last_ = h["frames"][1].get<int>();
     for (int f : frames)
       if (f < range_first_ || f > range_last_)
-        bad("covers frames " + std::to_string(range_first_) + "-" + std::to_string(range_last_) + ", not frame " +
-            std::to_string(f));
+        bad("covers frames " + std::to_string(range_first_) + "-" + std::to_string(range_last_) +
+            ", not frame " + std::to_string(f));
     versions_ = std::move(d.versions);
     rversions_ = std::move(d.radiance);
   } else {
@@ -465,8 +487,9 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
     auto t0 = std::chrono::steady_clock::now();
     record_pass(any.job->frame_start, any.job->frame_end, frame_at);
     log::info("record pass over frames " + std::to_string(any.job->frame_start) + "-" +
-              std::to_string(any.job->frame_end) + ": " + std::to_string(versions_.size()) + " record versions in " +
-              std::to_string(since(t0)) + " s, written to " + t_.cache_out);
+              std::to_string(any.job->frame_end) + ": " + std::to_string(versions_.size()) +
+              " record versions in " + std::to_string(since(t0)) + " s, written to " +
+              t_.cache_out);
   }
   shading_from_versions_ = true;
 }
@@ -485,9 +508,12 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
     if (life_.size() <= v.slot) life_.resize(size_t(v.slot) + 1);
     life_[v.slot].born = v.born;
     life_[v.slot].lifespan = v.end - v.born;
-    if (v.born != ctx.frame || v.continues) ++frame_stats_.reused;  // (a part's lifespan is its own)
-    else if (v.replaces) ++frame_stats_.replaced;
-    else ++frame_stats_.created;
+    if (v.born != ctx.frame || v.continues)
+      ++frame_stats_.reused;  // (a part's lifespan is its own)
+    else if (v.replaces)
+      ++frame_stats_.replaced;
+    else
+      ++frame_stats_.created;
   }
   placement_ = PlacementStats();
   placement_.created = frame_stats_.created;
@@ -503,9 +529,11 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   std::vector<Color> view(gb_.size(), Color(0));
   std::vector<int> histogram(8, 0);
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
-    if (store_->alive(id)) ++histogram[std::min<size_t>(7, size_t(std::log2(double(life_[id].lifespan))))];
+    if (store_->alive(id))
+      ++histogram[std::min<size_t>(7, size_t(std::log2(double(life_[id].lifespan))))];
   for (size_t i = 0; i < gb_.size(); ++i) {
-    if (!gb_.diffuse[i] || strongest_.empty() || !store_->alive(strongest_[i]) || strongest_[i] >= life_.size())
+    if (!gb_.diffuse[i] || strongest_.empty() || !store_->alive(strongest_[i]) ||
+        strongest_[i] >= life_.size())
       continue;
     float f = float(life_[strongest_[i]].lifespan - 1) / float(std::max(1, t_.delta_max - 1));
     view[i] = Color(1 - f, f, 0);
@@ -525,7 +553,8 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
     stats.add("radiance_reprojection_hit_bytes", double(rstats_.hit_bytes_peak));
   }
   for (size_t b = 0; b < histogram.size(); ++b)
-    stats.add("lifespan_" + std::to_string(1 << b) + "_" + std::to_string((2 << b) - 1), histogram[b]);
+    stats.add("lifespan_" + std::to_string(1 << b) + "_" + std::to_string((2 << b) - 1),
+              histogram[b]);
 }
 
 }  // namespace trc

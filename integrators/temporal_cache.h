@@ -63,20 +63,21 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
 
   // What a record knows about time; per id, alongside the store.
   struct Life {
-    int32_t born = 0;       // t_K
-    int lifespan = 1;       // frames it is used, its creation frame included
+    int32_t born = 0;  // t_K
+    int lifespan = 1;  // frames it is used, its creation frame included
     float tau = 1;
-    bool estimated = false; // E(t_K + 1) known
-    IrradianceRecord base;  // the record at t_K (the store holds it extrapolated to the frame)
+    bool estimated = false;  // E(t_K + 1) known
+    IrradianceRecord base;   // the record at t_K (the store holds it extrapolated to the frame)
     Color gE{0};
     V3f g_r[3] = {V3f(0), V3f(0), V3f(0)};  // temporal gradients (per frame)
     V3f g_p[3] = {V3f(0), V3f(0), V3f(0)};
     V3f ng{0, 0, 1};
 
     float footprint = 0;
-    uint64_t key = 0;       // the record's sample stream
-    std::vector<int64_t> parts;  // interpolated mode: its versions (a new one each time its radius shrank)
-    HemisphereSamples hits; // transient: until E(t_K + 1) is estimated
+    uint64_t key = 0;  // the record's sample stream
+    std::vector<int64_t>
+        parts;  // interpolated mode: its versions (a new one each time its radius shrank)
+    HemisphereSamples hits;  // transient: until E(t_K + 1) is estimated
   };
   const std::vector<Life>& lives() const { return life_; }
 
@@ -104,21 +105,24 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // (exposed for tests: the reprojection's accuracy). With `change`, hits
   // whose direct light cannot have changed keep it (no shadow rays); without,
   // every hit's direct light is estimated again (the same values).
-  HemisphereIntegral estimate_next(const FrameContext& next, const IrradianceRecord& r, const V3f& ng,
-                                   const HemisphereSamples& hits, uint64_t key,
+  HemisphereIntegral estimate_next(const FrameContext& next, const IrradianceRecord& r,
+                                   const V3f& ng, const HemisphereSamples& hits, uint64_t key,
                                    const FrameChange* change = nullptr) const;
   // E(t_K + 1) alone, as the record keeping needs it: when no hit's object
   // moved, the grid keeps its cells and only the direct light of hits near a
   // mover is estimated again; otherwise estimate_next's reprojection. Equal to
   // hemisphere_irradiance(hits) bit for bit when nothing changed.
-  Color next_irradiance(const FrameContext& next, const IrradianceRecord& r, const HemisphereSamples& hits,
-                        uint64_t key, const FrameChange& change) const;
+  Color next_irradiance(const FrameContext& next, const IrradianceRecord& r,
+                        const HemisphereSamples& hits, uint64_t key,
+                        const FrameChange& change) const;
   // Whether the surface at a record's location is what the camera sees there
   // in the frame last prepared (the paper's occlusion query): else an ending
   // record is deleted, not replaced, and placement covers its pixels afresh.
   bool location_visible(const FrameContext& ctx, const V3f& p, const V3f& n) const;
   // What changed from the last frame prepared to `next`.
-  FrameChange change_to(const FrameContext& next) const { return frame_change(prev_, snapshot(next), *next.scene); }
+  FrameChange change_to(const FrameContext& next) const {
+    return frame_change(prev_, snapshot(next), *next.scene);
+  }
   // A record's grid gathered afresh at ctx with its hits kept, so its direct
   // parts are the reprojection's estimator (tests: the true E(t+1) on the same estimator).
   HemisphereSamples gather_kept(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,

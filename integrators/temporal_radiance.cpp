@@ -18,14 +18,6 @@
 
 namespace trc {
 
-namespace {
-std::vector<float> luminances(const std::vector<Color>& c) {
-  std::vector<float> out(c.size());
-  for (size_t k = 0; k < c.size(); ++k) out[k] = luminance(c[k]);
-  return out;
-}
-}  // namespace
-
 std::vector<Color> TemporalCacheIntegrator::estimate_next_radiance(
     const FrameContext& next, const RadianceRecord& r, const HemisphereSamples& hits, uint64_t key,
     const FrameChange* change) const {
@@ -63,7 +55,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   });
   for (size_t i = 0; i < pending.size(); ++i) {
     RadianceLife& l = rlife_[pending[i]];
-    l.tau = radiance_temporal_ratio(luminances(l0[i]), luminances(l1[i]));
+    l.tau = radiance_temporal_ratio(l0[i], l1[i]);  // per channel
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
     if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) {

@@ -2,6 +2,8 @@
 // per-frame updates of animated instances (static ones untouched).
 #include <gtest/gtest.h>
 
+#include "cache/hemisphere_gather.h"
+#include "cache/hsh_projection.h"
 #include "gltf_builder.h"
 #include "renderer/accel/accel.h"
 #include "renderer/render/surface.h"
@@ -105,4 +107,39 @@ TEST(Accel, AnimatedInstanceMovesStaticStays) {
   SurfacePoint sp = make_surface(s, accel, r, h);
   EXPECT_NEAR(sp.p.y, 2.f, 1e-5f);
   EXPECT_NEAR(accel.world(1).translation().y, 2.f, 1e-5f);
+}
+
+// A gather cell whose shading is NaN or infinite is dropped (black) and
+// counted: the irradiance, the HSH coefficients and every pixel stay finite.
+TEST(Accel, NonFiniteGatherCellsAreDroppedAndCounted) {
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(5, 2, m, true)}});  // a ceiling over the record
+  b.camera({0, 1, 3});
+  b.light({{"type", "point"}}, {0, 1, 0});
+  Scene s = load_gltf(b.write(temp_dir("nan_cells")));
+  Accel accel(s);
+  GatherParams gp;
+  gp.M = gp.N = 8;
+  HemisphereSamples hs;
+  uint64_t rays = 0;
+  size_t shaded = 0;
+  GatherShader shade = [&](const Ray&, const Hit&, size_t cell, Sampler&) {
+    ++shaded;
+    GatherSample g;
+    g.L = cell % 7 == 0 ? Color(std::nanf(""), 1, 1) : cell % 11 == 0 ? Color(INFINITY) : Color(1);
+    return g;
+  };
+  gather_hemisphere(accel, V3f(0), V3f(0, 1, 0), V3f(0, 1, 0), gp, 7, shade, hs, rays);
+  ASSERT_GT(shaded, 32u);
+  size_t bad = 0;
+  for (size_t c = 0; c < hs.dir.size(); ++c)
+    if (hs.dist[c] < INFINITY && (c % 7 == 0 || c % 11 == 0)) ++bad;
+  EXPECT_EQ(hs.dropped, bad);
+  EXPECT_GT(bad, 0u);
+  for (const Color& L : hs.L) EXPECT_TRUE(is_finite(L));
+  HemisphereIntegral hi = integrate_hemisphere(hs);
+  EXPECT_TRUE(is_finite(hi.E));
+  HshProjection proj = project_hsh(hs, 3);
+  for (const Color& l : proj.lambda) EXPECT_TRUE(is_finite(l));
 }

@@ -56,3 +56,36 @@ TEST(Temporal, RadianceRatioIsBounded) {
   EXPECT_TRUE(std::isinf(radiance_temporal_ratio({0.f, 0.f}, {0.1f, 0.f})));
   EXPECT_TRUE(std::isinf(radiance_temporal_ratio({1.f, 0.f}, {std::nanf(""), 0.f})));
 }
+
+// Issue 16, item 3: tau is colour-aware and no non-finite value propagates.
+TEST(Temporal, RedToGreenAtEqualLuminanceShortensTheLife) {
+  Color red(1, 0, 0);
+  Color green(0, luminance(red) / luminance(Color(0, 1, 0)), 0);
+  ASSERT_NEAR(luminance(red), luminance(green), 1e-6f);
+  EXPECT_EQ(lifespan(temporal_ratio(luminance(red), luminance(green)), 0.05f, 20),
+            20);  // the paper's rule
+  EXPECT_EQ(lifespan(temporal_ratio(red, green), 0.05f, 20), 1);
+  // Grey light: the luminance tau.
+  EXPECT_NEAR(temporal_ratio(Color(2.f), Color(2.021f)), temporal_ratio(2.f, 2.021f), 1e-6f);
+  // Noise in a nearly black channel is not a change of the record's light.
+  float tau = temporal_ratio(Color(1, 1, 0.001f), Color(1, 1, 0.002f));
+  EXPECT_LT(std::abs(tau - 1.f), 0.03f);
+  // One channel dimming by 10 % while the others stay: a 10 % change.
+  EXPECT_NEAR(temporal_ratio(Color(1, 0.5f, 0.5f), Color(1, 0.45f, 0.5f)), 0.9f, 1e-5f);
+  EXPECT_EQ(lifespan(temporal_ratio(Color(1), Color(1, std::nanf(""), 1)), 0.05f, 20), 1);
+}
+
+TEST(Temporal, RadianceTauIsPerChannelAndGuardsBothFrames) {
+  std::vector<Color> red = {Color(1, 0, 0), Color(0.2f, 0, 0)},
+                     green = {Color(0, 1, 0), Color(0, 0.2f, 0)};
+  EXPECT_EQ(lifespan(radiance_temporal_ratio(red, green), 0.05f, 20), 1);
+  EXPECT_EQ(radiance_temporal_ratio(red, red), 1.f);
+  std::vector<Color> bad = red;
+  bad[1].y = std::nanf("");
+  EXPECT_TRUE(
+      std::isinf(radiance_temporal_ratio(bad, red)));  // NaN at t (was: tau NaN, life delta_max)
+  EXPECT_TRUE(std::isinf(radiance_temporal_ratio(red, bad)));
+  EXPECT_EQ(lifespan(radiance_temporal_ratio(bad, red), 0.05f, 20), 1);
+  std::vector<float> lbad = {1.f, std::nanf("")};
+  EXPECT_TRUE(std::isinf(radiance_temporal_ratio(lbad, std::vector<float>{1.f, 0.f})));
+}
