@@ -15,7 +15,9 @@
 #include "gltf_builder.h"
 #include "renderer/core/error.h"
 #include "renderer/core/files.h"
+#include "renderer/core/progress.h"
 #include "renderer/scene/gltf_loader.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
@@ -531,4 +533,33 @@ TEST(Hardening, HugeNumbersAreRefusedNamingTheirField) {
         b.doc["materials"][0]["extras"]["trc"]["kd"] = {1e300, 0, 0};
       },
       "/extras/trc/kd");
+}
+
+// ---- A render that takes days says so ----
+
+TEST(Hardening, DurationsPastADayReadInDays) {
+  EXPECT_EQ(format_duration(42), "42s");
+  EXPECT_EQ(format_duration(3 * 3600 + 20 * 60), "3h20m");
+  EXPECT_EQ(format_duration(3 * 86400 + 4 * 3600 + 59), "3d04h");
+  EXPECT_EQ(format_duration(1e300), ">1e6 days");
+}
+
+// A frame with a non-finite pixel writes neither its EXR nor its preview.
+TEST(Hardening, NoPreviewOfAFrameWhoseExrIsRefused) {
+  std::string d = temp_dir("hard_nan_preview");
+  std::string scene = small_scene().write(d);
+  std::ofstream(d + "/job.json") << Json{
+      {"scene", "scene.gltf"},
+      {"resolution", {8, 6}},
+      {"output",
+       {{"path", d + "/f.####.exr"}}}}.dump();
+  TestJob j(d + "/job.json", {});
+  auto integrator = create_integrator(j.settings);
+  Session session(j.scene, j.job, j.settings);
+  FrameContext ctx = session.frame(0);
+  Film film(8, 6);
+  film.beauty[3] = Color(std::nanf(""));
+  EXPECT_THROW(session.write(ctx, film, FrameStats(), 0.1, *integrator), RenderError);
+  EXPECT_FALSE(fs::exists(d + "/f.0000.png"));
+  EXPECT_FALSE(fs::exists(d + "/f.0000.exr"));
 }

@@ -8,6 +8,8 @@
 namespace trc {
 namespace {
 std::mutex g_draw;
+}  // namespace
+
 std::string format_duration(double s) {
   char buf[32];
   double r = s + 0.5;
@@ -23,7 +25,6 @@ std::string format_duration(double s) {
     std::snprintf(buf, sizeof buf, "%lds", t);
   return buf;
 }
-}  // namespace
 
 Progress::Progress(int total_frames, bool force_plain)
     : total_(total_frames), tty_(!force_plain && isatty(2)) {

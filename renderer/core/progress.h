@@ -11,6 +11,9 @@
 
 namespace trc {
 
+// "45s", "12m05s", "3h20m", "3d04h" (">1e6 days" beyond).
+std::string format_duration(double seconds);
+
 class Progress {
  public:
   Progress(int total_frames, bool force_plain = false);

@@ -32,11 +32,14 @@ class Session {
   // frame's outputs writable and replaceable. InputError naming the setting.
   void check_job(const Integrator& integrator, const std::vector<int>& todo) const;
 
+  // A frame's EXR and PNG preview: both encoded and written before either is
+  // published; RenderError (and nothing written) on a non-finite pixel or a failed write.
+  void write(const FrameContext& ctx, const Film& film, const FrameStats& stats, double seconds,
+             const Integrator& integrator);
+
   Accel& accel() { return *accel_; }
 
  private:
-  void write(const FrameContext& ctx, const Film& film, const FrameStats& stats, double seconds,
-             const Integrator& integrator);
   const Scene& scene_;
   const Job& job_;
   const Settings& settings_;
