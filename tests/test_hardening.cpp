@@ -69,17 +69,6 @@ GltfBuilder small_scene() {
   return b;
 }
 
-// The loader's message for a document, or "" (a test failure) when it loads.
-std::string load_error(const std::string& path) {
-  try {
-    load_gltf(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no error for " << path;
-  return "";
-}
-
 #define EXPECT_LOAD_ERROR(path, text)                                                  \
   do {                                                                                 \
     std::string m_ = load_error(path);                                                 \

@@ -2,11 +2,14 @@
 // scene, and renders of one frame or of the whole range.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "integrators/registry.h"
+#include "renderer/core/error.h"
 #include "renderer/core/parallel.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
@@ -47,6 +50,17 @@ struct TestJob {
     return out;
   }
 };
+
+// The loader's error message for `path`, failing the test when it loads.
+inline std::string load_error(const std::string& path) {
+  try {
+    load_gltf(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return "";
+}
 
 // A per-frame number an integrator reported; -1 when absent.
 inline double stat(const FrameStats& s, const std::string& name) {

@@ -11,6 +11,7 @@
 #include "renderer/core/error.h"
 #include "renderer/render/job.h"
 #include "renderer/scene/gltf_loader.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
@@ -24,17 +25,6 @@ GltfBuilder valid() {
   b.camera({0, 1, 3});
   b.light({{"type", "point"}}, {0, 2, 0});
   return b;
-}
-
-// Loads and returns the error message, failing the test when nothing throws.
-std::string load_error(const std::string& path) {
-  try {
-    load_gltf(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no error for " << path;
-  return "";
 }
 
 void expect_message(const std::string& msg, const std::string& file, const std::string& where) {

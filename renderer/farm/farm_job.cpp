@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "renderer/core/error.h"
+#include "renderer/scene/json_syntax.h"
 
 namespace trc::farm {
 
@@ -85,9 +86,7 @@ FarmJob farm_job_from_json(const nlohmann::json& j, const std::string& file) {
   // Integers must be integers that fit an int (a 2^64 - 1 chunk would wrap to -1).
   for (const char* key : {"chunk", "segment", "overlap", "cpus", "record_cpus"}) {
     const auto* v = j.contains(key) ? &j[key] : nullptr;
-    if (!v || !v->is_number_integer() || v->get<int64_t>() < INT32_MIN ||
-        v->get<int64_t>() > INT32_MAX ||
-        (v->is_number_unsigned() && v->get<uint64_t>() > uint64_t(INT32_MAX)))
+    if (!v || !is_int32(*v))
       throw InputError(file, std::string("/job/") + key, "expected an integer");
   }
   const auto fr = j.contains("frames") ? j["frames"] : nlohmann::json();

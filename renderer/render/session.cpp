@@ -74,16 +74,12 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
       {"trc/spp", float(integrator.spp())}, {"trc/render_seconds", float(seconds)},
       {"trc/rays", float(stats.rays)},      {"trc/dropped_samples", float(stats.dropped_samples)}};
   for (const auto& [k, v] : stats.numbers) meta.floats.emplace_back("trc/" + k, float(v));
-  // Refused before anything is written, so no preview of a frame that has no EXR.
-  std::string bad = film.find_non_finite();
-  if (!bad.empty())
-    throw RenderError(job_.frame_path(ctx.frame) + ": non-finite pixel value in " + bad +
-                      "; frame not written");
   meta.has_camera = true;
   meta.world_to_camera = ctx.camera.world_to_camera();
   meta.world_to_ndc = ctx.camera.world_to_ndc();
   // Both files are encoded and written under temporary names before either is
-  // published: a failed write (a full disk) leaves no preview of a frame
+  // published (the EXR first: encode_exr refuses a non-finite pixel before
+  // anything is on disk): a failed write (a full disk) leaves no preview of a frame
   // without its EXR, and never replaces a good file with a partial one.
   std::string exr = job_.frame_path(ctx.frame), png = job_.preview_path(ctx.frame);
   std::string exr_bytes = encode_exr(exr, film, meta, job_.half), png_tmp;

@@ -40,12 +40,6 @@ const char* type_name(SettingType t) {
   return "";
 }
 
-// Integers are read as int: a larger one would wrap (4294967296 would mean 0).
-bool fits_int(const Json& v) {
-  if (v.is_number_unsigned()) return v.get<uint64_t>() <= uint64_t(INT32_MAX);
-  return v.get<int64_t>() >= INT32_MIN && v.get<int64_t>() <= INT32_MAX;
-}
-
 bool in_range(const SettingSpec& s, double v) {
   return v >= s.min && v <= s.max;
 }
@@ -69,7 +63,7 @@ std::string validate(const SettingSpec& s, const Json& v) {
       if (!v.is_boolean()) return "expected true or false";
       return "";
     case SettingType::Int:
-      if (!v.is_number_integer() || !fits_int(v)) return "expected an integer";
+      if (!is_int32(v)) return "expected an integer";
       if (!in_range(s, v.get<double>())) return "must be " + range_text(s);
       return "";
     case SettingType::Number:
@@ -88,13 +82,13 @@ std::string validate(const SettingSpec& s, const Json& v) {
       return "";
     case SettingType::IntPair:
       if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() ||
-          !v[1].is_number_integer() || !fits_int(v[0]) || !fits_int(v[1]))
+          !v[1].is_number_integer() || !is_int32(v[0]) || !is_int32(v[1]))
         return "expected [int, int]";
       if (!in_range(s, v[0].get<double>()) || !in_range(s, v[1].get<double>()))
         return "each must be " + range_text(s);
       return "";
     case SettingType::IntOrString:
-      if (v.is_number_integer() && fits_int(v) && v.get<int64_t>() >= 0) return "";
+      if (is_int32(v) && v.get<int64_t>() >= 0) return "";
       if (v.is_string()) return "";
       return "expected an index >= 0 or a name";
   }

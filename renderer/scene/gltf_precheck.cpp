@@ -81,9 +81,7 @@ const char* kind_text(Kind k) {
 }
 
 bool is_index(const Json& v) {
-  if (v.is_number_unsigned()) return v.get<uint64_t>() <= uint64_t(INT32_MAX);
-  if (v.is_number_integer()) return v.get<int64_t>() >= 0 && v.get<int64_t>() <= INT32_MAX;
-  return false;
+  return is_int32(v) && v.get<int64_t>() >= 0;
 }
 
 bool is_count(const Json& v) {  // byte offsets and lengths, counts: within 2^53, exact in a double

@@ -1,5 +1,6 @@
 #include "renderer/scene/json_syntax.h"
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -92,6 +93,11 @@ class PointerSax : public nlohmann::json_sax<Json> {
 };
 
 }  // namespace
+
+bool is_int32(const Json& v) {
+  if (v.is_number_unsigned()) return v.get<uint64_t>() <= uint64_t(INT32_MAX);
+  return v.is_number_integer() && v.get<int64_t>() >= INT32_MIN && v.get<int64_t>() <= INT32_MAX;
+}
 
 void check_json_syntax(const std::string& text, const std::string& file) {
   PointerSax sax(text, file);
