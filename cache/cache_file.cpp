@@ -87,6 +87,7 @@ class Reader {
 void put_version(Writer& w, const RecordVersion& v) {
   w.put(v.slot), w.put(v.born), w.put(v.end),
       w.put(uint8_t((v.replaces ? 1 : 0) | (v.continues ? 2 : 0)));
+  w.put(v.instance);
   const IrradianceRecord& r = v.record;
   w.put_v3(r.p), w.put_v3(r.n), w.put_v3(V3f(r.E.x, r.E.y, r.E.z)), w.put(r.R);
   for (int c = 0; c < 3; ++c) w.put_v3(r.grad_r[c]);
@@ -104,6 +105,7 @@ RecordVersion get_version(Reader& rd) {
   uint8_t flags = rd.get<uint8_t>();
   v.replaces = (flags & 1) != 0;
   v.continues = (flags & 2) != 0;
+  v.instance = rd.get<int32_t>();
   IrradianceRecord& r = v.record;
   r.p = rd.get_v3();
   r.n = rd.get_v3();
@@ -293,13 +295,14 @@ void check_lives(std::vector<V>& versions, const HeaderFacts& h, const std::stri
 
 void check_values(const RecordVersion& v, size_t i, const std::string& file) {
   const IrradianceRecord& r = v.record;
-  bool ok = finite(r.p) && unit(r.n) && std::isfinite(r.R) && r.R > 0 &&
+  bool ok = v.instance >= -1 && finite(r.p) && unit(r.n) && std::isfinite(r.R) && r.R > 0 &&
             finite(V3f(r.E.x, r.E.y, r.E.z)) && finite(V3f(v.gE.x, v.gE.y, v.gE.z));
   for (int c = 0; c < 3; ++c)
     ok = ok && finite(r.grad_r[c]) && finite(r.grad_p[c]) && finite(v.g_r[c]) && finite(v.g_p[c]);
   if (!ok)
     throw InputError(file, "record " + std::to_string(i),
-                     "non-finite value, zero radius or a normal that is not unit");
+                     "non-finite value, zero radius, a normal that is not unit or an instance "
+                     "below -1");
 }
 
 void check_values(const RadianceVersion& v, size_t i, const std::string& file) {
@@ -313,7 +316,7 @@ void check_values(const RadianceVersion& v, size_t i, const std::string& file) {
                      "non-finite value, zero radius or a frame that is not unit");
 }
 
-constexpr size_t kRecordBytes = 209;      // put_version's fixed layout
+constexpr size_t kRecordBytes = 213;      // put_version's fixed layout
 constexpr size_t kRadianceMinBytes = 58;  // put_radiance without coefficients
 
 }  // namespace

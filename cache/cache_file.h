@@ -5,11 +5,12 @@
 //
 // Layout (little-endian): "TRCCACHE", u32 version, u64 header length, the
 // header (JSON: scene, its content hash, settings, frame range, record
-// count), u64 record count, the irradiance records (fixed 209-byte layout),
+// count), u64 record count, the irradiance records (fixed 213-byte layout),
 // u64 count, the radiance records (slot, life, p, n, t, R, u32 bands n, n^2
 // coefficients, n^2 x 3 gradients, n^2 temporal gradients), and a 64-bit
 // FNV-1a checksum of everything before it. Written to a temporary name, then
-// renamed. Version 2 added the radiance records.
+// renamed. Version 2 added the radiance records, version 3 the instance a
+// record rides on (-1: none).
 #pragma once
 
 #include <cstdint>
@@ -27,8 +28,10 @@ struct RecordVersion {
   int32_t born = 0, end = 0;  // used at frames born .. end - 1
   bool replaces = false;      // took over from the slot's previous version, at its location
   bool continues = false;     // the same life as the slot's previous version, with a smaller radius
-  IrradianceRecord record;    // at birth (frame = born)
-  Color gE{0};                // temporal gradients, per frame (paper eqs. 15-20)
+  int32_t instance =
+      -1;  // >= 0: it rides on this animated instance, and `record` is in its object space
+  IrradianceRecord record;  // at birth (frame = born)
+  Color gE{0};              // temporal gradients, per frame (paper eqs. 15-20)
   V3f g_r[3] = {V3f(0), V3f(0), V3f(0)};
   V3f g_p[3] = {V3f(0), V3f(0), V3f(0)};
   // The record extrapolated to frame f (paper eq. 14's E_K(t) and gradients).
@@ -41,12 +44,12 @@ struct RadianceVersion {
   uint32_t slot = 0;
   int32_t born = 0, end = 0;
   bool replaces = false;
-  RadianceRecord record;         // at birth
-  std::vector<Color> g_lambda;   // per coefficient, per frame (empty: none)
+  RadianceRecord record;        // at birth
+  std::vector<Color> g_lambda;  // per coefficient, per frame (empty: none)
   RadianceRecord at(int f) const;
 };
 
-constexpr uint32_t kCacheFileVersion = 2;
+constexpr uint32_t kCacheFileVersion = 3;
 constexpr int64_t kMaxCacheFrame = 10000000;  // as /frames/start and /frames/end
 
 void write_cache_file(const std::string& path, const nlohmann::json& header,

@@ -24,6 +24,7 @@ struct GBuffer {
   std::vector<uint8_t> glossy;   // 1 where a glossy lobe takes radiance records
   std::vector<V3f> wo;           // unit direction toward the camera
   std::vector<int> material;     // material index
+  std::vector<int> instance;     // the primary hit's instance (-1: none); placement's G-buffer only
 
   void resize(int w, int h, int samples = 1, int first_row = 0) {
     width = w;
@@ -39,6 +40,7 @@ struct GBuffer {
     glossy.assign(count, 0);
     wo.assign(count, V3f(0));
     material.assign(count, -1);
+    instance.assign(count, -1);
     diffuse.assign(count, 0);
   }
   size_t size() const { return p.size(); }

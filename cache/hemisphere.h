@@ -25,9 +25,12 @@ struct HemisphereSamples {
   std::vector<V3f> hit_point;
   std::vector<int> hit_instance;  // -1 for a miss
   std::vector<int> hit_prim;
-  std::vector<V2f> hit_uv;        // barycentrics: the same surface point on the moved object
+  std::vector<V2f> hit_uv;  // barycentrics: the same surface point on the moved object
   std::vector<Color> direct;
-  std::vector<V3f> shadow_end;    // where the direct light's emitter sample landed (NaN: none; inf: unknown)
+  std::vector<V3f>
+      shadow_end;  // where the direct light's emitter sample landed (NaN: none; inf: unknown)
+  V3f origin{0},
+      normal{0, 0, 1};  // where the gather was made (with the hits): a riding record moves
 
   void resize(int m, int n) {
     M = m;
@@ -64,8 +67,8 @@ inline V3f hemisphere_direction(int j, int k, int M, int N, float u, float v) {
 struct HemisphereIntegral {
   Color E{0};
   float harmonic_distance = INFINITY;  // N M / sum(1/d); INFINITY when nothing was hit
-  V3f grad_r[3];  // local frame
-  V3f grad_p[3];  // local frame, z = 0
+  V3f grad_r[3];                       // local frame
+  V3f grad_p[3];                       // local frame, z = 0
 };
 
 HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s);

@@ -13,6 +13,8 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     out.hit_uv.assign(out.dir.size(), V2f(0));
     out.direct.assign(out.dir.size(), Color(0));
     out.shadow_end.assign(out.dir.size(), V3f(INFINITY));
+    out.origin = p;
+    out.normal = n;
   }
   Frame frame(n);
   const size_t cells = out.dir.size();

@@ -4,8 +4,73 @@
 
 namespace trc {
 
+namespace {
+
+// Continuous grid coordinates of a local direction: (M sin^2 theta, N phi / 2 pi).
+V2f grid_coords(const V3f& local, int M, int N) {
+  float s2 = std::min(1.f - 1e-7f, local.x * local.x + local.y * local.y);
+  if (local.z <= 0.f) s2 = 1.f - 1e-7f;  // below the horizon: on it
+  float phi = std::atan2(local.y, local.x);
+  if (phi < 0) phi += 2 * kPi;
+  return V2f(s2 * float(M), phi / (2 * kPi) * float(N));
+}
+
+// Hit i of a record that moved, written into every cell of the new grid whose
+// centre lies in its old cell's footprint seen from p (nearest first).
+void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, size_t i,
+                     const MovedHit& m, HemisphereSamples& out, std::vector<char>& filled) {
+  const int M = s.M, N = s.N;
+  V3f d = m.x - p;
+  float dist = d.length();
+  if (!(dist > 0.f)) return;
+  V3f centre = to.to_local(d / dist);
+  if (centre.z <= 0.f) return;  // moved below the record's horizon
+  V2f c = grid_coords(centre, M, N);
+  // The old cell's corners, at the hit's old distance from the old origin, moved with the hit.
+  Frame from(s.normal);
+  int j = int(i / size_t(N)), k = int(i % size_t(N));
+  float r = (s.hit_point[i] - s.origin).length();
+  V3f shift = m.x - s.hit_point[i];
+  float u0 = c.x, u1 = c.x, v0 = c.y, v1 = c.y;
+  for (int a = 0; a <= 1; ++a)
+    for (int b = 0; b <= 1; ++b) {
+      V3f corner =
+          s.origin + from.to_world(hemisphere_direction(j, k, M, N, float(a), float(b))) * r;
+      V3f q = corner + shift - p;
+      float len = q.length();
+      if (!(len > 0.f)) continue;
+      V2f g = grid_coords(to.to_local(q / len), M, N);
+      if (g.y - c.y > 0.5f * float(N)) g.y -= float(N);  // azimuth unwrapped around the centre
+      if (c.y - g.y > 0.5f * float(N)) g.y += float(N);
+      u0 = std::min(u0, g.x), u1 = std::max(u1, g.x);
+      v0 = std::min(v0, g.y), v1 = std::max(v1, g.y);
+    }
+  // Cells whose centres are inside; the centre's own cell always. Near the
+  // pole a footprint can wrap the azimuth: there only the centre's cell.
+  int ja = std::max(0, int(std::ceil(u0 - 0.5f))), jb = std::min(M - 1, int(std::floor(u1 - 0.5f)));
+  int ka = int(std::ceil(v0 - 0.5f)), kb = int(std::floor(v1 - 0.5f));
+  int jc = std::min(M - 1, int(c.x)), kc = std::min(N - 1, int(c.y));
+  if (kb - ka >= N / 2) ka = kb = kc;
+  Color L = with_direct(s.L[i], s.direct[i], m.direct);
+  auto put = [&](int jj, int kk, const V3f& dir) {
+    size_t q = out.cell(jj, ((kk % N) + N) % N);
+    if (filled[q] && out.dist[q] <= dist) return;  // nearest wins
+    out.L[q] = L;
+    out.dist[q] = dist;
+    out.dir[q] = dir;
+    filled[q] = 1;
+  };
+  for (int jj = ja; jj <= jb; ++jj)
+    for (int kk = ka; kk <= kb; ++kk)
+      if (jj != jc || ((kk % N) + N) % N != kc)
+        put(jj, kk, hemisphere_direction(jj, ((kk % N) + N) % N, M, N, 0.5f, 0.5f));
+  put(jc, kc, centre);
+}
+
+}  // namespace
+
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& s,
-                            const NextHit& next) {
+                            const NextHit& next, bool record_moved) {
   const int M = s.M, N = s.N;
   HemisphereSamples out;
   out.resize(M, N);
@@ -20,10 +85,14 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     if (s.hit_instance[i] < 0) continue;
     MovedHit m = next(i);
     if (!m.valid) continue;
+    if (record_moved) {
+      splat_footprint(p, frame, s, i, m, out, filled);
+      continue;
+    }
     size_t c = i;
     V3f local = s.dir[i];
     float dist = s.dist[i];
-    if (!(m.x == s.hit_point[i])) {  // it moved: the cell of its new direction
+    if (record_moved || !(m.x == s.hit_point[i])) {  // it moved: the cell of its new direction
       V3f d = m.x - p;
       dist = d.length();
       if (!(dist > 0.f)) continue;

@@ -9,6 +9,13 @@
 // that inside one surface a hole is not biased toward its far side),
 // repeatedly until none is left next to a filled one.
 // Integrating the grid gives E(t_K + 1) and its gradients.
+// A record that rides with a moving object (issue 16) is at another (p, n)
+// next frame: with `record_moved`, every hit, moved or not, is seen from the
+// record's new place, and as it comes nearer its cell grows: each hit covers
+// the cells whose centres fall in its own cell's footprint as seen from there
+// (the cell's corners at the hit's distance, moved with the hit; nearest
+// first), so a surface approached is magnified, not holed and then filled
+// with the background.
 #pragma once
 
 #include <algorithm>
@@ -36,6 +43,6 @@ inline Color with_direct(const Color& L, const Color& old_direct, const Color& n
 using NextHit = std::function<MovedHit(size_t cell)>;
 
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& at_tk,
-                            const NextHit& next);
+                            const NextHit& next, bool record_moved = false);
 
 }  // namespace trc

@@ -50,9 +50,13 @@ bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_
 
 HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
                                  const HemisphereSamples& hits, uint64_t key,
-                                 const FrameChange* change) {
+                                 const FrameChange* change, bool record_moved) {
   NextHit moved = [&](size_t cell) {
-    if (change && direct_kept(*change, hits, cell)) {
+    // A glossy hit's direct part (the pair estimator: its emitter point is not
+    // noted) leaves toward the record, which moved.
+    bool toward_moved =
+        record_moved && (hits.shadow_end.empty() || hits.shadow_end[cell].x == INFINITY);
+    if (change && !toward_moved && direct_kept(*change, hits, cell)) {
       MovedHit m;  // what direct_at_hit would give again: same point, lights and shadow rays
       m.valid = true;
       m.x = hits.hit_point[cell];
@@ -61,7 +65,7 @@ HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V
     }
     return direct_at_hit(next, p, hits, cell, key);
   };
-  return reproject(p, n, hits, moved);
+  return reproject(p, n, hits, moved, record_moved);
 }
 
 }  // namespace trc

@@ -18,9 +18,12 @@ MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSa
 // Whether a kept hit's direct light cannot have changed (see FrameChange).
 bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_t cell);
 // The grid of a record at (p, n) reprojected into frame `next` (with
-// `change`, hits whose direct light cannot have changed keep it).
+// `change`, hits whose direct light cannot have changed keep it). A record
+// that moved (`record_moved`: it rides with its object; (p, n) is where it is
+// at `next`) sees every hit from its new place, and a glossy hit's direct
+// light toward it is estimated again (it depends on the direction).
 HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
                                  const HemisphereSamples& hits, uint64_t key,
-                                 const FrameChange* change);
+                                 const FrameChange* change, bool record_moved = false);
 
 }  // namespace trc

@@ -40,6 +40,10 @@ void add_trc_settings(SettingsRegistry& reg) {
            "temporal cache: radiance records for glossy lobes (exponent <= 2 n^2, /rc/a, "
            "/rc/bands) that live "
            "across frames like the irradiance records; false traces glossy lobes, as ic"});
+  reg.add({"/trc/ride", T::Bool, true,
+           "temporal cache: an irradiance record born on an animated object moves with it (kept in "
+           "its object space, its E(t+1) reprojected from where it is next frame); false keeps "
+           "records where they were born (the paper's fixed locations)"});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
            "pass"});
@@ -62,6 +66,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   }
   t.cache_in = s.get_string("/trc/cache_in");
   t.radiance = s.get_bool("/trc/radiance");
+  t.ride = s.get_bool("/trc/ride");
   return t;
 }
 
@@ -78,16 +83,33 @@ TemporalCacheIntegrator::TemporalCacheIntegrator(const IcParams& ic, const Tempo
 HemisphereIntegral TemporalCacheIntegrator::estimate_next(const FrameContext& next,
                                                           const IrradianceRecord& r, const V3f&,
                                                           const HemisphereSamples& hits,
-                                                          uint64_t key,
-                                                          const FrameChange* change) const {
-  return integrate_hemisphere(reproject_hits(next, r.p, r.n, hits, key, change));
+                                                          uint64_t key, const FrameChange* change,
+                                                          bool moved) const {
+  return integrate_hemisphere(reproject_hits(next, r.p, r.n, hits, key, change, moved));
+}
+
+RecordPlacement TemporalCacheIntegrator::placement_of(const FrameContext& ctx, int inst) {
+  return {ctx.accel->world(inst), ctx.accel->world_inverse(inst)};
+}
+
+IrradianceRecord TemporalCacheIntegrator::world_record(const FrameContext& ctx,
+                                                       const Life& l) const {
+  IrradianceRecord r = l.base;  // paper eq. 14: E and gradients at this frame
+  float age = float(ctx.frame - l.born);
+  r.E = l.base.E + l.gE * age;
+  for (int c = 0; c < 3; ++c) {
+    r.grad_r[c] = l.base.grad_r[c] + l.g_r[c] * age;
+    r.grad_p[c] = l.base.grad_p[c] + l.g_p[c] * age;
+  }
+  return l.instance >= 0 ? record_to_world(r, placement_of(ctx, l.instance)) : r;
 }
 
 Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const IrradianceRecord& r,
                                                const HemisphereSamples& hits, uint64_t key,
-                                               const FrameChange& change) const {
+                                               const FrameChange& change, bool moved) const {
   if (!change.usable)
-    return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr));
+    return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr, moved));
+  if (moved) return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change, true));
   for (int inst : hits.hit_instance)
     if (inst >= 0 && change.moved[size_t(inst)])
       return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change));
@@ -230,6 +252,21 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   std::atomic<uint64_t> rays{0};
   t0 = std::chrono::steady_clock::now();
 
+  // 0. Riding records move with their instances (the octree follows; each
+  // keeps the radius its neighbours clamped it to).
+  std::vector<char> moved(store_->id_bound(), 0);
+  for (uint32_t id = 0; id < store_->id_bound(); ++id) {
+    if (!store_->alive(id) || life_[id].instance < 0) continue;
+    ++frame_stats_.riding;
+    const IrradianceRecord& was = (*store_)[id];
+    IrradianceRecord r = world_record(ctx, life_[id]);
+    if (r.p == was.p && r.n == was.n) continue;
+    r.R = was.R;
+    r.coverage = was.coverage;
+    store_->replace(id, r);
+    moved[id] = 1;
+  }
+
   // 1. E(t_K + 1) for last frame's records, from their kept hits, in this frame's scene.
   std::vector<uint32_t> pending;
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
@@ -245,7 +282,9 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   FrameChange change = frame_change(prev_, now_state, *ctx.scene);
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
-    next[i] = next_irradiance(ctx, l.base, l.hits, record_key_of(l), change);
+    // Where the record is now: a riding record sees its hits from its new place.
+    next[i] = next_irradiance(ctx, (*store_)[pending[i]], l.hits, record_key_of(l), change,
+                              moved[pending[i]] != 0);
     now[i] = hemisphere_irradiance(l.hits);
   });
   frame_stats_.estimate_seconds = since(te);
@@ -287,7 +326,10 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // The predecessor's own sample stream: where nothing changed, the
     // replacement has the very same value, so a replacement alone never pops.
     uint64_t key = l.key;
-    fresh[i] = compute_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, key, local,
+    // At the same location: in the world, or on its object where it rides.
+    const IrradianceRecord& at = (*store_)[replace[i]];
+    V3f ng = l.instance >= 0 ? normal_to_world(l.ng, placement_of(ctx, l.instance)) : l.ng;
+    fresh[i] = compute_record(ctx, at.p, at.n, ng, l.footprint, key, local,
                               t_.delta_max > 1 ? &fresh_hits[i] : nullptr);
     // No larger than its predecessor, whose radius its neighbours clamped: in
     // a place where nothing changed, the replacement is the same record; where
@@ -299,16 +341,24 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   });
   for (size_t i = 0; i < replace.size(); ++i) {
     uint32_t id = replace[i];
+    int inst = life_[id].instance;
+    // A riding life's values are in its object's space (its gradients in its frame).
+    IrradianceRecord base = fresh[i];
+    if (inst >= 0) {  // the same object-space point and normal exactly, not up to rounding
+      base = record_to_object(fresh[i], placement_of(ctx, inst));
+      base.p = life_[id].base.p;
+      base.n = life_[id].base.n;
+    }
     if (recording && open_[id] >= 0) {
       // Interpolated temporal gradients (paper eqs. 18-20): from K to its replacement L.
       const Life& k = life_[id];
       float dt = float(ctx.frame - k.born);
       V3f g_r[3], g_p[3];
       for (int c = 0; c < 3; ++c) {
-        g_r[c] = (fresh[i].grad_r[c] - k.base.grad_r[c]) / dt;
-        g_p[c] = (fresh[i].grad_p[c] - k.base.grad_p[c]) / dt;
+        g_r[c] = (base.grad_r[c] - k.base.grad_r[c]) / dt;
+        g_p[c] = (base.grad_p[c] - k.base.grad_p[c]) / dt;
       }
-      finish_life(id, ctx.frame, (fresh[i].E - k.base.E) / dt, g_r, g_p);
+      finish_life(id, ctx.frame, (base.E - k.base.E) / dt, g_r, g_p);
     }
     Life l;
     l.born = ctx.frame;
@@ -316,7 +366,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.ng = life_[id].ng;
     l.footprint = life_[id].footprint;
     l.key = life_[id].key;
-    l.base = fresh[i];
+    l.instance = inst;
+    l.base = base;
     l.hits = std::move(fresh_hits[i]);
     store_->replace(id, fresh[i]);
     life_[id] = std::move(l);
@@ -327,7 +378,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       v.slot = id;
       v.born = ctx.frame;
       v.end = ctx.frame + 1;
-      v.record = fresh[i];
+      v.record = base;
+      v.instance = inst;
       v.replaces = true;
       versions_.push_back(v);
     }
@@ -358,6 +410,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.footprint = gb_.footprint[pixel];
     l.key = record_key(ctx, pixel);
     l.base = (*store_)[id];
+    int inst = gb_.instance[pixel];
+    if (t_.ride && t_.delta_max > 1 && inst >= 0 && ctx.scene->instance_animated(size_t(inst))) {
+      RecordPlacement at = placement_of(ctx, inst);
+      l.instance = inst;
+      l.base = record_to_object(l.base, at);
+      l.ng = normal_to_object(l.ng, at);
+    }
     l.hits = std::move(stash[pixel]);
     life_[id] = std::move(l);
     if (recording) {
@@ -368,7 +427,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       v.slot = id;
       v.born = ctx.frame;
       v.end = ctx.frame + 1;
-      v.record = (*store_)[id];
+      v.record = life_[id].base;
+      v.instance = life_[id].instance;
       versions_.push_back(v);
     }
   };
@@ -388,13 +448,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (uint32_t id = 0; id < store_->id_bound(); ++id) {
     if (!store_->alive(id)) continue;
     const Life& l = life_[id];
-    float age = float(ctx.frame - l.born);
-    if (age > 0) ++frame_stats_.reused;
+    if (ctx.frame > l.born) ++frame_stats_.reused;
+    IrradianceRecord w = world_record(ctx, l);  // at the place step 0 (or its birth) put it
     IrradianceRecord& r = store_->at(id);
-    r.E = l.base.E + l.gE * age;
+    r.E = w.E;
     for (int c = 0; c < 3; ++c) {
-      r.grad_r[c] = l.base.grad_r[c] + l.g_r[c] * age;
-      r.grad_p[c] = l.base.grad_p[c] + l.g_p[c] * age;
+      r.grad_r[c] = w.grad_r[c];
+      r.grad_p[c] = w.grad_p[c];
     }
   }
   record_rays_ = rays;
@@ -504,7 +564,14 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
   life_.clear();
   for (const RecordVersion& v : versions_) {
     if (v.born > ctx.frame || ctx.frame >= v.end) continue;
-    store_->insert_at(v.slot, v.at(ctx.frame));
+    if (v.instance >= 0 && (size_t(v.instance) >= ctx.scene->instances.size() ||
+                            !ctx.scene->instance_animated(size_t(v.instance))))
+      throw InputError(t_.cache_in.empty() ? t_.cache_out : t_.cache_in, "",
+                       "a record rides on instance " + std::to_string(v.instance) +
+                           ", which is not an animated instance of " + ctx.scene->file);
+    IrradianceRecord r = v.at(ctx.frame);
+    store_->insert_at(v.slot,
+                      v.instance >= 0 ? record_to_world(r, placement_of(ctx, v.instance)) : r);
     if (life_.size() <= v.slot) life_.resize(size_t(v.slot) + 1);
     life_[v.slot].born = v.born;
     life_[v.slot].lifespan = v.end - v.born;
@@ -542,6 +609,7 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   stats.add("records_replaced", frame_stats_.replaced);
   stats.add("records_deleted", frame_stats_.deleted);
   stats.add("records_reused", frame_stats_.reused);
+  stats.add("records_riding", frame_stats_.riding);
   stats.add("estimates", frame_stats_.estimated);
   stats.add("estimate_seconds", frame_stats_.estimate_seconds);
   stats.add("reprojection_hit_bytes", double(frame_stats_.hit_bytes_peak));

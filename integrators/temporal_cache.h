@@ -28,6 +28,7 @@
 #pragma once
 
 #include "cache/cache_file.h"
+#include "cache/record_motion.h"
 #include "cache/temporal.h"
 #include "integrators/irradiance_cache.h"
 #include "renderer/render/frame_change.h"
@@ -43,6 +44,7 @@ struct TemporalParams {
   std::string cache_out;  // interpolated mode: where the record pass writes its file ("" = none)
   std::string cache_in;   // interpolated mode: shade from this file instead of a record pass
   bool radiance = false;  // radiance records for glossy lobes, across frames (else traced, as ic)
+  bool ride = true;       // irradiance records on animated instances move with them (else fixed)
 };
 
 void add_trc_settings(SettingsRegistry& reg);
@@ -72,6 +74,9 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     V3f g_r[3] = {V3f(0), V3f(0), V3f(0)};  // temporal gradients (per frame)
     V3f g_p[3] = {V3f(0), V3f(0), V3f(0)};
     V3f ng{0, 0, 1};
+    // Riding (TemporalParams::ride): the animated instance it was born on, and
+    // then base and ng are in that instance's object space. -1: fixed in the world.
+    int instance = -1;
 
     float footprint = 0;
     uint64_t key = 0;  // the record's sample stream
@@ -107,14 +112,19 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // every hit's direct light is estimated again (the same values).
   HemisphereIntegral estimate_next(const FrameContext& next, const IrradianceRecord& r,
                                    const V3f& ng, const HemisphereSamples& hits, uint64_t key,
-                                   const FrameChange* change = nullptr) const;
+                                   const FrameChange* change = nullptr, bool moved = false) const;
+  // A life's record at `frame`, in the world (extrapolated by its temporal
+  // gradients; a riding record placed by its instance's matrix in ctx's accel).
+  IrradianceRecord world_record(const FrameContext& ctx, const Life& l) const;
   // E(t_K + 1) alone, as the record keeping needs it: when no hit's object
   // moved, the grid keeps its cells and only the direct light of hits near a
   // mover is estimated again; otherwise estimate_next's reprojection. Equal to
   // hemisphere_irradiance(hits) bit for bit when nothing changed.
+  // `r` is the record where it is at `next`; `moved`: it rode there from
+  // where its hits were gathered.
   Color next_irradiance(const FrameContext& next, const IrradianceRecord& r,
-                        const HemisphereSamples& hits, uint64_t key,
-                        const FrameChange& change) const;
+                        const HemisphereSamples& hits, uint64_t key, const FrameChange& change,
+                        bool moved = false) const;
   // Whether the surface at a record's location is what the camera sees there
   // in the frame last prepared (the paper's occlusion query): else an ending
   // record is deleted, not replaced, and placement covers its pixels afresh.
@@ -141,6 +151,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   void close_radiance_version(uint32_t id, int end);
   void load_radiance_versions(const FrameContext& ctx);
   void count_coverage();
+  // The world placement of instance `inst` in ctx's accel.
+  static RecordPlacement placement_of(const FrameContext& ctx, int inst);
 
   void load_versions(const FrameContext& ctx);
   nlohmann::json header(const FrameContext& any) const;
@@ -163,6 +175,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   int last_frame_ = -1;
   struct {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
+    int riding = 0;  // records alive on animated instances, moved with them
     size_t hit_bytes_peak = 0;
     double estimate_seconds = 0;
   } frame_stats_;

@@ -21,6 +21,7 @@ add_executable(trc_tests
   test_radiance_cache.cpp
   test_temporal.cpp
   test_temporal_cache.cpp
+  test_riding_records.cpp
   test_temporal_passes.cpp
   test_temporal_radiance.cpp
   test_compare.cpp

@@ -43,5 +43,5 @@ TEST(FuzzCorpus, SeedsAreAccepted) {
 TEST(FuzzCorpus, RegressionsAreRefused) {
   replay("regressions", "gltf", trc::fuzz::gltf, Outcome::Refused, 14);
   replay("regressions", "settings", trc::fuzz::settings, Outcome::Refused, 4);
-  replay("regressions", "cache_file", trc::fuzz::cache_file, Outcome::Refused, 14);
+  replay("regressions", "cache_file", trc::fuzz::cache_file, Outcome::Refused, 15);
 }

@@ -163,6 +163,7 @@ TEST(Hardening, CacheFileLivesAndSlotsAreChecked) {
       {"slot_1e8", [](RecordVersion& v) { v.slot = 100000000; }, "not below the count"},
       {"nan", [](RecordVersion& v) { v.record.E.y = std::nanf(""); }, "non-finite"},
       {"zero_radius", [](RecordVersion& v) { v.record.R = 0; }, "zero radius"},
+      {"instance_minus_2", [](RecordVersion& v) { v.instance = -2; }, "instance below -1"},
   };
   for (const Case& c : cases) {
     std::string p = edited_cache(std::string(c.name) + ".trccache",

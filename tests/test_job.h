@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,5 +69,29 @@ inline double stat(const FrameStats& s, const std::string& name) {
     if (k == name) return v;
   return -1;
 }
+
+// A job kept open across frames: one integrator and session, so a cache
+// integrator's records persist from frame to frame as in a render.
+struct Seq {
+  Settings settings;
+  Job job;
+  Scene scene;
+  std::unique_ptr<Integrator> integrator;
+  std::unique_ptr<Session> session;
+  Seq(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
+      : settings(Settings::load(all_settings(), file)) {
+    for (auto& [k, v] : sets) settings.set(k, v, "test");
+    job = Job::from(settings);
+    scene = load_gltf(job.scene);
+    integrator = create_integrator(settings);
+    session = std::make_unique<Session>(scene, job, settings);
+  }
+  Film frame(int f, FrameStats* st = nullptr) {
+    FrameStats s;
+    Film film = session->render(*integrator, session->frame(f), s);
+    if (st) *st = s;
+    return film;
+  }
+};
 
 }  // namespace trc::test

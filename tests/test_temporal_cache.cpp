@@ -1,7 +1,8 @@
 // The temporal cache: delta_max = 1 is ic exactly; a static scene reuses every
 // record for delta_max frames; reprojection estimates E(t+1) of a moving
-// object better than assuming constant light; records on moving geometry stay
-// where they were; hit buffers are freed; long runs do not grow.
+// object better than assuming constant light; records whose surface moved
+// away are deleted; hit buffers are freed; long runs do not grow. (Records
+// that ride with their objects: test_riding_records.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include "renderer/core/parallel.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
@@ -25,33 +27,6 @@ namespace {
 const std::string kCube =
     std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
 
-struct Seq {
-  Settings settings;
-  Job job;
-  Scene scene;
-  std::unique_ptr<Integrator> integrator;
-  std::unique_ptr<Session> session;
-  Seq(const std::string& file, const std::vector<std::pair<std::string, Json>>& sets)
-      : settings(Settings::load(all_settings(), file)) {
-    for (auto& [k, v] : sets) settings.set(k, v, "test");
-    job = Job::from(settings);
-    scene = load_gltf(job.scene);
-    integrator = create_integrator(settings);
-    session = std::make_unique<Session>(scene, job, settings);
-  }
-  Film frame(int f, FrameStats* st = nullptr) {
-    FrameStats s;
-    Film film = session->render(*integrator, session->frame(f), s);
-    if (st) *st = s;
-    return film;
-  }
-};
-
-double stat(const FrameStats& s, const std::string& name) {
-  for (const auto& [k, v] : s.numbers)
-    if (k == name) return v;
-  return -1;
-}
 
 std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
   return {{"/integrator", integrator},
@@ -180,7 +155,7 @@ TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
   Seq seq(kCube, small("trc"));
   const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
   size_t kept = 0, hits = 0;
-  int records = 0;
+  int records = 0, riding = 0;
   for (int f = 0; f < 6; ++f) {
     FrameContext ctx0 = seq.session->frame(f);
     seq.integrator->prepare_frame(ctx0);
@@ -191,12 +166,16 @@ TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
     ASSERT_EQ(std::count(change.moved.begin(), change.moved.end(), 1), 1);  // the cube
     for (const auto& l : lives) {
       if (l.born != f || l.hits.hit_instance.empty()) continue;
-      HemisphereIntegral slow = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key);
-      HemisphereIntegral fast = tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key, &change);
+      // A record on the cube rides with it: where it is at t + 1.
+      bool moved = l.instance >= 0;
+      IrradianceRecord r = tc.world_record(ctx1, l);
+      riding += moved;
+      HemisphereIntegral slow = tc.estimate_next(ctx1, r, l.ng, l.hits, l.key, nullptr, moved);
+      HemisphereIntegral fast = tc.estimate_next(ctx1, r, l.ng, l.hits, l.key, &change, moved);
       ASSERT_EQ(slow.E, fast.E);
       for (int c = 0; c < 3; ++c) ASSERT_EQ(slow.grad_p[c], fast.grad_p[c]);
       // E alone, as the record keeping takes it: the same up to rounding.
-      Color e = tc.next_irradiance(ctx1, l.base, l.hits, l.key, change);
+      Color e = tc.next_irradiance(ctx1, r, l.hits, l.key, change, moved);
       for (int c = 0; c < 3; ++c) ASSERT_NEAR(e[c], slow.E[c], 1e-5f * (1.f + slow.E[c]));
       for (size_t c = 0; c < l.hits.hit_instance.size(); ++c) {
         if (l.hits.hit_instance[c] < 0) continue;
@@ -210,6 +189,7 @@ TEST(TemporalCache, ReprojectionShortcutGivesTheSameEstimates) {
     seq.session->frame(f);
   }
   ASSERT_GT(records, 20);
+  EXPECT_GT(riding, 0);
   double share = double(kept) / double(hits);
   std::printf("reprojection shortcut: %.1f %% of %zu hits keep their direct light\n", 100 * share,
               hits);

@@ -385,6 +385,8 @@ json run_bench(const BenchOptions& o) {
     };
     add("ic", "ic", {{"/spp", p.ic_spp}});
     add("trc", "trc", {{"/spp", p.ic_spp}});
+    // The paper's fixed record locations, for comparison with records that ride.
+    add("trc fixed", "trc", {{"/spp", p.ic_spp}, {"/trc/ride", false}});
     bool is_sweep = bs.name == p.sweep_scene;
     if (is_sweep) {
       for (float a : p.ic_a) add("ic a=" + num(a), "ic", {{"/ic/a", a}, {"/spp", p.ic_spp}});

@@ -55,6 +55,9 @@ def fnv1a(b):
     return h
 
 
+RECORD = 213  # bytes of an irradiance record (cache_file.cpp, kRecordBytes)
+
+
 class Cache:
     """A trc cache file split into header and records (cache/cache_file.h)."""
 
@@ -66,8 +69,8 @@ class Cache:
         at = 20 + hl
         n = struct.unpack_from("<Q", data, at)[0]
         at += 8
-        self.records = [bytearray(data[at + 209 * i : at + 209 * (i + 1)]) for i in range(n)]
-        self.rest = data[at + 209 * n : -8]  # radiance count and records
+        self.records = [bytearray(data[at + RECORD * i : at + RECORD * (i + 1)]) for i in range(n)]
+        self.rest = data[at + RECORD * n : -8]  # radiance count and records
 
     def bytes(self, count=None):
         h = json.dumps(self.header).encode()
@@ -79,8 +82,13 @@ class Cache:
 
 def main():
     trc = sys.argv[1]
+    # Everything this script writes is made again; inputs the fuzzers found
+    # (crash_*, kept by hand) stay.
     for kind in ("corpus", "regressions"):
-        shutil.rmtree(os.path.join(FUZZ, kind), ignore_errors=True)
+        for folder, _, files in os.walk(os.path.join(FUZZ, kind)):
+            for f in files:
+                if not f.startswith("crash_"):
+                    os.remove(os.path.join(folder, f))
     # glTF seeds: each small scene self-contained, as .glb and as .gltf with a data URI.
     for name in SCENES:
         doc, binary = scene(name)
@@ -150,6 +158,7 @@ def main():
     bad_cache("frames_one.trccache", lambda c: c.header.update(frames=[0]))
     bad_cache("born_int_min.trccache", field(4, "<i", -2**31))
     bad_cache("end_int_max.trccache", field(8, "<i", 2**31 - 1))
+    bad_cache("instance_minus_2.trccache", field(13, "<i", -2))
     for slot in (5000, 0x7FFFFFFF, 0xFFFFFFFF, 100000000):
         bad_cache("slot_%d.trccache" % slot, field(0, "<I", slot))
     bad_cache("count_2p32.trccache", lambda c: None, count=2**32)
