@@ -71,4 +71,35 @@ HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s) {
   return out;
 }
 
+HemisphereSamples coarse_grid(const HemisphereSamples& s) {
+  HemisphereSamples c;
+  c.resize(std::max(1, s.M / 2), std::max(1, s.N / 2));
+  bool hits = !s.hit_instance.empty();
+  if (hits) {
+    c.hit_point.resize(c.dir.size());
+    c.hit_instance.resize(c.dir.size());
+    c.hit_prim.resize(c.dir.size());
+    c.hit_uv.resize(c.dir.size());
+    c.direct.resize(c.dir.size());
+    c.shadow_end.resize(c.dir.size(), V3f(INFINITY));
+    c.origin = s.origin;
+    c.normal = s.normal;
+  }
+  for (int j = 0; j < c.M; ++j)
+    for (int k = 0; k < c.N; ++k) {
+      size_t from = s.cell(std::min(s.M - 1, 2 * j), std::min(s.N - 1, 2 * k)), to = c.cell(j, k);
+      c.dir[to] = s.dir[from];
+      c.L[to] = s.L[from];
+      c.dist[to] = s.dist[from];
+      if (!hits) continue;
+      c.hit_point[to] = s.hit_point[from];
+      c.hit_instance[to] = s.hit_instance[from];
+      c.hit_prim[to] = s.hit_prim[from];
+      c.hit_uv[to] = s.hit_uv[from];
+      c.direct[to] = s.direct[from];
+      if (!s.shadow_end.empty()) c.shadow_end[to] = s.shadow_end[from];
+    }
+  return c;
+}
+
 }  // namespace trc

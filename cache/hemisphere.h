@@ -72,6 +72,10 @@ struct HemisphereIntegral {
 };
 
 HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s);
+// Every other row and column of a grid with kept hits (cells (2j, 2k)): an
+// (M/2) x (N/2) grid of the same kind, each cell's sample inside its coarse
+// cell, at a quarter of the memory. A record keeps it to re-check its light.
+HemisphereSamples coarse_grid(const HemisphereSamples& s);
 // Its E alone (the same sum, so the same bits), for the temporal ratio.
 Color hemisphere_irradiance(const HemisphereSamples& s);
 

@@ -26,10 +26,26 @@ void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, 
   V3f centre = to.to_local(d / dist);
   if (centre.z <= 0.f) return;  // moved below the record's horizon
   V2f c = grid_coords(centre, M, N);
+  Color L = with_direct(s.L[i], s.direct[i], m.direct);
+  auto put = [&](int jj, int kk, const V3f& dir) {
+    size_t q = out.cell(jj, ((kk % N) + N) % N);
+    if (filled[q] && out.dist[q] <= dist) return;  // nearest wins
+    out.L[q] = L;
+    out.dist[q] = dist;
+    out.dir[q] = dir;
+    filled[q] = 1;
+  };
+  int jc = std::min(M - 1, int(c.x)), kc = std::min(N - 1, int(c.y));
+  // No nearer than before: its footprint is no larger than a cell (the
+  // centre's cell alone, as for a record that stays), at a quarter of the cost.
+  float r = (s.hit_point[i] - s.origin).length();
+  if (dist >= r) {
+    put(jc, kc, centre);
+    return;
+  }
   // The old cell's corners, at the hit's old distance from the old origin, moved with the hit.
   Frame from(s.normal);
   int j = int(i / size_t(N)), k = int(i % size_t(N));
-  float r = (s.hit_point[i] - s.origin).length();
   V3f shift = m.x - s.hit_point[i];
   float u0 = c.x, u1 = c.x, v0 = c.y, v1 = c.y;
   for (int a = 0; a <= 1; ++a)
@@ -49,17 +65,7 @@ void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, 
   // pole a footprint can wrap the azimuth: there only the centre's cell.
   int ja = std::max(0, int(std::ceil(u0 - 0.5f))), jb = std::min(M - 1, int(std::floor(u1 - 0.5f)));
   int ka = int(std::ceil(v0 - 0.5f)), kb = int(std::floor(v1 - 0.5f));
-  int jc = std::min(M - 1, int(c.x)), kc = std::min(N - 1, int(c.y));
   if (kb - ka >= N / 2) ka = kb = kc;
-  Color L = with_direct(s.L[i], s.direct[i], m.direct);
-  auto put = [&](int jj, int kk, const V3f& dir) {
-    size_t q = out.cell(jj, ((kk % N) + N) % N);
-    if (filled[q] && out.dist[q] <= dist) return;  // nearest wins
-    out.L[q] = L;
-    out.dist[q] = dist;
-    out.dir[q] = dir;
-    filled[q] = 1;
-  };
   for (int jj = ja; jj <= jb; ++jj)
     for (int kk = ka; kk <= kb; ++kk)
       if (jj != jc || ((kk % N) + N) % N != kc)

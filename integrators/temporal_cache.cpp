@@ -21,9 +21,10 @@ void add_trc_settings(SettingsRegistry& reg) {
        "temporal cache: temporal accuracy a_t; a record lives while 1 / (|tau - 1| age) > 1 / a_t "
        "(the trc integrator also reads /ic/*)",
        1e-6, 10});
-  reg.add({"/trc/delta_max", T::Int, 20,
-           "temporal cache: longest life of a record in frames (1 = per-frame caching, as ic)", 1,
-           100000});
+  reg.add({"/trc/delta_max", T::Int, 1000,
+           "temporal cache: longest life of a record in frames, a safety bound under the "
+           "re-checks (1 = per-frame caching, as ic; the paper's scenes used 5 to 20)",
+           1, 100000});
   reg.add({"/trc/gradients",
            T::String,
            "interpolated",
@@ -44,6 +45,12 @@ void add_trc_settings(SettingsRegistry& reg) {
            "temporal cache: an irradiance record born on an animated object moves with it (kept in "
            "its object space, its E(t+1) reprojected from where it is next frame); false keeps "
            "records where they were born (the paper's fixed locations)"});
+  reg.add(
+      {"/trc/recheck", T::Bool, true,
+       "temporal cache: a record whose predicted life is long is re-estimated by reprojection "
+       "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
+       "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
+       "up to delta_max"});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
            "pass"});
@@ -67,6 +74,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   t.cache_in = s.get_string("/trc/cache_in");
   t.radiance = s.get_bool("/trc/radiance");
   t.ride = s.get_bool("/trc/ride");
+  t.recheck = s.get_bool("/trc/recheck");
   return t;
 }
 
@@ -243,6 +251,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   bool recording = t_.gradients == TemporalGradients::Interpolated;
   bool sequential = store_ && ctx.frame == last_frame_ + 1 && t_.delta_max > 1;
   if (!sequential) {
+    births_.clear();
     for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last_frame_ + 1);
     for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last_frame_ + 1);
     reset(ctx);
@@ -301,9 +310,18 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // noise, and multiplied by ages up to delta_max it made the indirect
     // light's RMSE 17 times worse on cube_in_a_box.
     if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = E1 - E0;
-    l.hits.free_hits();
-    l.hits = HemisphereSamples();
+    if (t_.recheck && l.lifespan > 2) {  // kept, coarse, for the re-check at age 2
+      l.hits = coarse_grid(l.hits);
+      l.check_E0 = hemisphere_irradiance(l.hits);
+      l.next_check = 2;
+    } else {
+      l.hits = HemisphereSamples();
+    }
     ++frame_stats_.estimated;
+  }
+  if (t_.recheck && t_.delta_max > 2) {
+    births_[ctx.frame] = now_state;
+    recheck(ctx, now_state);
   }
 
   // 2. Ends of life: replaced at the same location when they were seen last frame, else deleted.
@@ -315,6 +333,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     } else {
       close_version(id, ctx.frame);
       store_->remove(id);
+      life_[id].hits = HemisphereSamples();
+      life_[id].next_check = 0;
       ++frame_stats_.deleted;
     }
   }
@@ -458,10 +478,65 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     }
   }
   record_rays_ = rays;
+  // The births re-checks still need (a record re-checking was born at or after the oldest).
+  int oldest = ctx.frame;
+  for (uint32_t id = 0; id < store_->id_bound(); ++id)
+    if (store_->alive(id) && life_[id].next_check > 0) {
+      oldest = std::min(oldest, life_[id].born);
+      frame_stats_.recheck_hit_bytes += life_[id].hits.hit_bytes();
+    }
+  births_.erase(births_.begin(), births_.lower_bound(oldest));
   if (p_.radiance) advance_radiance(ctx, change);
   record_seconds_ = since(t0);
   last_frame_ = ctx.frame;
   prev_ = std::move(now_state);
+}
+
+void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapshot& now) {
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<uint32_t> due;
+  for (uint32_t id = 0; id < store_->id_bound(); ++id)
+    if (store_->alive(id) && life_[id].next_check > 0 &&
+        ctx.frame - life_[id].born == life_[id].next_check)
+      due.push_back(id);
+  std::vector<Color> E(due.size());
+  parallel_for(due.size(), [&](size_t i) {
+    const Life& l = life_[due[i]];
+    // Since its birth: hits whose direct light cannot differ between then and now keep it.
+    FrameChange change;
+    auto born = births_.find(l.born);
+    if (born != births_.end()) change = frame_change(born->second, now, *ctx.scene, true);
+    const IrradianceRecord& r = (*store_)[due[i]];  // where it is now (riding or not)
+    E[i] = hemisphere_irradiance(reproject_hits(
+        ctx, r.p, r.n, l.hits, l.key, change.usable ? &change : nullptr, l.instance >= 0));
+  });
+  for (size_t i = 0; i < due.size(); ++i) {
+    Life& l = life_[due[i]];
+    int age = ctx.frame - l.born;
+    // The change accumulated since birth, measured: the life ends once it
+    // reaches a_t (w^t = 1 / (change) <= 1 / a_t at this age); else its rate
+    // over the whole age predicts the rest, up to the next re-check at 2 age.
+    float total = std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f);
+    ++frame_stats_.rechecks;
+    if (!(total < t_.a_t)) {
+      l.lifespan = age;  // step 2 replaces it now
+      l.next_check = 0;
+      ++frame_stats_.recheck_ended;
+    } else {
+      l.tau = 1.f + total / float(age);
+      l.lifespan = std::min(t_.delta_max, std::max(age + 1, lifespan(l.tau, t_.a_t, t_.delta_max)));
+      l.next_check = 2 * age < l.lifespan ? 2 * age : 0;
+      // Extrapolated mode: E's rate from the whole age, not from one frame
+      // (multiplied by ages up to delta_max, that one frame's noise drifts):
+      // the coarse grid's relative change, per channel, applied to E(t_K).
+      if (t_.gradients == TemporalGradients::Extrapolated)
+        for (int c = 0; c < 3; ++c)
+          l.gE[c] = l.check_E0[c] > 0.f ? l.base.E[c] * (E[i][c] / l.check_E0[c] - 1.f) / float(age)
+                                        : 0.f;
+    }
+    if (l.next_check == 0) l.hits = HemisphereSamples();
+  }
+  frame_stats_.recheck_seconds = since(t0);
 }
 
 void TemporalCacheIntegrator::count_coverage() {
@@ -602,7 +677,9 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
     if (!gb_.diffuse[i] || strongest_.empty() || !store_->alive(strongest_[i]) ||
         strongest_[i] >= life_.size())
       continue;
-    float f = float(life_[strongest_[i]].lifespan - 1) / float(std::max(1, t_.delta_max - 1));
+    // On a log scale up to 64 frames (delta_max is a safety bound, often far above).
+    float top = std::log2(float(std::clamp(t_.delta_max, 2, 64)));
+    float f = std::min(1.f, std::log2(float(life_[strongest_[i]].lifespan)) / top);
     view[i] = Color(1 - f, f, 0);
   }
   film.extra.emplace_back("lifespan", std::move(view));
@@ -611,6 +688,10 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   stats.add("records_reused", frame_stats_.reused);
   stats.add("records_riding", frame_stats_.riding);
   stats.add("estimates", frame_stats_.estimated);
+  stats.add("rechecks", frame_stats_.rechecks);
+  stats.add("recheck_ended", frame_stats_.recheck_ended);
+  stats.add("recheck_seconds", frame_stats_.recheck_seconds);
+  stats.add("recheck_hit_bytes", double(frame_stats_.recheck_hit_bytes));
   stats.add("estimate_seconds", frame_stats_.estimate_seconds);
   stats.add("reprojection_hit_bytes", double(frame_stats_.hit_bytes_peak));
   if (p_.radiance) {

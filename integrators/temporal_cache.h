@@ -27,6 +27,8 @@
 // luminance, and temporal gradients are per coefficient.
 #pragma once
 
+#include <map>
+
 #include "cache/cache_file.h"
 #include "cache/record_motion.h"
 #include "cache/temporal.h"
@@ -39,12 +41,13 @@ enum class TemporalGradients { None, Extrapolated, Interpolated };
 
 struct TemporalParams {
   float a_t = 0.05f;
-  int delta_max = 20;
+  int delta_max = 1000;  // a safety bound: re-checks end the lives
   TemporalGradients gradients = TemporalGradients::Interpolated;
   std::string cache_out;  // interpolated mode: where the record pass writes its file ("" = none)
   std::string cache_in;   // interpolated mode: shade from this file instead of a record pass
   bool radiance = false;  // radiance records for glossy lobes, across frames (else traced, as ic)
   bool ride = true;       // irradiance records on animated instances move with them (else fixed)
+  bool recheck = true;    // irradiance lives re-estimated at ages 2, 4, 8, ... (else one estimate)
 };
 
 void add_trc_settings(SettingsRegistry& reg);
@@ -77,6 +80,10 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // Riding (TemporalParams::ride): the animated instance it was born on, and
     // then base and ng are in that instance's object space. -1: fixed in the world.
     int instance = -1;
+    // Re-checks (TemporalParams::recheck): the age of the next one (0: none),
+    // and E(t_K) on the coarse grid its hits are kept in until then.
+    int next_check = 0;
+    Color check_E0{0};
 
     float footprint = 0;
     uint64_t key = 0;  // the record's sample stream
@@ -169,13 +176,19 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     size_t hit_bytes_peak = 0;
     double seconds = 0;
   } rstats_;
-  FrameSnapshot prev_;  // the last frame advanced, for the reprojection's shortcut
+  FrameSnapshot prev_;                   // the last frame advanced, for the reprojection's shortcut
+  std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
+  // Re-checks of the lives whose age has come (step 1b of advance()).
+  void recheck(const FrameContext& ctx, const FrameSnapshot& now);
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;
   struct {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
-    int riding = 0;  // records alive on animated instances, moved with them
+    int riding = 0;                       // records alive on animated instances, moved with them
+    int rechecks = 0, recheck_ended = 0;  // re-estimates at ages 2, 4, 8...; lives they ended
+    double recheck_seconds = 0;
+    size_t recheck_hit_bytes = 0;  // hits kept for them, after the frame
     size_t hit_bytes_peak = 0;
     double estimate_seconds = 0;
   } frame_stats_;

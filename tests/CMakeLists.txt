@@ -22,6 +22,7 @@ add_executable(trc_tests
   test_temporal.cpp
   test_temporal_cache.cpp
   test_riding_records.cpp
+  test_lifespans.cpp
   test_temporal_passes.cpp
   test_temporal_radiance.cpp
   test_compare.cpp

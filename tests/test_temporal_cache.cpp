@@ -27,7 +27,6 @@ namespace {
 const std::string kCube =
     std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
 
-
 std::vector<std::pair<std::string, Json>> small(const std::string& integrator) {
   return {{"/integrator", integrator},
           {"/resolution", Json::array({48, 36})},
@@ -397,8 +396,13 @@ TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
     if (f >= 20) alive_max = std::max(alive_max, alive), alive_min = std::min(alive_min, alive);
     for (const auto& l : tc.lives()) {
       if (l.born < f) {
-        EXPECT_TRUE(l.hits.hit_instance.empty())
+        // Kept after the first estimate only for a re-check to come, on the coarse grid.
+        EXPECT_EQ(l.hits.hit_instance.empty(), l.next_check == 0)
             << "hits of a record born at " << l.born << " kept at " << f;
+        if (l.next_check > 0) {
+          EXPECT_EQ(l.hits.M, 8);  // 16 x 16 halved
+        }
+        EXPECT_TRUE(l.next_check == 0 || l.next_check > f - l.born);
       }
     }
   }

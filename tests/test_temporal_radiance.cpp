@@ -140,6 +140,7 @@ TEST(TemporalRadiance, ReprojectionPredictsTheNextCoefficients) {
   sets.push_back({"/fps", 2.5});
   sets.push_back({"/ic/hemisphere_m", 32});
   sets.push_back({"/ic/hemisphere_n", 32});
+  sets.push_back({"/trc/delta_max", 20});  // radiance lives: one estimate, up to this bound
   GlossyRun run(kGlossy, sets);
   TemporalCacheIntegrator& tc = run.trc();
   double err_rep = 0, err_const = 0, err0_rep = 0, err0_const = 0;

@@ -32,8 +32,14 @@ int main(int argc, char** argv) {
   int ref_spp = argc > 6 ? std::atoi(argv[6]) : 1024;
   double a_t = argc > 7 ? std::atof(argv[7]) : 0.05;
   int delta_max = argc > 8 ? std::atoi(argv[8]) : 20;
-  // "radiance": glossy lobes from radiance records, per frame (rc) against temporal (/trc/radiance).
+  // "radiance": glossy lobes from radiance records, per frame (rc) against temporal
+  // (/trc/radiance).
   bool radiance = argc > 9 && std::string(argv[9]) == "radiance";
+  // "lifespans": interpolated mode with the one-frame estimate at this
+  // delta_max (the paper), with re-checks at the same delta_max, and with
+  // re-checks under a safety bound of 1000 frames (the interpolated runs'
+  // record keeping happens in the record pass, whose stats are not frames').
+  bool lifespans = argc > 9 && std::string(argv[9]) == "lifespans";
   try {
     Bench b(file, first, count, w, h);
     ThreadLimit limit(b.job().threads);
@@ -42,7 +48,8 @@ int main(int argc, char** argv) {
     b.base.set("/trc/cache_file", "/tmp/trc_bench.trccache", "bench");
     Settings rs = b.base;
     rs.set("/spp", ref_spp, "bench");
-    rs.set("/sampler/same_every_frame", true, "bench");  // its noise stays out of the flicker metric
+    rs.set("/sampler/same_every_frame", true,
+           "bench");  // its noise stays out of the flicker metric
     PathIntegrator reference(path_params(rs));
     Run ref = b.run(reference);
     std::fprintf(stderr, "  reference done\n");
@@ -60,42 +67,87 @@ int main(int argc, char** argv) {
       Run r = b.run(ic);
       rows.push_back({radiance ? "rc (per frame)" : "ic (per frame)", std::move(r), now() - t0});
     }
-    for (const char* mode : {"none", "extrapolated", "interpolated"}) {
+    struct Variant {
+      std::string name, mode;
+      bool recheck;
+      int delta_max;
+    };
+    std::vector<Variant> variants;
+    if (lifespans) {
+      std::string dm = std::to_string(delta_max);
+      variants = {{"trc, one estimate, delta_max " + dm, "interpolated", false, delta_max},
+                  {"trc, re-checks, delta_max " + dm, "interpolated", true, delta_max},
+                  {"trc, re-checks, delta_max 1000", "interpolated", true, 1000},
+                  // One pass: its frames' stats carry the record keeping's (re-checks included).
+                  {"trc extrapolated, re-checks, delta_max 1000", "extrapolated", true, 1000}};
+    } else {
+      for (const char* mode : {"none", "extrapolated", "interpolated"})
+        variants.push_back({std::string("trc ") + mode, mode, true, delta_max});
+    }
+    for (const Variant& v : variants) {
       Settings s = b.base;
+      const char* mode = v.mode.c_str();
       s.set("/trc/gradients", mode, "bench");
       s.set("/trc/radiance", radiance, "bench");
+      s.set("/trc/recheck", v.recheck, "bench");
+      s.set("/trc/delta_max", v.delta_max, "bench");
       TemporalCacheIntegrator trc(ic_params(s, radiance), trc_params(s, Job::from(s)));
       double t0 = now();
       std::vector<int> frames;
       for (int f = first; f < first + count; ++f) frames.push_back(f);
-      trc.begin_sequence(frames, [&](int f) { return b.session().frame(f); });  // the record pass, if any
+      trc.begin_sequence(frames,
+                         [&](int f) { return b.session().frame(f); });  // the record pass, if any
       Run r = b.run(trc);
-      rows.push_back({std::string("trc ") + mode, std::move(r), now() - t0});
-      std::fprintf(stderr, "  trc %s done\n", mode);
+      rows.push_back({v.name, std::move(r), now() - t0});
+      std::fprintf(stderr, "  %s done\n", v.name.c_str());
     }
     double base_time = rows[0].total_seconds;
-    std::printf("scene %s, frames %d-%d, %dx%d, a = %.2f, a_t = %.2f, delta_max = %d; reference: path %d spp\n\n",
-                file.c_str(), first, first + count - 1, w, h, b.base.get_number("/ic/a"), a_t, delta_max, ref_spp);
-    std::printf("| integrator | total s | speedup | records created/frame | records alive | record MB | RMSE indirect | flicker |\n");
+    std::printf(
+        "scene %s, frames %d-%d, %dx%d, a = %.2f, a_t = %.2f, delta_max = %d; reference: path %d "
+        "spp\n\n",
+        file.c_str(), first, first + count - 1, w, h, b.base.get_number("/ic/a"), a_t, delta_max,
+        ref_spp);
+    std::printf(
+        "| integrator | total s | speedup | records created/frame | records alive | record MB | "
+        "RMSE indirect | flicker |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (const Row& r : rows) {
       double rmse = 0;
-      for (size_t i = 0; i < r.run.films.size(); ++i) rmse += metrics::rmse(r.run.films[i].indirect, ref_ind[i]);
+      for (size_t i = 0; i < r.run.films.size(); ++i)
+        rmse += metrics::rmse(r.run.films[i].indirect, ref_ind[i]);
       rmse /= double(r.run.films.size());
-      double created = r.run.stat("records_created") + std::max(0.0, r.run.stat("records_replaced"));
-      std::printf("| %s | %.1f | %.2f | %.0f | %.0f | %.2f | %.5f | %.4f |\n", r.name.c_str(), r.total_seconds,
-                  base_time / r.total_seconds, created, r.run.stat("records_alive"),
-                  r.run.stat("record_bytes") / 1e6, rmse, metrics::flicker(indirect(r.run), ref_ind));
+      double created =
+          r.run.stat("records_created") + std::max(0.0, r.run.stat("records_replaced"));
+      std::printf("| %s | %.1f | %.2f | %.0f | %.0f | %.2f | %.5f | %.4f |\n", r.name.c_str(),
+                  r.total_seconds, base_time / r.total_seconds, created,
+                  r.run.stat("records_alive"), r.run.stat("record_bytes") / 1e6, rmse,
+                  metrics::flicker(indirect(r.run), ref_ind));
     }
     if (radiance) {
-      std::printf("\n| integrator | radiance records created/frame | radiance records alive | radiance record MB |\n");
+      std::printf(
+          "\n| integrator | radiance records created/frame | radiance records alive | radiance "
+          "record MB |\n");
       std::printf("|---|---|---|---|\n");
       for (const Row& r : rows)
         std::printf("| %s | %.0f | %.0f | %.2f |\n", r.name.c_str(),
-                    r.run.stat("radiance_records_created") + std::max(0.0, r.run.stat("radiance_records_replaced")),
-                    r.run.stat("radiance_records_alive"), r.run.stat("radiance_record_bytes") / 1e6);
+                    r.run.stat("radiance_records_created") +
+                        std::max(0.0, r.run.stat("radiance_records_replaced")),
+                    r.run.stat("radiance_records_alive"),
+                    r.run.stat("radiance_record_bytes") / 1e6);
     }
 
+    if (lifespans) {  // what the re-checks cost
+      std::printf(
+          "\n| integrator | re-checks/frame | lives they ended/frame | re-check s/frame | estimate "
+          "s/frame | "
+          "record s/frame | re-check hits MB |\n|---|---|---|---|---|---|---|\n");
+      for (const Row& r : rows)
+        std::printf("| %s | %.1f | %.1f | %.4f | %.4f | %.4f | %.2f |\n", r.name.c_str(),
+                    r.run.stat("rechecks"), r.run.stat("recheck_ended"),
+                    r.run.stat("recheck_seconds"), r.run.stat("estimate_seconds"),
+                    r.run.stat("record_seconds"), r.run.stat("recheck_hit_bytes") / 1e6);
+      return 0;
+    }
     // E(t+1): each record of a trc run, estimated by reprojection, against a fresh
     // gather at t+1 on the same samples; "constant" takes E(t+1) = E(t).
     EstimateErrors ee = estimate_errors(b.base, b.session(), first, count);
@@ -103,17 +155,24 @@ int main(int argc, char** argv) {
     double est_seconds = ee.estimate_seconds, rec_seconds = ee.record_seconds;
     int estimated = ee.estimated, created = ee.created;
     ErrorSummary sw = summarize(with), so = summarize(ee.constant);
-    std::printf("\nE(t+1) estimate, %zu records: error of luminance relative to the true E(t+1)\n\n", with.size());
+    std::printf(
+        "\nE(t+1) estimate, %zu records: error of luminance relative to the true E(t+1)\n\n",
+        with.size());
     std::printf("| estimate | min | max | mean | median |\n|---|---|---|---|---|\n");
-    std::printf("| reprojection | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * sw.min, 100 * sw.max, 100 * sw.mean,
-                100 * sw.median);
-    std::printf("| none (constant) | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * so.min, 100 * so.max,
-                100 * so.mean, 100 * so.median);
-    std::printf("\nreprojection: %.2f ms a record (%d estimates, one thread) against %.2f ms for the record's own "
-                "gather (one thread): %.1f %% of a record's cost; records (placement, gathers, estimates, all "
-                "threads): %.2f ms a record created (%d)\n",
-                1e3 * est_seconds / std::max(1, estimated), estimated, 1e3 * ee.gather_seconds / std::max(1, estimated),
-                100 * est_seconds / std::max(1e-9, ee.gather_seconds), 1e3 * rec_seconds / std::max(1, created), created);
+    std::printf("| reprojection | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * sw.min,
+                100 * sw.max, 100 * sw.mean, 100 * sw.median);
+    std::printf("| none (constant) | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n", 100 * so.min,
+                100 * so.max, 100 * so.mean, 100 * so.median);
+    std::printf(
+        "\nreprojection: %.2f ms a record (%d estimates, one thread) against %.2f ms for the "
+        "record's own "
+        "gather (one thread): %.1f %% of a record's cost; records (placement, gathers, estimates, "
+        "all "
+        "threads): %.2f ms a record created (%d)\n",
+        1e3 * est_seconds / std::max(1, estimated), estimated,
+        1e3 * ee.gather_seconds / std::max(1, estimated),
+        100 * est_seconds / std::max(1e-9, ee.gather_seconds),
+        1e3 * rec_seconds / std::max(1, created), created);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "trc_bench_trc: %s\n", e.what());

@@ -8,6 +8,7 @@
 
 #include "cache/cache_file.h"
 #include "integrators/registry.h"
+#include "integrators/temporal_cache.h"
 #include "renderer/bench/estimate_error.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
@@ -340,8 +341,7 @@ json run_bench(const BenchOptions& o) {
                    {"/ic/a", p.a},
                    {"/ic/hemisphere_m", p.hemisphere},
                    {"/ic/hemisphere_n", p.hemisphere},
-                   {"/trc/a_t", p.a_t},
-                   {"/trc/delta_max", bs.delta_max}};
+                   {"/trc/a_t", p.a_t}};
     // The reference, once per key.
     Settings ks = Settings::load(all_settings(), file);
     std::string key = reference_key(file, ks, first, last, p.width, p.height, p.ref_spp);
@@ -371,10 +371,16 @@ json run_bench(const BenchOptions& o) {
       std::fprintf(stderr, "bench %s: %s\n", bs.name.c_str(), label.c_str());
       log::set_level(log::Level::Warn);
       Sets all = common;
-      all.insert(all.end(), sets.begin(), sets.end());
       all.push_back({"/integrator", kind});
-      if (kind == "trc")
+      if (kind == "trc") {
         all.push_back({"/trc/cache_file", run_dir + "/" + label + "/records.trccache"});
+        // trc's own default, a safety bound under the re-checks, unless the
+        // run sets it (the scene files keep the paper's value, for "trc paper").
+        if (std::none_of(sets.begin(), sets.end(),
+                         [](const auto& kv) { return kv.first == "/trc/delta_max"; }))
+          all.push_back({"/trc/delta_max", TemporalParams().delta_max});
+      }
+      all.insert(all.end(), sets.begin(), sets.end());  // the run's own settings last
       fs::remove_all(run_dir + "/" + label);
       Run r = run_job(file, all, run_dir + "/" + label + "/f.####.exr", false, o.threads);
       r.label = label;
@@ -385,8 +391,14 @@ json run_bench(const BenchOptions& o) {
     };
     add("ic", "ic", {{"/spp", p.ic_spp}});
     add("trc", "trc", {{"/spp", p.ic_spp}});
-    // The paper's fixed record locations, for comparison with records that ride.
+    // The paper's fixed record locations, for comparison with records that ride;
+    // and the paper's method whole: fixed locations, one estimate, its delta_max.
     add("trc fixed", "trc", {{"/spp", p.ic_spp}, {"/trc/ride", false}});
+    add("trc paper dmax=" + std::to_string(bs.delta_max), "trc",
+        {{"/spp", p.ic_spp},
+         {"/trc/ride", false},
+         {"/trc/recheck", false},
+         {"/trc/delta_max", bs.delta_max}});
     bool is_sweep = bs.name == p.sweep_scene;
     if (is_sweep) {
       for (float a : p.ic_a) add("ic a=" + num(a), "ic", {{"/ic/a", a}, {"/spp", p.ic_spp}});

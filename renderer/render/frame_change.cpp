@@ -72,10 +72,13 @@ bool same_lights(const FrameLights& a, const FrameLights& b) {
   return true;
 }
 
-FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene) {
+FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after,
+                         const Scene& scene, bool any_frames) {
   FrameChange c;
   // (A default snapshot, frame -1, is no frame: its instances are not there.)
-  if (before.frame + 1 != after.frame || before.animated.size() != scene.instances.size() ||
+  bool frames_ok = any_frames ? before.frame >= 0 && after.frame > before.frame
+                              : before.frame + 1 == after.frame;
+  if (!frames_ok || before.animated.size() != scene.instances.size() ||
       after.animated.size() != scene.instances.size() || !same_lights(before.lights, after.lights))
     return c;
   Imath::Box3f lb;

@@ -41,8 +41,12 @@ struct FrameChange {
   // to that point and to each punctual light.
   bool direct_unchanged(int instance, const V3f& x, const V3f& emitter_point) const;
 };
-// Between two snapshots of `scene` (usable only for consecutive frames).
-FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene);
+// Between two snapshots of `scene` (usable only for consecutive frames, or
+// with `any_frames` for any two: the direct light at `after` depends on the
+// scene at `after` alone, so what moved in between and came back is not a
+// change, and a mover is tested where it is at either frame).
+FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after,
+                         const Scene& scene, bool any_frames = false);
 
 bool same_lights(const FrameLights& a, const FrameLights& b);
 

@@ -1,0 +1,113 @@
+// Lifespans without a hand-tuned cap (issue 16): a record whose one-frame
+// estimate predicts a long life is re-estimated by reprojection at ages 2, 4,
+// 8, ... and its life ends once the change measured since its birth reaches
+// a_t. A light that rests while the records are born and then starts moving
+// gives tau = 1 exactly at the first estimate: with the one-frame estimate
+// alone the records would live to delta_max.
+#include <gtest/gtest.h>
+
+#include "gltf_builder.h"
+#include "integrators/temporal_cache.h"
+#include "test_job.h"
+
+using namespace trc;
+using namespace trc::test;
+
+namespace {
+
+// A floor seen from above; a diffuse ceiling plate lit by a point light
+// between them, at rest for the first second, then sliding 1 m a second.
+std::string starting_light(const std::string& name) {
+  std::string dir = temp_dir(name);
+  GltfBuilder b;
+  int grey = b.lambert(0.8f);
+  b.node({{"mesh", b.quad_y(1.f, 0.f, grey)}});
+  b.node({{"mesh", b.quad_y(2.f, 1.f, grey, true)}});
+  b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  b.doc["extensions"]["KHR_lights_punctual"]["lights"] =
+      Json::array({{{"type", "point"}, {"intensity", 3000.0}}});
+  int lamp = b.node(
+      {{"translation", {-1, 0.6, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  b.camera({0, 0.9f, 0}, 0.8f, {-0.7071068f, 0, 0, 0.7071068f});
+  int times = b.floats({0, 1, 3}, "SCALAR");
+  int values = b.floats({-1, 0.6f, 0, -1, 0.6f, 0, 1, 0.6f, 0}, "VEC3");
+  b.doc["animations"] = Json::array(
+      {{{"samplers", {{{"input", times}, {"output", values}}}},
+        {"channels", {{{"sampler", 0}, {"target", {{"node", lamp}, {"path", "translation"}}}}}}}});
+  b.write(dir);
+  return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}, {"resolution", {16, 12}}});
+}
+
+std::vector<std::pair<std::string, Json>> sets(bool recheck) {
+  return {{"/integrator", "trc"},
+          {"/spp", 1},
+          {"/ic/hemisphere_m", 16},
+          {"/ic/hemisphere_n", 16},
+          {"/trc/gradients", "extrapolated"},
+          {"/trc/delta_max", 1000},
+          {"/trc/recheck", recheck}};
+}
+
+}  // namespace
+
+TEST(Lifespans, ReChecksEndALifeTheOneFrameEstimateWouldKeep) {
+  std::string file = starting_light("lifespans");
+  for (bool recheck : {false, true}) {
+    Seq seq(file, sets(recheck));
+    const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+    int rechecks = 0, ended = 0, at_rest_long = 0, first = 0;
+    for (int f = 0; f <= 24; ++f) {
+      FrameStats st;
+      seq.frame(f, &st);
+      rechecks += int(stat(st, "rechecks"));
+      ended += int(stat(st, "recheck_ended"));
+      if (f == 0) first = int(stat(st, "records_created"));
+      if (f == 5)  // the light is still at rest: nothing changed, the lives are long
+        for (const auto& l : tc.lives()) at_rest_long += l.estimated && l.lifespan == 1000;
+      if (f == 8 && recheck) {
+        EXPECT_EQ(ended, 0) << "nothing changed yet";
+      }
+    }
+    int born_first = 0;
+    for (uint32_t id = 0; id < tc.store().id_bound(); ++id)
+      born_first += tc.store().alive(id) && tc.lives()[id].born == 0;
+    std::printf(
+        "recheck %d: %d records at frame 0, %d of them still alive at frame 24; %d "
+        "re-checks ended %d lives\n",
+        recheck, first, born_first, rechecks, ended);
+    ASSERT_GT(first, 5);
+    EXPECT_EQ(at_rest_long, first);
+    if (!recheck) {
+      EXPECT_EQ(born_first, first);  // tau = 1 at age 1: they live to delta_max
+      EXPECT_EQ(rechecks, 0);
+    } else {
+      // Checked at ages 2, 4 and 8 (at rest), then 16: the light moved.
+      EXPECT_GE(rechecks, 3 * first);
+      EXPECT_GT(ended, first / 2);
+      EXPECT_LT(born_first, first / 2);
+    }
+  }
+}
+
+TEST(Lifespans, AStaticSceneIsReCheckedOnlyAtDoublingAges) {
+  // Nothing moves before one second: the re-checks at 2, 4 and 8 find no
+  // change, keep the life whole and hold the coarse hits no longer than the
+  // next re-check; their cost is a reprojection of a quarter of the cells.
+  Seq seq(starting_light("lifespans_static"), sets(true));
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  std::vector<int> per_frame;
+  for (int f = 0; f <= 9; ++f) {
+    FrameStats st;
+    seq.frame(f, &st);
+    per_frame.push_back(int(stat(st, "rechecks")));
+    EXPECT_EQ(stat(st, "records_replaced"), 0) << f;
+    for (const auto& l : tc.lives())
+      if (l.next_check > 0) {
+        EXPECT_EQ(l.hits.M, 8);
+      }
+  }
+  int n = per_frame[2];
+  EXPECT_GT(n, 5);
+  for (int f = 0; f <= 9; ++f)
+    EXPECT_EQ(per_frame[size_t(f)], f == 2 || f == 4 || f == 8 ? n : 0) << f;
+}
