@@ -32,16 +32,21 @@ class GltfBuilder {
   }
 
   int floats(const std::vector<float>& v, const char* type) {
-    int comps = std::string(type) == "SCALAR" ? 1 : std::string(type) == "VEC2" ? 2 : std::string(type) == "VEC3" ? 3 : 4;
+    int comps = std::string(type) == "SCALAR" ? 1
+                : std::string(type) == "VEC2" ? 2
+                : std::string(type) == "VEC3" ? 3
+                                              : 4;
     int view = add_view(v.data(), v.size() * 4);
-    doc["accessors"].push_back({{"bufferView", view}, {"componentType", 5126},
-                                {"count", v.size() / size_t(comps)}, {"type", type}});
+    doc["accessors"].push_back({{"bufferView", view},
+                                {"componentType", 5126},
+                                {"count", v.size() / size_t(comps)},
+                                {"type", type}});
     return int(doc["accessors"].size()) - 1;
   }
   int indices(const std::vector<uint32_t>& v) {
     int view = add_view(v.data(), v.size() * 4);
-    doc["accessors"].push_back({{"bufferView", view}, {"componentType", 5125},
-                                {"count", v.size()}, {"type", "SCALAR"}});
+    doc["accessors"].push_back(
+        {{"bufferView", view}, {"componentType", 5125}, {"count", v.size()}, {"type", "SCALAR"}});
     return int(doc["accessors"].size()) - 1;
   }
   int material(const Json& m) {
@@ -66,8 +71,8 @@ class GltfBuilder {
   // Square of half-size h in the plane y = height, facing +y (or -y when down).
   int quad_y(float h, float height, int material, bool down = false) {
     std::vector<float> p = {-h, height, -h, -h, height, h, h, height, h, h, height, -h};
-    std::vector<uint32_t> i = down ? std::vector<uint32_t>{0, 2, 1, 0, 3, 2}
-                                   : std::vector<uint32_t>{0, 1, 2, 0, 2, 3};
+    std::vector<uint32_t> i =
+        down ? std::vector<uint32_t>{0, 2, 1, 0, 3, 2} : std::vector<uint32_t>{0, 1, 2, 0, 2, 3};
     return mesh(p, i, material);
   }
   int node(const Json& n, bool root = true) {
@@ -78,16 +83,29 @@ class GltfBuilder {
   }
   int camera(const std::vector<float>& translation, float yfov = 0.8f,
              const std::vector<float>& rotation = {0, 0, 0, 1}) {
-    doc["cameras"].push_back({{"type", "perspective"}, {"perspective", {{"yfov", yfov}, {"znear", 0.01}}}});
-    return node({{"camera", doc["cameras"].size() - 1}, {"translation", translation}, {"rotation", rotation}});
+    doc["cameras"].push_back(
+        {{"type", "perspective"}, {"perspective", {{"yfov", yfov}, {"znear", 0.01}}}});
+    return node({{"camera", doc["cameras"].size() - 1},
+                 {"translation", translation},
+                 {"rotation", rotation}});
   }
   int light(const Json& l, const std::vector<float>& translation,
             const std::vector<float>& rotation = {0, 0, 0, 1}) {
     doc["extensionsUsed"] = {"KHR_lights_punctual"};
     doc["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
     int li = int(doc["extensions"]["KHR_lights_punctual"]["lights"].size()) - 1;
-    return node({{"translation", translation}, {"rotation", rotation},
+    return node({{"translation", translation},
+                 {"rotation", rotation},
                  {"extensions", {{"KHR_lights_punctual", {{"light", li}}}}}});
+  }
+  // One animation clip moving `node`'s translation through keys (linear):
+  // values holds three floats per time.
+  void animate_translation(int node, const std::vector<float>& times,
+                           const std::vector<float>& values) {
+    int in = floats(times, "SCALAR"), out = floats(values, "VEC3");
+    doc["animations"].push_back(
+        {{"samplers", {{{"input", in}, {"output", out}}}},
+         {"channels", {{{"sampler", 0}, {"target", {{"node", node}, {"path", "translation"}}}}}}});
   }
   // Writes name.gltf and name.bin into dir; returns the .gltf path.
   std::string write(const std::string& dir, const std::string& name = "scene") {
@@ -113,7 +131,8 @@ class GltfBuilder {
 };
 
 // A settings file next to a scene.
-inline std::string write_settings(const std::string& dir, const Json& s, const std::string& name = "job.json") {
+inline std::string write_settings(const std::string& dir, const Json& s,
+                                  const std::string& name = "job.json") {
   std::ofstream(dir + "/" + name) << s.dump(1);
   return dir + "/" + name;
 }

@@ -29,11 +29,7 @@ std::string starting_light(const std::string& name) {
   int lamp = b.node(
       {{"translation", {-1, 0.6, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   b.camera({0, 0.9f, 0}, 0.8f, {-0.7071068f, 0, 0, 0.7071068f});
-  int times = b.floats({0, 1, 3}, "SCALAR");
-  int values = b.floats({-1, 0.6f, 0, -1, 0.6f, 0, 1, 0.6f, 0}, "VEC3");
-  b.doc["animations"] = Json::array(
-      {{{"samplers", {{{"input", times}, {"output", values}}}},
-        {"channels", {{{"sampler", 0}, {"target", {{"node", lamp}, {"path", "translation"}}}}}}}});
+  b.animate_translation(lamp, {0, 1, 3}, {-1, 0.6f, 0, -1, 0.6f, 0, 1, 0.6f, 0});
   b.write(dir);
   return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}, {"resolution", {16, 12}}});
 }

@@ -33,11 +33,7 @@ std::string wall_scene(const std::string& name) {
       {{"mesh", b.mesh({1, 0, -1, 1, 1.5f, -1, 1, 1.5f, 1, 1, 0, 1}, {0, 2, 1, 0, 3, 2}, grey)}});
   b.light({{"type", "point"}, {"intensity", 3000.0}}, {0.3f, 1.2f, 0});
   b.camera({0, 2.2f, 0}, 0.8f, {-0.7071068f, 0, 0, 0.7071068f});
-  int times = b.floats({0, 4}, "SCALAR");
-  int values = b.floats({-0.4f, 0, 0, 0.4f, 0, 0}, "VEC3");  // 10 cm a frame at 2 fps
-  b.doc["animations"] = Json::array(
-      {{{"samplers", {{{"input", times}, {"output", values}}}},
-        {"channels", {{{"sampler", 0}, {"target", {{"node", plate}, {"path", "translation"}}}}}}}});
+  b.animate_translation(plate, {0, 4}, {-0.4f, 0, 0, 0.4f, 0, 0});  // 10 cm a frame at 2 fps
   b.write(dir);
   return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 2}, {"resolution", {24, 18}}});
 }
