@@ -645,6 +645,7 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
                        "a record rides on instance " + std::to_string(v.instance) +
                            ", which is not an animated instance of " + ctx.scene->file);
     IrradianceRecord r = v.at(ctx.frame);
+    frame_stats_.riding += v.instance >= 0;
     store_->insert_at(v.slot,
                       v.instance >= 0 ? record_to_world(r, placement_of(ctx, v.instance)) : r);
     if (life_.size() <= v.slot) life_.resize(size_t(v.slot) + 1);

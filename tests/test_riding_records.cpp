@@ -187,3 +187,34 @@ TEST(RidingRecords, FixedLocationsStayWhereTheyWereBorn) {
   }
   EXPECT_GT(kept, 5);
 }
+
+TEST(RidingRecords, TheShadingPassPlacesRidingVersionsByTheirInstance) {
+  // Interpolated mode: the record pass writes riding versions in object
+  // space; the shading pass rebuilds each frame's records from them alone
+  // and must put them where the plate is at that frame.
+  auto sets = trc_sets(true);
+  sets.push_back({"/trc/gradients", "interpolated"});
+  sets.push_back({"/frames/start", 0});
+  sets.push_back({"/frames/end", 5});
+  sets.push_back({"/trc/cache_file", temp_dir("ride_passes") + "/r.trccache"});
+  Seq seq(wall_scene("ride_passes_scene"), sets);
+  auto& tc = dynamic_cast<TemporalCacheIntegrator&>(*seq.integrator);
+  std::vector<int> frames = {0, 1, 2, 3, 4, 5};
+  tc.begin_sequence(frames, [&](int f) { return seq.session->frame(f); });
+  int riding = 0;
+  for (int f : frames) {
+    FrameContext ctx = seq.session->frame(f);
+    FrameStats st;
+    seq.session->render(tc, ctx, st);
+    V3f shift = ctx.state.world[size_t(seq.scene.instances[0].node)].translation();
+    for (const RecordVersion& v : tc.versions()) {
+      if (v.born > f || f >= v.end || v.instance < 0) continue;
+      ASSERT_EQ(v.instance, 0);
+      ASSERT_TRUE(tc.store().alive(v.slot));
+      EXPECT_LT((tc.store()[v.slot].p - (v.record.p + shift)).length(), 1e-5f) << f;
+      ++riding;
+    }
+    EXPECT_GT(stat(st, "records_riding"), 0) << f;
+  }
+  EXPECT_GT(riding, 20);
+}
