@@ -22,10 +22,7 @@ struct RecordPlacement {
 };
 
 inline float uniform_scale(const M44f& m) {
-  float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-              m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-              m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-  float s = std::cbrt(std::abs(det));
+  float s = std::cbrt(std::abs(m.determinant()));  // an affine map's: its linear part's
   return s > 0.f && std::isfinite(s) ? s : 1.f;
 }
 

@@ -98,18 +98,14 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     size_t c = i;
     V3f local = s.dir[i];
     float dist = s.dist[i];
-    if (record_moved || !(m.x == s.hit_point[i])) {  // it moved: the cell of its new direction
+    if (!(m.x == s.hit_point[i])) {  // it moved: the cell of its new direction
       V3f d = m.x - p;
       dist = d.length();
       if (!(dist > 0.f)) continue;
       local = frame.to_local(d / dist);
       if (local.z <= 0.f) continue;  // moved below the record's horizon
-      float s2 = std::min(1.f - 1e-7f, local.x * local.x + local.y * local.y);
-      int j = std::min(M - 1, int(s2 * float(M)));
-      float phi = std::atan2(local.y, local.x);
-      if (phi < 0) phi += 2 * kPi;
-      int k = std::min(N - 1, int(phi / (2 * kPi) * float(N)));
-      c = out.cell(j, k);
+      V2f g = grid_coords(local, M, N);
+      c = out.cell(std::min(M - 1, int(g.x)), std::min(N - 1, int(g.y)));
     }
     if (filled[c] && out.dist[c] <= dist) continue;  // nearest wins
     out.L[c] = with_direct(s.L[i], s.direct[i], m.direct);

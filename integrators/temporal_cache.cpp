@@ -499,16 +499,23 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     if (store_->alive(id) && life_[id].next_check > 0 &&
         ctx.frame - life_[id].born == life_[id].next_check)
       due.push_back(id);
+  // Since each birth frame, once: hits whose direct light cannot differ between then and now keep
+  // it.
+  std::map<int, FrameChange> since_birth;
+  for (uint32_t id : due) {
+    int born = life_[id].born;
+    auto at = births_.find(born);
+    if (!since_birth.count(born) && at != births_.end())
+      since_birth[born] = frame_change(at->second, now, *ctx.scene, true);
+  }
   std::vector<Color> E(due.size());
   parallel_for(due.size(), [&](size_t i) {
     const Life& l = life_[due[i]];
-    // Since its birth: hits whose direct light cannot differ between then and now keep it.
-    FrameChange change;
-    auto born = births_.find(l.born);
-    if (born != births_.end()) change = frame_change(born->second, now, *ctx.scene, true);
+    auto change = since_birth.find(l.born);
+    const FrameChange* c =
+        change != since_birth.end() && change->second.usable ? &change->second : nullptr;
     const IrradianceRecord& r = (*store_)[due[i]];  // where it is now (riding or not)
-    E[i] = hemisphere_irradiance(reproject_hits(
-        ctx, r.p, r.n, l.hits, l.key, change.usable ? &change : nullptr, l.instance >= 0));
+    E[i] = hemisphere_irradiance(reproject_hits(ctx, r.p, r.n, l.hits, l.key, c, l.instance >= 0));
   });
   for (size_t i = 0; i < due.size(); ++i) {
     Life& l = life_[due[i]];
