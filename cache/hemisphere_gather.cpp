@@ -44,7 +44,10 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     }
     rays += uint64_t(count);
     for (int i = 0; i < count; ++i) {
-      if (!hits[i].valid()) continue;
+      if (!hits[i].valid()) {
+        if (params.environment) out.L[index[i]] = params.environment->radiance(batch[i].d);
+        continue;
+      }
       size_t c = index[i];
       out.dist[c] = hits[i].t;
       Sampler s(hash_key(key, c + 1));

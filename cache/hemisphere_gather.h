@@ -10,6 +10,7 @@
 #include "cache/hemisphere.h"
 #include "renderer/accel/accel.h"
 #include "renderer/core/sampler.h"
+#include "renderer/render/environment.h"
 
 namespace trc {
 
@@ -37,6 +38,7 @@ struct GatherParams {
   int M = 64, N = 64;
   bool packets = true;
   bool keep_hits = false;  // fill the samples' hit points for the E(t+1) reprojection
+  const Environment* environment = nullptr;  // a ray that escapes takes its radiance
 };
 
 // Fills `out` (local directions, radiance, distances). A cell whose shaded

@@ -76,16 +76,20 @@ void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, 
 }  // namespace
 
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& s,
-                            const NextHit& next, bool record_moved) {
+                            const NextHit& next, bool record_moved, const Sky& sky) {
   const int M = s.M, N = s.N;
   HemisphereSamples out;
   out.resize(M, N);
   std::vector<char> filled(out.dir.size(), 0);
   Frame frame(n);
-  // Background (misses) stays where it was, behind everything.
+  // Background (misses) stays where it was, behind everything, with the
+  // environment's radiance (dist = inf).
   for (size_t i = 0; i < s.dir.size(); ++i) {
     out.dir[i] = s.dir[i];
-    if (s.hit_instance[i] < 0) filled[i] = 1;  // L = 0, dist = inf
+    if (s.hit_instance[i] >= 0) continue;
+    filled[i] = 1;
+    // (A black cell is one the gather skipped below the true surface, or black sky: kept.)
+    out.L[i] = record_moved && sky && !is_black(s.L[i]) ? sky(frame.to_world(s.dir[i])) : s.L[i];
   }
   for (size_t i = 0; i < s.dir.size(); ++i) {
     if (s.hit_instance[i] < 0) continue;

@@ -8,7 +8,8 @@
 // the Render Cache; averaged over the neighbours within 20 % of that depth, so
 // that inside one surface a hole is not biased toward its far side),
 // repeatedly until none is left next to a filled one.
-// Integrating the grid gives E(t_K + 1) and its gradients.
+// Integrating the grid gives E(t_K + 1) and its gradients. Escaped rays keep
+// the environment's radiance, behind everything.
 // A record that rides with a moving object (issue 16) is at another (p, n)
 // next frame: with `record_moved`, every hit, moved or not, is seen from the
 // record's new place, and as it comes nearer its cell grows: each hit covers
@@ -42,7 +43,14 @@ inline Color with_direct(const Color& L, const Color& old_direct, const Color& n
 // For a cell of the t_K grid with a hit: where that point is next frame.
 using NextHit = std::function<MovedHit(size_t cell)>;
 
+// The environment's radiance along a world direction (a record's escaped rays).
+using Sky = std::function<Color(const V3f& world_dir)>;
+
+// Escaped cells keep their radiance (the environment is static), unless the
+// record moved and `sky` is given: then each takes the sky along its cell's
+// direction from the record's new frame (a map turns with a turning record).
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& at_tk,
-                            const NextHit& next, bool record_moved = false);
+                            const NextHit& next, bool record_moved = false,
+                            const Sky& sky = nullptr);
 
 }  // namespace trc

@@ -83,7 +83,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
     Hit hit = ctx.accel->intersect(cam);
     ++local;
-    if (!hit.valid()) return;
+    if (!hit.valid()) {  // the background: the environment where it is visible
+      const Environment* env = ctx.lights.environment();
+      if (env && env->visible()) shade[i].direct = env->radiance(cam.d);
+      return;
+    }
     // The direct light at the hit: one light sample from the camera sample's
     // own stream, or L from streams s L + j of the pixel's count L, so that
     // all its light points are one stratified set.
@@ -117,7 +121,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       float cos_i = wi.dot(sp.ns);
       if (cos_i > 0.f && wi.dot(sp.ng) > 0.f) {
         PathRadiance c = full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 1, 0.f, sampler, local);
-        gl = mul(sp.ks, c.reflected()) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
+        // An escaped lobe sample sees the sky, which the pixel's direct light left out.
+        Color in = c.hit.valid()              ? c.reflected()
+                   : ctx.lights.environment() ? ctx.lights.environment()->radiance(wi)
+                                              : Color(0);
+        gl = mul(sp.ks, in) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
       }
     }
     o.direct = r.emitted + r.one_bounce;
@@ -182,7 +190,12 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       const SampleShade& o = shade[i];
       if (o.state == SampleShade::Dropped) continue;
       ++kept;
-      if (o.state == SampleShade::Background) continue;
+      if (o.state == SampleShade::Background) {
+        direct += o.direct;  // the visible environment, or black
+        double l = luminance(o.direct);
+        sum += l, sum2 += l * l;
+        continue;
+      }
       Color ind = o.traced;
       if (g.diffuse[i]) {
         Color e = E[i];

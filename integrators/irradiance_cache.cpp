@@ -96,8 +96,11 @@ IcParams ic_params(const Settings& s, bool radiance) {
 }
 
 namespace {
+// A pixel's direct light: emitters and punctual lights, not the sky, whose
+// light at the pixel's hit the records carry (their escaped rays see it).
 PathParams direct_only(PathParams p) {
   p.max_bounces = 0;
+  p.environment_at_first_hit = false;
   return p;
 }
 double since(std::chrono::steady_clock::time_point t) {
@@ -139,6 +142,7 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
   };
   GatherParams gp = p_.gather;
   gp.keep_hits = keep_hits;
+  gp.environment = ctx.lights.environment();
   gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, out, rays);
   rays += shade_rays;
   if (out.dropped) dropped_cells_ += out.dropped;

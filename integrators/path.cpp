@@ -47,6 +47,9 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
   RayCount count;
   Ray ray = first_ray;
   Color beta(1);
+  V3f prev_ng(0, 0, 1);  // the geometric normal where the ray was sampled
+  // Whether the direct light at scattering event b sampled the environment.
+  auto env_sampled_at = [&](int b) { return p_.environment_at_first_hit || b != first_bounce; };
   for (int bounce = first_bounce;; ++bounce) {
     Hit hit;
     if (bounce == first_bounce && first_hit) {
@@ -55,21 +58,33 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       hit = ctx.accel->intersect(ray);
       ++count.rays;
     }
-    if (!hit.valid()) break;  // no environment light
+    bool light_sampled_all = first_light && bounce == first_bounce + 1;  // see FirstHitLight
+    Color& sink = bounce == first_bounce       ? out.emitted
+                  : bounce == first_bounce + 1 ? out.one_bounce
+                                               : out.multi;
+    if (!hit.valid()) {  // escaped: the environment's light, if any
+      const Environment* env = ctx.lights.environment();
+      if (!env) break;
+      if (bounce == 0) {
+        if (env->visible()) sink += mul(beta, env->radiance(ray.d));
+      } else if (bounce > first_bounce && !light_sampled_all && env_sampled_at(bounce - 1)) {
+        float w =
+            prev_pdf > 0.f ? environment_mis_weight(ctx.lights, prev_ng, ray.d, prev_pdf) : 1.f;
+        sink += mul(beta, env->radiance(ray.d)) * w;
+      }
+      break;
+    }
     SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
     if (bounce == first_bounce) {
       out.hit = hit;
       out.first = sp;
     }
     Color le = sp.emission();
-    bool light_sampled_all = first_light && bounce == first_bounce + 1;  // see FirstHitLight
     if (!is_black(le) && !light_sampled_all) {
       float w = 1.f;
       if (prev_pdf > 0.f)  // found by BSDF sampling: the other half of direct_light()'s MIS
-        w = emitter_mis_weight(ctx.lights, sp, hit.t, ray.d, prev_pdf);
-      Color& sink = bounce == first_bounce       ? out.emitted
-                    : bounce == first_bounce + 1 ? out.one_bounce
-                                                 : out.multi;
+        w = emitter_mis_weight(ctx.lights, sp, hit.t, ray.d, prev_pdf,
+                               bounce > first_bounce ? env_sampled_at(bounce - 1) : true);
       sink += mul(beta, le) * w;
     }
     if (bounce >= p_.max_bounces + 1) break;  // this hit only gathers emission
@@ -79,7 +94,8 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     Color ld = first_light && bounce == first_bounce
                    ? kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, wo,
                                      *first_light->sampler, count, &first_light->emitter_point)
-                   : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count);
+                   : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count, true,
+                                  nullptr, env_sampled_at(bounce));
     (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
     // Pairs: (lobe, roulette), then the direction's two values.
     float u0 = sampler.next(), u_rr = sampler.next();
@@ -95,6 +111,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     }
     ray = spawn_ray(sp.p, sp.ng, bs.wi);
     prev_pdf = bs.pdf;
+    prev_ng = sp.ng;
   }
   rays += count.rays;
   return out;
@@ -104,6 +121,7 @@ PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray,
                                  uint64_t& rays) const {
   PathRadiance r = radiance(ctx, camera_ray, 0, 0.f, sampler, rays);
   PathSample out;
+  out.direct = r.emitted;  // the visible environment where the camera ray escapes
   if (!r.hit.valid()) return out;
   out.direct = r.emitted + r.one_bounce;
   out.indirect = r.multi;

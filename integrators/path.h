@@ -19,6 +19,10 @@ struct PathParams {
   bool same_samples_every_frame =
       true;  // one sample sequence per pixel for every frame (no noise flicker)
   SamplerKind sampler = SamplerKind::Sobol;
+  // false: the environment's light arriving straight at the first hit (its
+  // light sample, and BSDF rays from there that escape) is left out: a
+  // cache's pixel, whose records carry the sky's light.
+  bool environment_at_first_hit = true;
 };
 
 // The stream of camera sample s of a pixel (every integrator's): dimensions
@@ -45,7 +49,8 @@ struct PathSample {
 // Radiance along a ray, split by how many times it was reflected after
 // leaving its first hit: what the AOVs and the caches need.
 struct PathRadiance {
-  Color emitted{0};     // emission at the first hit (MIS-weighted when prev_pdf > 0)
+  Color emitted{0};     // emission at the first hit (MIS-weighted when prev_pdf > 0), or the
+                        // visible environment where a camera ray escapes
   Color one_bounce{0};  // emitters' light reflected once at the first hit
   Color multi{0};       // light reflected more than once
   Hit hit;              // the first hit (invalid: the ray escaped)

@@ -65,7 +65,10 @@ HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V
     }
     return direct_at_hit(next, p, hits, cell, key);
   };
-  return reproject(p, n, hits, moved, record_moved);
+  const Environment* env = next.lights.environment();
+  Sky sky;
+  if (env && !env->is_uniform()) sky = [env](const V3f& d) { return env->radiance(d); };
+  return reproject(p, n, hits, moved, record_moved, sky);
 }
 
 }  // namespace trc

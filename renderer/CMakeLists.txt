@@ -29,6 +29,7 @@ add_library(trc_renderer STATIC
   render/job.cpp
   render/camera.cpp
   render/surface.cpp
+  render/environment.cpp
   render/lights.cpp
   render/direct.cpp
   render/frame_change.cpp

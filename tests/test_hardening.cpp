@@ -4,6 +4,7 @@
 // disk is lost when a write fails.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <climits>
 #include <cstdlib>
@@ -35,7 +36,9 @@ struct RunResult {
 
 // The trc binary under bash (for ulimit and traps); exit status and output.
 RunResult run(const std::string& args, const std::string& prefix = "") {
-  std::string log = fs::temp_directory_path() / "trc_test_hardening_log.txt";
+  // One log per test process: ctest runs these tests in parallel.
+  std::string log =
+      fs::temp_directory_path() / ("trc_test_hardening_log_" + std::to_string(getpid()) + ".txt");
   std::string cmd =
       prefix + " timeout 120 " + std::string(TRC_BINARY) + " " + args + " > " + log + " 2>&1";
   int rc = std::system(("bash -c '" + cmd + "'").c_str());

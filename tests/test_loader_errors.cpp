@@ -144,26 +144,17 @@ TEST(LoaderErrors, AccessorPastBufferEnd) {
   expect_message(load_error(p), p, "/accessors/0");
 }
 
-TEST(LoaderErrors, NoCamera) {
+TEST(LoaderErrors, NoCameraNoLightStillLoads) {
+  // Most exported models have neither: a default camera frames them and the
+  // environment lights them (tests/test_environment.cpp).
   GltfBuilder b;
   int m = b.lambert(0.5f);
   b.node({{"mesh", b.quad_y(1, 0, m)}});
-  b.light({{"type", "point"}}, {0, 2, 0});
   std::string p = b.write(temp_dir("err_nocam"));
-  std::string msg = load_error(p);
-  expect_message(msg, p, "/cameras");
-  EXPECT_NE(msg.find("no perspective camera"), std::string::npos);
-}
-
-TEST(LoaderErrors, NoLight) {
-  GltfBuilder b;
-  int m = b.lambert(0.5f);
-  b.node({{"mesh", b.quad_y(1, 0, m)}});
-  b.camera({0, 1, 3});
-  std::string p = b.write(temp_dir("err_nolight"));
-  std::string msg = load_error(p);
-  expect_message(msg, p, "/extensions/KHR_lights_punctual");
-  EXPECT_NE(msg.find("no light"), std::string::npos);
+  Scene s = load_gltf(p);
+  EXPECT_EQ(s.cameras.size(), 1u);
+  EXPECT_EQ(s.cameras[0].name, "(default camera)");
+  EXPECT_FALSE(s.has_light());
 }
 
 TEST(LoaderErrors, BadAnimationKeys) {

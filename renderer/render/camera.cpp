@@ -10,11 +10,13 @@ Camera::Camera(const CameraDesc& desc, const M44f& m, int width, int height)
       znear_(desc.znear > 0 ? desc.znear : 0.01f),
       w_(width),
       h_(height) {
+  if (desc.fov_on_shorter_side && aspect_ < 1.f) tan_half_ /= aspect_;
   V3f x = normalize_or(V3f(m[0][0], m[0][1], m[0][2]), V3f(1, 0, 0));
   V3f y = normalize_or(V3f(m[1][0], m[1][1], m[1][2]), V3f(0, 1, 0));
   V3f z = normalize_or(x.cross(y), V3f(0, 0, 1));
   y = z.cross(x);
-  to_world_ = M44f(x.x, x.y, x.z, 0, y.x, y.y, y.z, 0, z.x, z.y, z.z, 0, m[3][0], m[3][1], m[3][2], 1);
+  to_world_ =
+      M44f(x.x, x.y, x.z, 0, y.x, y.y, y.z, 0, z.x, z.y, z.z, 0, m[3][0], m[3][1], m[3][2], 1);
   from_world_ = to_world_.inverse();
 }
 

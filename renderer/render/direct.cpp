@@ -6,7 +6,7 @@ namespace trc {
 
 Color direct_light(const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count, bool mis,
-                   V3f* emitter_point) {
+                   V3f* emitter_point, bool with_env) {
   Color L(0);
   sampler.align_pair();
   if (bsdf.is_black()) {
@@ -27,7 +27,8 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
       if (dist2 <= 0.f) continue;
       wi = d / std::sqrt(dist2);
       arriving = l.intensity / dist2;
-      if (l.type == LightType::Spot) arriving *= spot_falloff((-wi).dot(l.direction), l.cos_inner, l.cos_outer);
+      if (l.type == LightType::Spot)
+        arriving *= spot_falloff((-wi).dot(l.direction), l.cos_inner, l.cos_outer);
       shadow = spawn_ray(sp.p, sp.ng, wi);
       shadow.tfar = (l.position - shadow.o).length();
     }
@@ -39,12 +40,28 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
     L += mul(f, arriving) * wi.dot(bsdf.normal());
   }
 
-  // One 2D pair for the whole emitter set: the first value picks a triangle
-  // and, rescaled within its slot, places the point with the second, so a
-  // pixel's stratified pairs stay stratified over the lamp's area.
+  // One 2D pair for the environment and the whole emitter set: the first
+  // value picks one and, rescaled within its slot, places the point with the
+  // second, so a pixel's stratified pairs stay stratified over the lamp's area.
   float u1 = sampler.next(), u2 = sampler.next();
+  float pe = lights.environment_fraction(with_env);
+  if (u1 < pe) {
+    u1 = std::min(u1 / pe, 0x1.fffffep-1f);
+    if (emitter_point) *emitter_point = V3f(INFINITY);
+    EnvironmentSample es = lights.environment()->sample(sp.ng, u1, u2);
+    if (!(es.pdf > 0.f) || is_black(es.L) || es.wi.dot(sp.ng) <= 0.f) return L;
+    Color f = bsdf.eval(wo, es.wi);
+    if (is_black(f)) return L;
+    ++count.rays;
+    if (accel.occluded(spawn_ray(sp.p, sp.ng, es.wi))) return L;
+    float pdf = pe * es.pdf;
+    float w = mis ? warp::power_heuristic(pdf, bsdf.pdf(wo, es.wi)) : 1.f;
+    return L + mul(f, es.L) * (es.wi.dot(bsdf.normal()) * w / pdf);
+  }
+  if (pe > 0.f) u1 = std::min((u1 - pe) / (1.f - pe), 0x1.fffffep-1f);
   float pmf;
   int e = lights.pick(u1, pmf, &u1);
+  pmf *= 1.f - pe;
   if (e < 0 || pmf <= 0.f) return L;
   const Emitter& em = lights.emitters()[size_t(e)];
   V2f b = warp::uniform_triangle(u1, u2);
@@ -75,7 +92,7 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
                         const SurfacePoint& sp, const Bsdf& bsdf, const V3f& wo, Sampler& sampler,
                         RayCount& count) {
   Color L = direct_light(accel, lights, sp, bsdf, wo, sampler, count, true);
-  if (bsdf.is_black() || lights.emitters().empty()) return L;
+  if (bsdf.is_black() || (lights.emitters().empty() && !lights.environment())) return L;
   float u0 = sampler.next();
   sampler.next();  // the lobe's pair partner (the path's roulette slot)
   float u1 = sampler.next(), u2 = sampler.next();
@@ -84,7 +101,12 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
   Ray ray = spawn_ray(sp.p, sp.ng, bs.wi);
   Hit hit = accel.intersect(ray);
   ++count.rays;
-  if (!hit.valid()) return L;
+  if (!hit.valid()) {
+    const Environment* env = lights.environment();
+    if (!env) return L;
+    float w = environment_mis_weight(lights, sp.ng, bs.wi, bs.pdf);
+    return L + mul(bs.f, env->radiance(bs.wi)) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
+  }
   SurfacePoint e = make_surface(scene, accel, ray, hit);
   Color le = e.emission();
   if (is_black(le)) return L;
@@ -92,20 +114,23 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
   return L + mul(bs.f, le) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
 }
 
-Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
-                      const V3f& wo, Sampler& sampler, RayCount& count, V3f* emitter_point) {
-  if (is_black(sp.ks)) return direct_light(accel, lights, sp, sp.bsdf(), wo, sampler, count, false, emitter_point);
+Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights,
+                      const SurfacePoint& sp, const V3f& wo, Sampler& sampler, RayCount& count,
+                      V3f* emitter_point) {
+  if (is_black(sp.ks))
+    return direct_light(accel, lights, sp, sp.bsdf(), wo, sampler, count, false, emitter_point);
   *emitter_point = V3f(INFINITY);
   return direct_light_pair(scene, accel, lights, sp, sp.bsdf(), wo, sampler, count);
 }
 
-float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi) {
+float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi,
+                  bool with_env) {
   int e = lights.emitter_of(hit.instance, hit.prim);
   if (e < 0) return 0.f;
   const Emitter& em = lights.emitters()[size_t(e)];
   float cos_l = std::abs(wi.dot(em.n));
   if (cos_l <= 0.f || em.area <= 0.f) return 0.f;
-  return lights.pmf(e) / em.area * t * t / cos_l;
+  return lights.pmf(e) * (1.f - lights.environment_fraction(with_env)) / em.area * t * t / cos_l;
 }
 
 }  // namespace trc

@@ -18,13 +18,17 @@ struct RayCount {
   uint64_t rays = 0;
 };
 
-// Uses one pair of sampler values (the next whole pair). `mis` = false takes the emitter sample alone
-// (for callers that do not add BSDF-sampled emission). With `emitter_point`,
-// where the emitter sample landed (left as it was when none was drawn): with
-// the punctual lights, every place a shadow ray of this call may end.
+// Uses one pair of sampler values (the next whole pair): it picks the
+// environment (environment_fraction) or an emitter, and places the sample.
+// `mis` = false takes the light sample alone (for callers that do not add
+// BSDF-sampled emission). With `emitter_point`, where the emitter sample
+// landed (left as it was when none was drawn; inf for an environment
+// sample, whose shadow ray has no end): with the punctual lights, every
+// place a shadow ray of this call may end. `with_env` = false leaves the
+// environment out (a cache's pixel: its records carry the sky's light).
 Color direct_light(const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count,
-                   bool mis = true, V3f* emitter_point = nullptr);
+                   bool mis = true, V3f* emitter_point = nullptr, bool with_env = true);
 
 // Both halves of the MIS pair in one call, from one sampler (three pairs):
 // direct_light() with MIS, plus one BSDF sample whose ray, if it meets an
@@ -42,18 +46,30 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
 // (emitter point then not known: inf). Measured on japanese_interior's glossy
 // floor border, table and bowls: light sampling alone there made the indirect
 // RMSE 45 % worse than ic's MIS.
-Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
-                      const V3f& wo, Sampler& sampler, RayCount& count, V3f* emitter_point);
+Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights,
+                      const SurfacePoint& sp, const V3f& wo, Sampler& sampler, RayCount& count,
+                      V3f* emitter_point);
 
-// Solid-angle pdf with which direct_light() would have sampled the emitter
-// point `hit` (distance t along unit direction wi from the shading point).
-float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi);
+// Solid-angle pdf with which direct_light() (with `with_env` as given) would
+// have sampled the emitter point `hit` (distance t along unit direction wi
+// from the shading point).
+float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi,
+                  bool with_env = true);
 
 // MIS weight of emission at `hit` found by a BSDF sample of solid-angle pdf
 // `bsdf_pdf` (distance t along unit wi): the other half of direct_light()'s.
-inline float emitter_mis_weight(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi,
-                                float bsdf_pdf) {
-  return warp::power_heuristic(bsdf_pdf, emitter_pdf(lights, hit, t, wi));
+inline float emitter_mis_weight(const FrameLights& lights, const SurfacePoint& hit, float t,
+                                const V3f& wi, float bsdf_pdf, bool with_env = true) {
+  return warp::power_heuristic(bsdf_pdf, emitter_pdf(lights, hit, t, wi, with_env));
+}
+
+// MIS weight of the environment's radiance along unit wi, found by a BSDF
+// sample of pdf `bsdf_pdf` from a surface of geometric normal ng.
+inline float environment_mis_weight(const FrameLights& lights, const V3f& ng, const V3f& wi,
+                                    float bsdf_pdf) {
+  const Environment* env = lights.environment();
+  if (!env) return 0.f;
+  return warp::power_heuristic(bsdf_pdf, lights.environment_fraction() * env->pdf(ng, wi));
 }
 
 }  // namespace trc

@@ -63,6 +63,7 @@ bool same_lights(const FrameLights& a, const FrameLights& b) {
         x.intensity != y.intensity || x.cos_inner != y.cos_inner || x.cos_outer != y.cos_outer)
       return false;
   }
+  if (a.environment() != b.environment()) return false;
   for (size_t i = 0; i < a.emitters().size(); ++i) {
     const Emitter &x = a.emitters()[i], &y = b.emitters()[i];
     if (x.p0 != y.p0 || x.e1 != y.e1 || x.e2 != y.e2 || x.radiance != y.radiance ||
@@ -81,6 +82,8 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
   if (!frames_ok || before.animated.size() != scene.instances.size() ||
       after.animated.size() != scene.instances.size() || !same_lights(before.lights, after.lights))
     return c;
+  // The sky's shadow rays have no end point either: any mover may cross them.
+  if (after.lights.environment()) return c;
   Imath::Box3f lb;
   for (const WorldLight& l : after.lights.punctual()) {
     if (l.type == LightType::Directional) return c;  // its shadow rays have no end point

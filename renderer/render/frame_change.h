@@ -28,7 +28,7 @@ struct FrameSnapshot {
 FrameSnapshot snapshot(const FrameContext& ctx);
 
 struct FrameChange {
-  bool usable = false;                 // consecutive frames, same lights, none directional
+  bool usable = false;  // consecutive frames, same lights, none directional, no environment
   std::vector<char> moved;             // per instance: its transform changed
   BoundingSphere lights;               // every light position and emitter
   std::vector<V3f> punctual;           // the punctual lights' positions

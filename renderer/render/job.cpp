@@ -7,6 +7,7 @@
 
 #include "renderer/core/error.h"
 #include "renderer/film/image_io.h"
+#include "renderer/render/environment.h"
 
 namespace trc {
 
@@ -65,6 +66,7 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
        "memory a render may use, in GiB (0 = 80% of this machine's physical memory): a job whose "
        "estimate (film, EXR buffer, G-buffers) is above it is refused before anything is allocated",
        0, 1e6});
+  add_environment_settings(reg);
   reg.add({"/output/resume", T::Bool, false,
            "skip frames whose EXR already exists (a finished frame is never rewritten)"});
 }

@@ -4,7 +4,9 @@
 
 namespace trc {
 
-FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel) {
+FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
+                         std::shared_ptr<const Environment> environment)
+    : env_(std::move(environment)) {
   for (const PunctualLight& l : scene.lights) {
     const M44f& m = state.world[size_t(l.node)];
     WorldLight w;

@@ -1,10 +1,13 @@
 // The lights of one frame in world space: punctual lights placed by their
-// nodes, and every emissive triangle with a power-proportional pick table.
+// nodes, every emissive triangle with a power-proportional pick table, and
+// the environment (static: shared by every frame).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "renderer/accel/accel.h"
+#include "renderer/render/environment.h"
 #include "renderer/scene/scene.h"
 
 namespace trc {
@@ -28,7 +31,8 @@ struct Emitter {  // one emissive triangle
 class FrameLights {
  public:
   FrameLights() = default;
-  FrameLights(const Scene& scene, const SceneState& state, const Accel& accel);
+  FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
+              std::shared_ptr<const Environment> environment = nullptr);
 
   const std::vector<WorldLight>& punctual() const { return punctual_; }
   const std::vector<Emitter>& emitters() const { return emitters_; }
@@ -37,6 +41,15 @@ class FrameLights {
   // uniform number that keeps u's stratification.
   int pick(float u, float& pmf, float* rescaled = nullptr) const;
   float pmf(int emitter) const;
+  const Environment* environment() const { return env_.get(); }
+  // The share of direct_light()'s one light sample that goes to the
+  // environment (the rest picks an emitter): 0 without one (or `with_env`
+  // false), 1 without emitters, else half. Half, not by power: a sky's power
+  // depends on how much of it the scene lets in, which is not known here.
+  float environment_fraction(bool with_env = true) const {
+    if (!env_ || !with_env) return 0.f;
+    return cdf_.empty() ? 1.f : 0.5f;
+  }
   // Emitter index of triangle `prim` of `instance`, or -1.
   int emitter_of(int instance, int prim) const {
     int f = first_[size_t(instance)];
@@ -48,6 +61,7 @@ class FrameLights {
   std::vector<Emitter> emitters_;
   std::vector<float> cdf_;  // normalized, cdf_.back() == 1
   std::vector<int> first_;  // per instance
+  std::shared_ptr<const Environment> env_;
 };
 
 // Spot attenuation as glTF's KHR_lights_punctual recommends (smooth, squared).

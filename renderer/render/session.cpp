@@ -29,7 +29,11 @@ const CameraDesc& select_camera(const Scene& scene, const Job& job) {
 }
 
 Session::Session(const Scene& scene, const Job& job, const Settings& settings)
-    : scene_(scene), job_(job), settings_(settings), camera_(&select_camera(scene, job)) {
+    : scene_(scene),
+      job_(job),
+      settings_(settings),
+      camera_(&select_camera(scene, job)),
+      environment_(Environment::make(environment_params(settings), scene)) {
   scene.check_bounds(scene.at(0.f), "at rest");  // static geometry is built from this state
   accel_ = std::make_unique<Accel>(scene);
 }
@@ -47,7 +51,7 @@ FrameContext Session::frame(int frame) {
   scene_.check_bounds(ctx.state, "at frame " + std::to_string(frame));
   accel_->update(ctx.state);
   ctx.camera = Camera(*camera_, ctx.state.world[size_t(camera_->node)], job_.width, job_.height);
-  ctx.lights = FrameLights(scene_, ctx.state, *accel_);
+  ctx.lights = FrameLights(scene_, ctx.state, *accel_, environment_);
   return ctx;
 }
 
@@ -111,7 +115,8 @@ uint64_t Session::memory_estimate(const Integrator& integrator) const {
   // Film layers (beauty, direct, indirect, albedo, normal, depth: 64 B), up to
   // three debug AOVs, the interleaved EXR buffer (up to 28 floats), the PNG.
   uint64_t pixels = uint64_t(job_.width) * uint64_t(job_.height);
-  return pixels * (64 + 3 * 12 + 28 * 4 + 12) + integrator.working_bytes(job_);
+  return pixels * (64 + 3 * 12 + 28 * 4 + 12) + integrator.working_bytes(job_) +
+         (environment_ ? environment_->bytes() : 0);
 }
 
 void Session::check_job(const Integrator& integrator, const std::vector<int>& todo) const {

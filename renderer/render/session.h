@@ -45,6 +45,7 @@ class Session {
   const Settings& settings_;
   std::unique_ptr<Accel> accel_;
   const CameraDesc* camera_;
+  std::shared_ptr<const Environment> environment_;
 };
 
 }  // namespace trc

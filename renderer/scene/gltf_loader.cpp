@@ -1,5 +1,6 @@
 #include "renderer/scene/gltf_loader.h"
 
+#include <Imath/ImathBox.h>
 #include <tiny_gltf.h>
 
 #include <filesystem>
@@ -43,7 +44,8 @@ bool is_data_uri(const std::string& uri) {
 // tinygltf reads buffers through these: only regular files, at most
 // kMaxBinaryFileBytes (a uri "." would otherwise be read as a folder of 2^63 bytes).
 bool file_exists(const std::string& path, void*) {
-  std::error_code ec;  // a name too long for the OS is "no such file", not an exception through tinygltf
+  std::error_code
+      ec;  // a name too long for the OS is "no such file", not an exception through tinygltf
   return fs::is_regular_file(path, ec);
 }
 std::string expand_path(const std::string& path, void*) {
@@ -592,10 +594,48 @@ class Loader {
   }
 
   void finish() {
-    if (scene_.cameras.empty()) fail("/cameras", "the scene has no perspective camera on a node");
-    if (!scene_.has_light())
-      fail("/extensions/KHR_lights_punctual",
-           "the scene has no light (no KHR_lights_punctual light on a node, no emissive material)");
+    if (scene_.cameras.empty()) add_default_camera();
+    // A scene without a light is lit by the environment (render/environment.h).
+  }
+
+  // A file without a perspective camera on a node (most exported models):
+  // one that looks down -Z, the glTF camera's own axis, at the centre of the
+  // scene's bounds at rest, from where the bounds' sphere just fits a field of
+  // view of 39.6 degrees across the image's shorter side (Blender's default
+  // 50 mm lens on its 36 mm sensor).
+  void add_default_camera() {
+    constexpr float kDefaultFov = 0.6911f;  // 2 atan(18 / 50)
+    SceneState rest = scene_.at(0.f);
+    Imath::Box3f box;
+    for (const Instance& inst : scene_.instances) {
+      const M44f& m = rest.world[size_t(inst.node)];
+      for (const V3f& p : scene_.meshes[size_t(inst.mesh)].positions)
+        box.extendBy(transform_point(m, p));
+    }
+    V3f c(0), d(1);
+    if (!box.isEmpty() && is_finite(box.min) && is_finite(box.max)) {
+      c = (box.min + box.max) * 0.5f;
+      d = box.max - box.min;
+    }
+    float r = std::max(0.5f * d.length(), 1e-6f);
+    float dist = r / std::sin(0.5f * kDefaultFov);
+    Node node;
+    node.name = "(default camera)";
+    node.rest.translation = c + V3f(0, 0, dist);
+    int index = int(scene_.nodes.size());
+    scene_.nodes.push_back(node);
+    scene_.node_order.push_back(index);
+    CameraDesc cd;
+    cd.name = node.name;
+    cd.node = index;
+    cd.yfov = kDefaultFov;
+    cd.znear = std::max(1e-4f, (dist - r) * 0.5f);
+    cd.fov_on_shorter_side = true;
+    scene_.cameras.push_back(cd);
+    log::warn_once("gltf:default camera",
+                   path_ +
+                       ": no perspective camera on a node: a default camera looks down -Z at "
+                       "the scene's bounds (/camera)");
   }
 
   std::string path_;

@@ -52,6 +52,9 @@ struct CameraDesc {
   int node = -1;
   float yfov = 0.8f;   // radians
   float znear = 0.01f;
+  // The default camera of a file without one: yfov spans the image's shorter
+  // side (the horizontal one in a portrait image), so its framing holds at any aspect.
+  bool fov_on_shorter_side = false;
 };
 
 enum class LightType { Point, Spot, Directional };

@@ -1,0 +1,82 @@
+// Piecewise-constant distributions for importance sampling (pure math), as
+// pbrt's Distribution1D/2D: a 1D one over [0, 1) from n non-negative values,
+// and a 2D one as a marginal over rows with a conditional per row.
+#pragma once
+
+#include <algorithm>
+#include <vector>
+
+namespace trc {
+
+class Distribution1D {
+ public:
+  Distribution1D() = default;
+  // `f` >= 0; all zero (or empty after filtering) is sampled uniformly.
+  explicit Distribution1D(std::vector<float> f) : f_(std::move(f)), cdf_(f_.size() + 1, 0.f) {
+    double sum = 0;
+    std::vector<double> acc(f_.size() + 1, 0.0);
+    for (size_t i = 0; i < f_.size(); ++i) acc[i + 1] = sum += double(std::max(f_[i], 0.f));
+    integral_ = float(sum / double(std::max<size_t>(1, f_.size())));
+    for (size_t i = 1; i <= f_.size(); ++i)
+      cdf_[i] = sum > 0 ? float(acc[i] / sum) : float(double(i) / double(f_.size()));
+    if (!f_.empty()) cdf_.back() = 1.f;
+  }
+  size_t size() const { return f_.size(); }
+  float integral() const { return integral_; }  // mean of f over [0, 1)
+  // A point in [0, 1) with density pdf (relative to the uniform one) and its bin.
+  float sample(float u, float& pdf, size_t& bin) const {
+    size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
+    i = std::clamp<size_t>(i, 1, f_.size()) - 1;
+    float width = cdf_[i + 1] - cdf_[i];
+    float du = width > 0.f ? (u - cdf_[i]) / width : 0.5f;
+    du = std::clamp(du, 0.f, 0x1.fffffep-1f);
+    bin = i;
+    pdf = density(i);
+    return std::min((float(i) + du) / float(f_.size()), 0x1.fffffep-1f);
+  }
+  // Density of bin i relative to the uniform one (f_i / mean f).
+  float density(size_t i) const {
+    if (integral_ > 0.f) return std::max(f_[i], 0.f) / integral_;
+    return 1.f;
+  }
+
+ private:
+  std::vector<float> f_;
+  std::vector<float> cdf_;
+  float integral_ = 0;
+};
+
+// Over [0, 1)^2 from a row-major w x h grid of values: (u, v) with v the row.
+class Distribution2D {
+ public:
+  Distribution2D() = default;
+  Distribution2D(const std::vector<float>& f, int w, int h) : w_(w), h_(h) {
+    std::vector<float> marginal(static_cast<size_t>(h), 0.f);
+    rows_.reserve(size_t(h));
+    for (int y = 0; y < h; ++y) {
+      rows_.emplace_back(std::vector<float>(f.begin() + long(y) * w, f.begin() + long(y + 1) * w));
+      marginal[size_t(y)] = rows_.back().integral();
+    }
+    marginal_ = Distribution1D(std::move(marginal));
+  }
+  // (u, v) in [0, 1)^2 and its density over the unit square.
+  void sample(float u1, float u2, float& u, float& v, float& pdf) const {
+    float pv, pu;
+    size_t row, col;
+    v = marginal_.sample(u2, pv, row);
+    u = rows_[row].sample(u1, pu, col);
+    pdf = pv * pu;
+  }
+  float pdf(float u, float v) const {
+    size_t x = std::min(size_t(std::max(0.f, u) * float(w_)), size_t(w_ - 1));
+    size_t y = std::min(size_t(std::max(0.f, v) * float(h_)), size_t(h_ - 1));
+    return marginal_.density(y) * rows_[y].density(x);
+  }
+
+ private:
+  int w_ = 0, h_ = 0;
+  std::vector<Distribution1D> rows_;
+  Distribution1D marginal_;
+};
+
+}  // namespace trc
