@@ -117,6 +117,35 @@ class GltfBuilder {
     return dir + "/" + name + ".gltf";
   }
 
+  // Writes name.glb into dir (the document and its buffer in one file, the
+  // buffer without a uri, as the spec has it); returns its path.
+  std::string write_glb(const std::string& dir, const std::string& name = "scene") {
+    Json d = doc;
+    std::vector<uint8_t> b = bin;
+    while (b.size() % 4) b.push_back(0);
+    d["buffers"] = Json::array({{{"byteLength", b.size()}}});
+    std::string json = d.dump();
+    while (json.size() % 4) json.push_back(' ');
+    std::vector<uint8_t> out;
+    auto u32 = [&](uint32_t v) {
+      for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+    };
+    u32(0x46546C67);  // "glTF"
+    u32(2);
+    u32(uint32_t(12 + 8 + json.size() + 8 + b.size()));
+    u32(uint32_t(json.size()));
+    u32(0x4E4F534A);  // "JSON"
+    out.insert(out.end(), json.begin(), json.end());
+    u32(uint32_t(b.size()));
+    u32(0x004E4942);  // "BIN"
+    out.insert(out.end(), b.begin(), b.end());
+    std::ofstream(dir + "/" + name + ".glb", std::ios::binary)
+        .write(reinterpret_cast<const char*>(out.data()), std::streamsize(out.size()));
+    return dir + "/" + name + ".glb";
+  }
+  // A bufferView holding raw bytes (an embedded image); returns its index.
+  int bytes_view(const std::vector<uint8_t>& bytes) { return add_view(bytes.data(), bytes.size()); }
+
   Json doc;
   std::vector<uint8_t> bin;
 

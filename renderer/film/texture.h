@@ -23,19 +23,32 @@ class TextureSet {
   // `nearest`: glTF's NEAREST magnification filter (no interpolation between texels).
   int add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
           const std::string& gltf_file, const std::string& origin);
+  // Registers an image held in memory (a .glb's bufferView, a data URI): the
+  // same TextureSystem reads it through an IOProxy, so it is decoded, mip-mapped
+  // and filtered exactly as the same file on disk. `mime` picks the decoder
+  // (image/png, image/jpeg; else the bytes' signature).
+  int add_memory(std::vector<unsigned char> bytes, const std::string& mime, TextureWrap wrap_s,
+                 TextureWrap wrap_t, bool nearest, const std::string& gltf_file,
+                 const std::string& origin);
   // Linear RGB at texture coordinates (s, t); glTF's uv origin is the image's top left, as OIIO's.
   Color lookup(int id, float s, float t) const;
   size_t size() const { return entries_.size(); }
   const std::string& path(int id) const { return entries_[size_t(id)].path; }
 
  private:
+  struct Embedded;  // an in-memory image's bytes and its IOProxy
   struct Entry {
     std::string path;
     TextureWrap wrap_s, wrap_t;
     bool nearest;
     void* handle;
     bool srgb;
+    std::shared_ptr<Embedded> embedded;
   };
+  void release();
+  int register_entry(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
+                     const std::string& gltf_file, const std::string& origin,
+                     std::shared_ptr<Embedded> embedded);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::vector<Entry> entries_;

@@ -31,9 +31,14 @@ void unsupported(const std::string& file, const std::string& feature) {
   log::warn_once("gltf:" + feature, file + ": " + feature + " not supported; ignored");
 }
 
-// Images are read by OIIO's TextureSystem, not decoded by tinygltf.
-bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                          const unsigned char*, int, void*) {
+// Images are read by OIIO's TextureSystem, not decoded by tinygltf. An
+// embedded one (bufferView or data URI: tinygltf leaves its uri empty) has its
+// bytes kept, per image index, for TextureSet::add_memory.
+using EmbeddedImages = std::map<int, std::vector<unsigned char>>;
+bool keep_image_undecoded(tinygltf::Image* image, const int index, std::string*, std::string*, int,
+                          int, const unsigned char* bytes, int size, void* user) {
+  if (image->uri.empty() && bytes && size > 0)
+    (*static_cast<EmbeddedImages*>(user))[index].assign(bytes, bytes + size);
   return true;
 }
 
@@ -86,7 +91,7 @@ class Loader {
 
   Scene load() {
     tinygltf::TinyGLTF gltf;
-    gltf.SetImageLoader(keep_image_undecoded, nullptr);
+    gltf.SetImageLoader(keep_image_undecoded, &embedded_);
     gltf.SetFsCallbacks({file_exists, expand_path, read_whole_file, write_whole_file, nullptr});
     std::string err, warn;
     std::string bytes =
@@ -143,7 +148,7 @@ class Loader {
     return TextureWrap::Repeat;
   }
 
-  // Texture index -> TextureSet id, or -1 (embedded images are not supported).
+  // Texture index -> TextureSet id.
   int texture(int index, const std::string& where) {
     if (index < 0 || size_t(index) >= m_.textures.size())
       fail(where,
@@ -156,21 +161,23 @@ class Loader {
       fail(tw + "/source", "image " + str(t.source) + " out of range");
     const tinygltf::Image& img = m_.images[size_t(t.source)];
     int id = -1;
+    TextureWrap ws = TextureWrap::Repeat, wt = TextureWrap::Repeat;
+    bool nearest = false;
+    if (t.sampler >= 0) {
+      if (size_t(t.sampler) >= m_.samplers.size())
+        fail(tw + "/sampler", "sampler " + str(t.sampler) + " out of range");
+      ws = wrap(m_.samplers[size_t(t.sampler)].wrapS);
+      wt = wrap(m_.samplers[size_t(t.sampler)].wrapT);
+      nearest = m_.samplers[size_t(t.sampler)].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+    }
+    std::string iw = "/images/" + str(t.source);
     if (img.uri.empty() || is_data_uri(img.uri)) {
-      unsupported(path_, "embedded images (bufferView or data URI)");
+      auto it = embedded_.find(t.source);
+      if (it == embedded_.end()) fail(iw, "embedded image has no data (bufferView or data URI)");
+      id = scene_.textures.add_memory(it->second, img.mimeType, ws, wt, nearest, path_, iw);
     } else {
-      TextureWrap ws = TextureWrap::Repeat, wt = TextureWrap::Repeat;
-      bool nearest = false;
-      if (t.sampler >= 0) {
-        if (size_t(t.sampler) >= m_.samplers.size())
-          fail(tw + "/sampler", "sampler " + str(t.sampler) + " out of range");
-        ws = wrap(m_.samplers[size_t(t.sampler)].wrapS);
-        wt = wrap(m_.samplers[size_t(t.sampler)].wrapT);
-        nearest = m_.samplers[size_t(t.sampler)].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
-      }
-      std::string file =
-          (dir_ / decode_uri(img.uri, path_, "/images/" + str(t.source) + "/uri")).string();
-      id = scene_.textures.add(file, ws, wt, nearest, path_, "/images/" + str(t.source) + "/uri");
+      std::string file = (dir_ / decode_uri(img.uri, path_, iw + "/uri")).string();
+      id = scene_.textures.add(file, ws, wt, nearest, path_, iw + "/uri");
     }
     texture_ids_[index] = id;
     return id;
@@ -645,6 +652,7 @@ class Loader {
   std::vector<std::vector<int>> mesh_prims_;  // glTF mesh -> our meshes (one per primitive)
   std::vector<PunctualLight> lights_;         // glTF lights, placed by nodes
   std::map<int, int> texture_ids_;
+  EmbeddedImages embedded_;  // image index -> bytes, for images in the file
   int default_material_ = 0;
 };
 
