@@ -1,6 +1,7 @@
-// Embedded images (issue 15): a texture inside a .glb (bufferView) or a data
-// URI is decoded and filtered by the same TextureSystem as the same image on
-// disk, so the three files render the same pixels.
+// Textures of real files (issue 15): a texture inside a .glb (bufferView) or
+// a data URI is decoded and filtered by the same TextureSystem as the same
+// image on disk, so the three files render the same pixels; an emissive
+// texture emits, and is sampled as a light, only where it is lit.
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
@@ -112,6 +113,140 @@ TEST(EmbeddedImages, UndecodableBytesNameTheImage) {
   std::string msg = test::load_error(p);
   EXPECT_NE(msg.find("/images/0"), std::string::npos) << msg;
   EXPECT_NE(msg.find("bad.glb"), std::string::npos) << msg;
+}
+
+// A lamp of two squares side by side (u < 1/2 and u > 1/2), facing down at
+// y = 1.5, over a floor; with `textured`, one emissive material over both
+// with a texture black on the left half; else only the right square emits.
+std::string half_lamp_scene(const std::string& dir, bool textured) {
+  GltfBuilder b;
+  int floor = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(3, 0, floor)}});
+  // Two squares of 0.25 x 0.5, facing -y (wound clockwise seen from above).
+  auto square = [&](float x0, float x1, float u0, float u1, int material) {
+    std::vector<float> p = {x0, 1.5f, -0.25f, x1, 1.5f, -0.25f, x1, 1.5f, 0.25f, x0, 1.5f, 0.25f};
+    std::vector<float> uv = {u0, 0, u1, 0, u1, 1, u0, 1};
+    int pos = b.floats(p, "VEC3"), tex = b.floats(uv, "VEC2"), idx = b.indices({0, 1, 2, 0, 2, 3});
+    b.doc["meshes"].push_back(
+        {{"primitives", Json::array({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", tex}}},
+                                      {"indices", idx},
+                                      {"material", material}}})}});
+    b.node({{"mesh", b.doc["meshes"].size() - 1}});
+  };
+  Json emissive = {{"emissiveFactor", {1, 1, 1}},
+                   {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 8}}}}},
+                   {"extras", {{"trc", {{"kd", {0, 0, 0}}}}}}};
+  int black = b.lambert(0.f);
+  if (textured) {
+    std::vector<float> rgb = {0, 0, 0, 1, 1, 1};  // 2 x 1: black, white
+    std::string png = encode_png(dir + "/half.png", rgb, 2, 1);
+    std::ofstream(dir + "/half.png", std::ios::binary)
+        .write(png.data(), std::streamsize(png.size()));
+    b.doc["images"] = Json::array({{{"uri", "half.png"}}});
+    b.doc["samplers"] = Json::array({{{"magFilter", 9728}, {"wrapS", 33071}}});
+    b.doc["textures"] = Json::array({{{"source", 0}, {"sampler", 0}}});
+    emissive["emissiveTexture"] = {{"index", 0}};
+    int lamp = b.material(emissive);
+    square(-0.5f, 0.f, 0.f, 0.5f, lamp);
+    square(0.f, 0.5f, 0.5f, 1.f, lamp);
+  } else {
+    int lamp = b.material(emissive);
+    square(-0.5f, 0.f, 0.f, 0.5f, black);
+    square(0.f, 0.5f, 0.5f, 1.f, lamp);
+  }
+  b.camera({0, 3, 2}, 0.9f, {-0.3826834f, 0, 0, 0.9238795f});  // 45 degrees down
+  std::string name = textured ? "textured" : "plain";
+  b.write(dir, name);
+  return write_settings(dir,
+                        {{"scene", name + ".gltf"},
+                         {"resolution", {32, 32}},
+                         {"spp", 64},
+                         {"path", {{"max_bounces", 0}}}},
+                        name + ".json");
+}
+
+TEST(EmissiveTexture, OnlyTheLitHalfEmitsAndIsSampled) {
+  std::string dir = temp_dir("emissive_texture");
+  TestJob t(half_lamp_scene(dir, true), {}), p(half_lamp_scene(dir, false), {});
+  // Light sampling: the black half's triangles are never picked.
+  Session session(t.scene, t.job, t.settings);
+  FrameContext ctx = session.frame(0);
+  ASSERT_EQ(ctx.lights.emitters().size(), 4u);
+  EXPECT_EQ(ctx.lights.pmf(0) + ctx.lights.pmf(1), 0.f);
+  EXPECT_NEAR(ctx.lights.pmf(2) + ctx.lights.pmf(3), 1.f, 1e-6f);
+  // The floor is lit as by the right half alone (with the factor over the
+  // whole lamp it was twice as bright), and the lamp looks half black.
+  Film a = t.render(), b = p.render();
+  double sa = 0, sb = 0;
+  for (size_t i = 0; i < a.pixel_count(); ++i) sa += a.beauty[i].x, sb += b.beauty[i].x;
+  EXPECT_NEAR(sa / sb, 1.0, 0.02);
+  EXPECT_GT(sb, 0.0);
+}
+
+TEST(Materials, RoughnessZeroMirrorDropsNoSample) {
+  // A metallic floor of roughness 0 under a lamp and its reflection: the
+  // exponent was 2e12 and the path tracer dropped non-finite samples (energy
+  // lost in every mirror); now it is a finite near-mirror lobe.
+  std::string dir = temp_dir("mirror_floor");
+  GltfBuilder b;
+  int mirror = b.material({{"pbrMetallicRoughness",
+                            {{"baseColorFactor", {0.9, 0.9, 0.9, 1}},
+                             {"metallicFactor", 1.0},
+                             {"roughnessFactor", 0.0}}}});
+  b.node({{"mesh", b.quad_y(3, 0, mirror)}});
+  int lamp = b.lambert(0.f, 5.f);
+  b.node({{"mesh", b.quad_y(0.5f, 1.5f, lamp, true)}});
+  int wall = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(3, 3, wall, true)}});
+  b.camera({0, 1, 2.5f}, 0.9f, {-0.2588190f, 0, 0, 0.9659258f});  // 30 degrees down
+  b.write(dir);
+  std::string s =
+      write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {24, 24}}, {"spp", 16}});
+  Scene scene = load_gltf(s.substr(0, s.rfind('/')) + "/scene.gltf");
+  EXPECT_TRUE(std::isfinite(scene.materials[size_t(mirror)].exponent));
+  EXPECT_LE(scene.materials[size_t(mirror)].exponent, 1e5f);
+  for (const char* integ : {"path", "ic"}) {
+    TestJob j(s, {{"/integrator", integ}});
+    FrameStats st;
+    Film f = j.render(&st);
+    EXPECT_EQ(st.dropped_samples, 0u) << integ;
+    double sum = 0;
+    for (const Color& c : f.beauty) sum += c.x;
+    EXPECT_GT(sum, 0.0) << integ;
+  }
+}
+
+TEST(Materials, SpecularAndIorFeedF0) {
+  // KHR_materials_specular 0 (a Blender export's "specular 0"): no F0 of
+  // 0.04 added, kd = baseColor; KHR_materials_ior 2: f0 = (1/3)^2.
+  std::string dir = temp_dir("specular_ior");
+  GltfBuilder b;
+  Json base = {
+      {"baseColorFactor", {0.5, 0.6, 0.7, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.3}};
+  int spec0 = b.material({{"pbrMetallicRoughness", base},
+                          {"extensions", {{"KHR_materials_specular", {{"specularFactor", 0.0}}}}}});
+  int ior2 = b.material(
+      {{"pbrMetallicRoughness", base}, {"extensions", {{"KHR_materials_ior", {{"ior", 2.0}}}}}});
+  int plain = b.material({{"pbrMetallicRoughness", base}});
+  b.node({{"mesh", b.quad_y(1, 0, spec0)}});
+  b.camera({0, 1, 3});
+  std::string p = b.write(dir);
+  Scene s = load_gltf(p);
+  const Material &a = s.materials[size_t(spec0)], &c = s.materials[size_t(ior2)],
+                 &d = s.materials[size_t(plain)];
+  EXPECT_EQ(a.ks, Color(0));
+  EXPECT_FLOAT_EQ(a.kd.x, 0.5f);
+  EXPECT_FLOAT_EQ(a.kd.z, 0.7f);
+  EXPECT_NEAR(c.ks.x, 1.f / 9.f, 1e-6f);
+  EXPECT_NEAR(c.kd.y, 0.6f * (1 - 1.f / 9.f), 1e-6f);
+  EXPECT_NEAR(d.ks.x, 0.04f, 1e-6f);
+  // A bad value names its place.
+  b.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 2;
+  p = b.write(dir);
+  std::string msg = test::load_error(p);
+  EXPECT_NE(msg.find("/materials/0/extensions/KHR_materials_specular/specularFactor"),
+            std::string::npos)
+      << msg;
 }
 
 }  // namespace

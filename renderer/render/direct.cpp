@@ -84,7 +84,7 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   Ray shadow = spawn_shadow_ray(sp.p, sp.ng, q + surface_epsilon(q) * nq);
   if (accel.occluded(shadow)) return L;
   float w = mis ? warp::power_heuristic(pdf, bsdf.pdf(wo, wi)) : 1.f;
-  L += mul(f, em.radiance) * (wi.dot(bsdf.normal()) * w / pdf);
+  L += mul(f, lights.radiance(em, b)) * (wi.dot(bsdf.normal()) * w / pdf);
   return L;
 }
 

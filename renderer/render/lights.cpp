@@ -6,7 +6,7 @@ namespace trc {
 
 FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
                          std::shared_ptr<const Environment> environment)
-    : env_(std::move(environment)) {
+    : env_(std::move(environment)), textures_(&scene.textures) {
   for (const PunctualLight& l : scene.lights) {
     const M44f& m = state.world[size_t(l.node)];
     WorldLight w;
@@ -37,6 +37,16 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       e.n = normalize_or(c, V3f(0, 0, 1));
       e.radiance = mat.emission;
       e.two_sided = mat.double_sided;
+      if (!mesh.emission_mean.empty()) {
+        e.texture = mat.emissive_texture;
+        e.factor = mat.emission;
+        e.radiance = mul(mat.emission, mesh.emission_mean[t]);
+        if (!mesh.uvs.empty()) {
+          e.uv0 = mesh.uvs[mesh.indices[3 * t]];
+          e.uv1 = mesh.uvs[mesh.indices[3 * t + 1]];
+          e.uv2 = mesh.uvs[mesh.indices[3 * t + 2]];
+        }
+      }
       emitters_.push_back(e);
       double p = double(e.area) * luminance(e.radiance) * (e.two_sided ? 2 : 1);
       power.push_back(std::max(p, 0.0));
@@ -70,6 +80,12 @@ int FrameLights::pick(float u, float& pmf_out, float* rescaled) const {
 float FrameLights::pmf(int e) const {
   size_t i = size_t(e);
   return cdf_[i] - (i ? cdf_[i - 1] : 0.f);
+}
+
+Color FrameLights::radiance(const Emitter& e, const V2f& b) const {
+  if (e.texture < 0) return e.radiance;
+  V2f uv = (1.f - b.x - b.y) * e.uv0 + b.x * e.uv1 + b.y * e.uv2;
+  return mul(e.factor, textures_->lookup(e.texture, uv.x, uv.y));
 }
 
 }  // namespace trc

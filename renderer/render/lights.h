@@ -24,8 +24,12 @@ struct Emitter {  // one emissive triangle
   V3f p0, e1, e2;
   V3f n;  // unit front normal
   float area;
-  Color radiance;
+  Color
+      radiance;  // its mean radiance (with an emissive texture: the factor times the texels' mean)
   bool two_sided;
+  int texture = -1;            // the emissive texture, or -1: radiance is uniform
+  Color factor{0};             // with a texture: radiance at a point = factor x texel
+  V2f uv0{0}, uv1{0}, uv2{0};  // the triangle's texture coordinates
 };
 
 class FrameLights {
@@ -40,6 +44,8 @@ class FrameLights {
   // `rescaled`, u's position within the picked slot, in [0, 1): a fresh
   // uniform number that keeps u's stratification.
   int pick(float u, float& pmf, float* rescaled = nullptr) const;
+  // Emitted radiance of emitter e at barycentrics (b1, b2).
+  Color radiance(const Emitter& e, const V2f& b) const;
   float pmf(int emitter) const;
   const Environment* environment() const { return env_.get(); }
   // The share of direct_light()'s one light sample that goes to the
@@ -62,6 +68,7 @@ class FrameLights {
   std::vector<float> cdf_;  // normalized, cdf_.back() == 1
   std::vector<int> first_;  // per instance
   std::shared_ptr<const Environment> env_;
+  const TextureSet* textures_ = nullptr;  // the scene's (it outlives its frames)
 };
 
 // Spot attenuation as glTF's KHR_lights_punctual recommends (smooth, squared).

@@ -22,7 +22,8 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
   if (!wn.empty()) {
     s.ns = normalize_or(b0 * wn[i0] + hit.u * wn[i1] + hit.v * wn[i2], s.ng);
     if (!s.front) s.ns = -s.ns;
-    if (s.ns.dot(s.ng) <= 0.f) s.ns = s.ng;  // interpolated normal on the far side: use the true one
+    if (s.ns.dot(s.ng) <= 0.f)
+      s.ns = s.ng;  // interpolated normal on the far side: use the true one
   } else {
     s.ns = s.ng;
   }
@@ -34,6 +35,9 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
   s.exponent = m.exponent;
   if (m.base_color_texture >= 0 && m.kd_from_base_color)
     s.kd = mul(s.kd, scene.textures.lookup(m.base_color_texture, s.uv.x, s.uv.y));
+  s.emitted = m.emission;
+  if (m.emissive_texture >= 0 && m.is_emissive())
+    s.emitted = mul(s.emitted, scene.textures.lookup(m.emissive_texture, s.uv.x, s.uv.y));
   return s;
 }
 

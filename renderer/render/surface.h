@@ -19,10 +19,11 @@ struct SurfacePoint {
   const Material* material = nullptr;
   Color kd, ks;
   float exponent = 0;
+  Color emitted{0};  // the material's emission here (its emissive texture included)
 
   // Emitted radiance toward the ray's origin.
   Color emission() const {
-    return material && (front || material->double_sided) ? material->emission : Color(0);
+    return material && (front || material->double_sided) ? emitted : Color(0);
   }
   Bsdf bsdf() const { return Bsdf(kd, ks, exponent, ns); }
 };

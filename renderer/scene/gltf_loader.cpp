@@ -85,6 +85,9 @@ Color rgb(const std::vector<double>& v, Color fallback) {
   return v.size() >= 3 ? Color(float(v[0]), float(v[1]), float(v[2])) : fallback;
 }
 
+const std::set<std::string> kMaterialExtensions = {"KHR_materials_emissive_strength",
+                                                   "KHR_materials_specular", "KHR_materials_ior"};
+
 class Loader {
  public:
   Loader(const std::string& path) : path_(path), dir_(fs::path(path).parent_path()) {}
@@ -132,7 +135,8 @@ class Loader {
 
   void check_extensions() {
     static const std::set<std::string> supported = {"KHR_lights_punctual",
-                                                    "KHR_materials_emissive_strength"};
+                                                    "KHR_materials_emissive_strength",
+                                                    "KHR_materials_specular", "KHR_materials_ior"};
     for (size_t i = 0; i < m_.extensionsRequired.size(); ++i)
       if (!supported.count(m_.extensionsRequired[i]))
         fail("/extensionsRequired/" + str(i),
@@ -201,6 +205,45 @@ class Loader {
     return Color(float(x[0]), float(x[1]), float(x[2]));
   }
 
+  // A number property of a material extension in [lo, hi], or `fallback`.
+  double ext_number(const tinygltf::Material& g, const char* ext, const char* key, double fallback,
+                    double lo, double hi, const std::string& w) {
+    auto e = g.extensions.find(ext);
+    if (e == g.extensions.end() || !e->second.Has(key)) return fallback;
+    double v;
+    if (!number(e->second.Get(key), v) || !(v >= lo && v <= hi))
+      fail(w + "/extensions/" + ext + "/" + key,
+           "must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  }
+
+  // The dielectric F0 of glTF's metallic-roughness: ((ior - 1) / (ior + 1))^2
+  // (0.04 at ior 1.5) times KHR_materials_specular's color, clamped to 1, times its factor.
+  Color dielectric_f0(const tinygltf::Material& g, const std::string& w) {
+    double ior = ext_number(g, "KHR_materials_ior", "ior", 1.5, 1.0, 10.0, w);
+    float f = float((ior - 1) / (ior + 1));
+    f *= f;
+    double factor = ext_number(g, "KHR_materials_specular", "specularFactor", 1, 0, 1, w);
+    Color color(1);
+    auto e = g.extensions.find("KHR_materials_specular");
+    if (e != g.extensions.end()) {
+      if (e->second.Has("specularColorFactor")) {
+        const Value& c = e->second.Get("specularColorFactor");
+        double x[3];
+        if (!c.IsArray() || c.ArrayLen() != 3 || !number(c.Get(0), x[0]) ||
+            !number(c.Get(1), x[1]) || !number(c.Get(2), x[2]) || !(x[0] >= 0 && x[0] <= 1e3) ||
+            !(x[1] >= 0 && x[1] <= 1e3) || !(x[2] >= 0 && x[2] <= 1e3))
+          fail(w + "/extensions/KHR_materials_specular/specularColorFactor",
+               "expected 3 numbers in [0, 1000]");
+        color = Color(float(x[0]), float(x[1]), float(x[2]));
+      }
+      if (e->second.Has("specularTexture") || e->second.Has("specularColorTexture"))
+        unsupported(path_, "KHR_materials_specular textures");
+    }
+    Color c = color * f;
+    return Color(std::min(c.x, 1.f), std::min(c.y, 1.f), std::min(c.z, 1.f)) * float(factor);
+  }
+
   void load_materials() {
     for (size_t i = 0; i < m_.materials.size(); ++i) {
       const tinygltf::Material& g = m_.materials[i];
@@ -222,7 +265,8 @@ class Loader {
       Color base = rgb(pbr.baseColorFactor, Color(1, 1, 1));
       float metallic = float(std::clamp(pbr.metallicFactor, 0.0, 1.0));
       float roughness = float(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
-      Color f0 = Color(0.04f) * (1 - metallic) + base * metallic;
+      Color dielectric = dielectric_f0(g, w);
+      Color f0 = dielectric * (1 - metallic) + base * metallic;
       mat.kd = mul(Color(1) - f0, base) * (1 - metallic);
       mat.ks = f0;
       mat.exponent = phong_exponent_from_roughness(roughness);
@@ -240,10 +284,14 @@ class Loader {
       if (pbr.metallicRoughnessTexture.index >= 0) unsupported(path_, "metallicRoughnessTexture");
       if (g.normalTexture.index >= 0) unsupported(path_, "normalTexture");
       if (g.occlusionTexture.index >= 0) unsupported(path_, "occlusionTexture");
-      if (g.emissiveTexture.index >= 0) unsupported(path_, "emissiveTexture");
+      if (g.emissiveTexture.index >= 0) {
+        if (g.emissiveTexture.texCoord != 0)
+          unsupported(path_, "texture coordinate sets other than 0");
+        mat.emissive_texture = texture(g.emissiveTexture.index, w + "/emissiveTexture/index");
+      }
       if (g.alphaMode != "OPAQUE") unsupported(path_, "alphaMode " + g.alphaMode);
       for (const auto& e : g.extensions)
-        if (e.first != "KHR_materials_emissive_strength")
+        if (!kMaterialExtensions.count(e.first))
           unsupported(path_, "material extension " + e.first);
       float strength = 1;
       auto es = g.extensions.find("KHR_materials_emissive_strength");
@@ -372,11 +420,36 @@ class Loader {
         mesh.material = p.material >= 0 ? p.material : default_material_;
         if (mesh.indices.empty()) continue;
         mesh.bound();
+        emission_means(mesh);
         mesh_prims_[mi].push_back(int(scene_.meshes.size()));
         scene_.meshes.push_back(std::move(mesh));
       }
     }
     if (degenerate) log::warn(path_ + ": dropped " + str(degenerate) + " degenerate triangles");
+  }
+
+  // The mean of an emissive texture over each triangle (4 x 4 stratified
+  // points): light sampling picks emitters by it, so a black part of the
+  // texture is not sampled as a light (a triangle whose points all miss its
+  // few lit texels is still found by BSDF rays, with MIS weight 1: unbiased).
+  void emission_means(Mesh& mesh) {
+    const Material& m = scene_.materials[size_t(mesh.material)];
+    if (m.emissive_texture < 0 || !m.is_emissive()) return;
+    mesh.emission_mean.resize(mesh.triangle_count());
+    for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+      V2f uv[3] = {V2f(0), V2f(0), V2f(0)};
+      if (!mesh.uvs.empty())
+        for (int k = 0; k < 3; ++k) uv[k] = mesh.uvs[mesh.indices[3 * t + size_t(k)]];
+      Color sum(0);
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+          float u1 = (float(i) + 0.5f) / 4.f, u2 = (float(j) + 0.5f) / 4.f;
+          float r = std::sqrt(u1), b1 = 1.f - r, b2 = u2 * r;  // uniform on the triangle
+          V2f p = (1.f - b1 - b2) * uv[0] + b1 * uv[1] + b2 * uv[2];
+          sum += scene_.textures.lookup(m.emissive_texture, p.x, p.y);
+        }
+      mesh.emission_mean[t] = sum / 16.f;
+    }
   }
 
   void load_cameras_and_lights() {

@@ -2,8 +2,10 @@
 // normalized Phong glossy, and emission (radiance, W/(m^2 sr)).
 //
 // Mapping from glTF's metallic-roughness (documented in README, "Materials"):
-//   exponent e = 2 / r^4 - 2  (r = roughnessFactor; Beckmann-Phong equivalence with alpha = r^2)
-//   F0 = lerp(0.04, baseColor, metallic);  ks = F0;  kd = (1 - F0) * baseColor * (1 - metallic)
+//   exponent e = min(2 / r^4 - 2, 1e5)  (r = roughnessFactor; Beckmann-Phong with alpha = r^2)
+//   F0 = lerp(f0, baseColor, metallic);  ks = F0;  kd = (1 - F0) * baseColor * (1 - metallic)
+//   f0 = min(((ior - 1) / (ior + 1))^2 specularColorFactor, 1) specularFactor: 0.04 by default
+//   (KHR_materials_ior, KHR_materials_specular; specular 0: no glossy lobe, kd = baseColor)
 //   e < 1 (r > ~0.84): the lobe is too wide to be glossy; it is folded into kd (kd += ks, ks = 0).
 // extras.trc.{kd, ks, exponent} on a glTF material override each value.
 #pragma once
@@ -16,21 +18,27 @@ namespace trc {
 
 struct Material {
   std::string name;
-  Color kd{0.8f, 0.8f, 0.8f};  // diffuse albedo; multiplied by the base color texture
-  Color ks{0, 0, 0};           // glossy albedo
-  float exponent = 0;          // Phong exponent of the glossy lobe
-  Color emission{0, 0, 0};     // emitted radiance
-  bool double_sided = false;   // emission from both sides (reflection is always two-sided)
-  int base_color_texture = -1; // index into the TextureSet, -1 for none
+  Color kd{0.8f, 0.8f, 0.8f};      // diffuse albedo; multiplied by the base color texture
+  Color ks{0, 0, 0};               // glossy albedo
+  float exponent = 0;              // Phong exponent of the glossy lobe
+  Color emission{0, 0, 0};         // emitted radiance
+  bool double_sided = false;       // emission from both sides (reflection is always two-sided)
+  int base_color_texture = -1;     // index into the TextureSet, -1 for none
+  int emissive_texture = -1;       // multiplies emission (an emitter's power: its texels' mean)
   bool kd_from_base_color = true;  // texture modulates kd (false when extras override kd)
 
   bool is_emissive() const { return !is_black(emission); }
   bool is_glossy() const { return !is_black(ks) && exponent >= 1.f; }
 };
 
+// Roughness 0 (a mirror) would be e = inf; 1e5 is a lobe about 0.2 degrees
+// wide, a mirror to the eye, whose cos^e still has float resolution (at 2e12
+// every sample off the exact mirror direction was 0 / 0, and dropped).
+constexpr float kMaxPhongExponent = 1e5f;
+
 inline float phong_exponent_from_roughness(float roughness) {
   float r = std::max(roughness, 1e-3f);
-  return 2.f / (r * r * r * r) - 2.f;
+  return std::min(2.f / (r * r * r * r) - 2.f, kMaxPhongExponent);
 }
 
 }  // namespace trc

@@ -21,9 +21,12 @@ constexpr float kMaxCoordinate = 1e10f;
 struct Mesh {  // one glTF primitive, triangles only
   std::string name;
   std::vector<V3f> positions;
-  std::vector<V3f> normals;  // empty, or one per position
-  std::vector<V2f> uvs;      // empty, or one per position
+  std::vector<V3f> normals;       // empty, or one per position
+  std::vector<V2f> uvs;           // empty, or one per position
   std::vector<uint32_t> indices;  // three per triangle, degenerate ones removed
+  // Per triangle, the mean of its material's emissive texture over it (empty
+  // without one): what light sampling picks emitters by.
+  std::vector<Color> emission_mean;
   int material = 0;
   V3f lo{0}, hi{0};  // object-space bounds of its positions (set by bound())
   size_t triangle_count() const { return indices.size() / 3; }
@@ -50,7 +53,7 @@ struct Instance {  // a mesh placed in the world by a node
 struct CameraDesc {
   std::string name;  // the glTF camera's name, or the node's when unnamed
   int node = -1;
-  float yfov = 0.8f;   // radians
+  float yfov = 0.8f;  // radians
   float znear = 0.01f;
   // The default camera of a file without one: yfov spans the image's shorter
   // side (the horizontal one in a portrait image), so its framing holds at any aspect.
@@ -76,9 +79,9 @@ struct SceneState {
 
 class Scene {
  public:
-  std::string file;  // the glTF file, for messages
-  std::vector<Node> nodes;       // glTF node indices are kept
-  std::vector<int> node_order;   // nodes of the rendered glTF scene, parents first
+  std::string file;             // the glTF file, for messages
+  std::vector<Node> nodes;      // glTF node indices are kept
+  std::vector<int> node_order;  // nodes of the rendered glTF scene, parents first
   std::vector<Mesh> meshes;
   std::vector<Instance> instances;
   std::vector<Material> materials;
