@@ -249,5 +249,63 @@ TEST(Materials, SpecularAndIorFeedF0) {
       << msg;
 }
 
+TEST(AnimationClips, TheSettingPicksOneClip) {
+  // Two clips drive one node (as Fox's Survey and Walk): by default both
+  // play (the last winning, with a warning); /animation picks one by index
+  // or name, and a wrong one names the setting and lists the clips.
+  std::string dir = temp_dir("clips");
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  int node = b.node({{"mesh", b.quad_y(1, 0, m)}});
+  b.animate_translation(node, {0, 1}, {0, 0, 0, 1, 0, 0});
+  b.animate_translation(node, {0, 2}, {0, 0, 0, 0, 0, 4});
+  b.doc["animations"][0]["name"] = "Walk";
+  b.doc["animations"][1]["name"] = "Run";
+  b.camera({0, 1, 3});
+  b.light({{"type", "point"}}, {0, 2, 0});
+  b.write(dir);
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
+  auto at_half = [&](const Json& which) {
+    TestJob j(s, {{"/animation", which}});
+    return j.scene.at(0.5f).world[size_t(node)].translation();
+  };
+  EXPECT_EQ(at_half(""), V3f(0, 0, 1));  // both: the second clip wins
+  EXPECT_EQ(at_half(0), V3f(0.5f, 0, 0));
+  EXPECT_EQ(at_half("Run"), V3f(0, 0, 1));
+  TestJob walk(s, {{"/animation", "Walk"}});
+  EXPECT_EQ(walk.scene.anim_end, 1.f);
+  EXPECT_EQ(walk.scene.tracks.size(), 1u);
+  for (const Json& bad : {Json(2), Json("Fly")}) {
+    try {
+      TestJob j(s, {{"/animation", bad}});
+      ADD_FAILURE() << "no error for " << bad;
+    } catch (const InputError& e) {
+      std::string msg = e.what();
+      EXPECT_NE(msg.find("/animation"), std::string::npos) << msg;
+      if (bad.is_string()) {
+        EXPECT_NE(msg.find("Walk, Run"), std::string::npos) << msg;
+      }
+    }
+  }
+}
+
+TEST(LoaderMessages, CompressedMeshesNameTheirExtensionAndNoPositionIsSkipped) {
+  std::string dir = temp_dir("loader_messages");
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(1, 0, m)}});
+  b.camera({0, 1, 3});
+  // A second primitive without POSITION: skipped, the file still loads.
+  b.doc["meshes"][0]["primitives"].push_back({{"attributes", Json::object()}, {"material", m}});
+  Scene s = load_gltf(b.write(dir));
+  EXPECT_EQ(s.meshes.size(), 1u);
+  b.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+  b.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  b.doc["accessors"][0].erase("bufferView");  // as a Draco file's accessors are
+  std::string msg = test::load_error(b.write(dir));
+  EXPECT_NE(msg.find("/extensionsRequired/0"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("KHR_draco_mesh_compression"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace trc

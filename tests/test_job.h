@@ -25,7 +25,7 @@ struct TestJob {
       : settings(Settings::load(all_settings(), file)) {
     for (auto& [k, v] : sets) settings.set(k, v, "test");
     job = Job::from(settings);
-    scene = load_gltf(job.scene);
+    scene = load_scene(job);
   }
   // The first frame, with a fresh integrator and session, on `threads` threads (0: all).
   Film render(FrameStats* out_stats = nullptr, int threads = 0) {
@@ -82,7 +82,7 @@ struct Seq {
       : settings(Settings::load(all_settings(), file)) {
     for (auto& [k, v] : sets) settings.set(k, v, "test");
     job = Job::from(settings);
-    scene = load_gltf(job.scene);
+    scene = load_scene(job);
     integrator = create_integrator(settings);
     session = std::make_unique<Session>(scene, job, settings);
   }

@@ -40,7 +40,7 @@ class Bench {
     base.set("/frames/start", first, "bench");
     base.set("/frames/end", first + count - 1, "bench");
     job_ = Job::from(base);
-    scene_ = load_gltf(job_.scene);
+    scene_ = load_scene(job_);
     session_ = std::make_unique<Session>(scene_, job_, base);
   }
   Run run(Integrator& in) {

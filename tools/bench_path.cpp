@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
     int frame = argc > 2 ? std::atoi(argv[2]) : settings.get_int("/frames/start");
     if (argc > 3) settings.set("/spp", std::atoi(argv[3]), "bench");
     Job job = Job::from(settings);
-    Scene scene = load_gltf(job.scene);
+    Scene scene = load_scene(job);
     PathIntegrator pt(path_params(settings));
     Session session(scene, job, settings);
     ThreadLimit limit(job.threads);

@@ -58,7 +58,7 @@ Run run_job(const std::string& scene_file, const Sets& sets, const std::string& 
   s.set("/output/resume", resume, "bench");
   s.set("/threads", threads, "bench");
   Job job = Job::from(s);
-  Scene scene = load_gltf(job.scene);
+  Scene scene = load_scene(job);
   auto integrator = create_integrator(s);
   Session session(scene, job, s);
   Run r;
@@ -412,7 +412,7 @@ json run_bench(const BenchOptions& o) {
 
     const Run& ic = runs[0];
     const Run& tr = runs[1];
-    Scene scene = load_gltf(Job::from(ks).scene);
+    Scene scene = load_scene(Job::from(ks));
     auto beauty = [](const Run& r, const char* m) {
       return r.compare["overall"]["beauty"][m].get<double>();
     };
@@ -535,7 +535,7 @@ json run_bench(const BenchOptions& o) {
     s.set("/trc/a_t", p.a_t, "bench");
     s.set("/trc/delta_max", bs.delta_max, "bench");
     Job job = Job::from(s);
-    Scene scene = load_gltf(job.scene);
+    Scene scene = load_scene(job);
     Session session(scene, job, s);
     ThreadLimit limit(o.threads);
     EstimateErrors ee = estimate_errors(s, session, bs.first, p.frames);

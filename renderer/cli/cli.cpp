@@ -68,7 +68,7 @@ int cmd_render(const std::vector<std::string>& a) {
   RenderArgs args = parse_render_args(a, 1);
   Settings settings = make_settings(args);
   Job job = Job::from(settings);
-  Scene scene = load_gltf(job.scene);
+  Scene scene = load_scene(job);
   auto integrator = create_integrator(settings);
   Session session(scene, job, settings);
   log::info("rendering " + job.scene + " frames " + std::to_string(job.frame_start) + "-" +
@@ -85,7 +85,7 @@ int cmd_records(const std::vector<std::string>& a) {
     throw InputError(settings.file(), "/integrator",
                      "trc records needs the trc integrator with /trc/gradients = interpolated");
   Job job = Job::from(settings);
-  Scene scene = load_gltf(job.scene);
+  Scene scene = load_scene(job);
   TemporalParams tp = trc_params(settings, job);
   // The radiance records too when the job asks for them, as `trc render`
   // would make them: else its file would not serve that render.
@@ -138,7 +138,7 @@ int cmd_info(const std::vector<std::string>& a) {
   args.scene = a[1];
   Settings settings = make_settings(args);
   Job job = Job::from(settings);
-  Scene scene = load_gltf(job.scene);
+  Scene scene = load_scene(job);
   std::printf("scene       %s\n", scene.file.c_str());
   std::printf("meshes      %zu primitives, %zu instances\n", scene.meshes.size(),
               scene.instances.size());

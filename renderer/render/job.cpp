@@ -8,6 +8,7 @@
 #include "renderer/core/error.h"
 #include "renderer/film/image_io.h"
 #include "renderer/render/environment.h"
+#include "renderer/scene/gltf_loader.h"
 
 namespace trc {
 
@@ -23,6 +24,9 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            1e-3, 1e4});
   reg.add({"/camera", T::IntOrString, 0,
            "camera: index among the scene's camera nodes (glTF order) or camera/node name"});
+  reg.add({"/animation", T::IntOrString, "",
+           "animation clip: index among the file's animations or its name; \"\" plays every "
+           "clip (with a warning when several drive the same node)"});
   reg.add({"/integrator", T::String, "path", "light transport algorithm", -INFINITY, INFINITY,
            integrators});
   reg.add({"/seed", T::Int, 0, "random seed of every sample stream", 0, 2147483647});
@@ -89,6 +93,7 @@ Job Job::from(const Settings& s) {
         "empty frame range " + std::to_string(j.frame_start) + "-" + std::to_string(j.frame_end));
   j.fps = s.get_number("/fps");
   j.camera = s.at("/camera");
+  j.animation = s.at("/animation");
   j.integrator = s.get_string("/integrator");
   j.seed = uint64_t(s.get_int("/seed"));
   j.threads = s.get_int("/threads");
@@ -104,6 +109,12 @@ Job Job::from(const Settings& s) {
   j.resume = s.get_bool("/output/resume");
   j.memory_limit_gb = s.get_number("/limits/memory_gb");
   return j;
+}
+
+Scene load_scene(const Job& job) {
+  Scene scene = load_gltf(job.scene);
+  scene.select_clip(job.animation, job.settings_file);
+  return scene;
 }
 
 uint64_t Job::memory_limit_bytes() const {

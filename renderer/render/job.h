@@ -16,14 +16,15 @@ struct Job {
   int width = 320, height = 240;
   int frame_start = 0, frame_end = 0;  // inclusive
   double fps = 24;
-  Json camera;  // index or name
+  Json camera;     // index or name
+  Json animation;  // clip index or name; "" for every clip
   std::string integrator;
   uint64_t seed = 0;
   int threads = 0;
-  std::string output;     // path pattern with a run of '#' for the frame number
-  bool half = true;       // EXR pixel type
-  bool preview = true;    // PNG beside each EXR
-  bool resume = false;    // skip frames whose EXR exists
+  std::string output;          // path pattern with a run of '#' for the frame number
+  bool half = true;            // EXR pixel type
+  bool preview = true;         // PNG beside each EXR
+  bool resume = false;         // skip frames whose EXR exists
   double memory_limit_gb = 0;  // /limits/memory_gb (0 = 80% of physical memory)
   uint64_t memory_limit_bytes() const;
 
@@ -34,5 +35,9 @@ struct Job {
   std::string frame_path(int frame) const;
   std::string preview_path(int frame) const;
 };
+
+// The job's scene: its glTF file, with the job's animation clip chosen.
+class Scene;
+Scene load_scene(const Job& job);
 
 }  // namespace trc

@@ -14,6 +14,7 @@ enum class TrsPath { Translation, Rotation, Scale };
 
 struct Track {
   int node = -1;
+  int clip = 0;  // the glTF animation it belongs to
   TrsPath path = TrsPath::Translation;
   Interpolation interpolation = Interpolation::Linear;
   std::vector<float> times;   // strictly increasing, seconds

@@ -354,7 +354,10 @@ class Loader {
         }
         if (!p.targets.empty()) unsupported(path_, "morph targets");
         auto pos = p.attributes.find("POSITION");
-        if (pos == p.attributes.end()) fail(w + "/attributes", "primitive has no POSITION");
+        if (pos == p.attributes.end()) {  // the spec: such a primitive is not rendered
+          unsupported(path_, "primitives without POSITION (skipped, as the spec says)");
+          continue;
+        }
         Mesh mesh;
         mesh.name = gm.name.empty() ? "mesh" + str(mi) : gm.name;
         if (acc.component_type(pos->second, w + "/attributes/POSITION") !=
@@ -604,9 +607,9 @@ class Loader {
 
   void load_animations() {
     AccessorReader acc(m_, path_);
-    bool any = false;
     for (size_t a = 0; a < m_.animations.size(); ++a) {
       const tinygltf::Animation& ga = m_.animations[a];
+      scene_.clips.push_back(ga.name.empty() ? "animation" + str(a) : ga.name);
       for (size_t c = 0; c < ga.channels.size(); ++c) {
         const tinygltf::AnimationChannel& ch = ga.channels[c];
         std::string w = "/animations/" + str(a) + "/channels/" + str(c);
@@ -615,6 +618,7 @@ class Loader {
           continue;
         }
         Track t;
+        t.clip = int(a);
         if (ch.target_path == "translation")
           t.path = TrsPath::Translation;
         else if (ch.target_path == "rotation")
@@ -659,18 +663,10 @@ class Loader {
             if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] < 1e-12f)
               fail(sw + "/output", "rotation key " + str(k) + " has length 0");
           }
-        scene_.anim_start = any ? std::min(scene_.anim_start, t.times.front()) : t.times.front();
-        scene_.anim_end = any ? std::max(scene_.anim_end, t.times.back()) : t.times.back();
-        any = true;
         scene_.tracks.push_back(std::move(t));
       }
     }
-    // A node is animated when it or an ancestor has a track (node_order has parents first).
-    for (const Track& t : scene_.tracks) scene_.nodes[size_t(t.node)].animated = true;
-    for (int i : scene_.node_order) {
-      Node& nd = scene_.nodes[size_t(i)];
-      if (nd.parent >= 0 && scene_.nodes[size_t(nd.parent)].animated) nd.animated = true;
-    }
+    scene_.mark_animated();
   }
 
   void finish() {

@@ -293,6 +293,20 @@ GltfText precheck_gltf(const std::string& bytes, const std::string& file, const 
     if (!mv.is_string() || mv.get<std::string>() != "2.0")
       throw InputError(file, "/asset/minVersion", mv.dump() + ": this trc reads glTF 2.0");
   }
+  // Compressed geometry, before tinygltf trips over its accessors (they have
+  // no bufferView): name the extension and what to do.
+  if (j.contains("extensionsRequired") && j["extensionsRequired"].is_array())
+    for (size_t i = 0; i < j["extensionsRequired"].size(); ++i) {
+      const Json& e = j["extensionsRequired"][i];
+      if (!e.is_string()) continue;
+      std::string name = e.get<std::string>();
+      if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression" ||
+          name == "KHR_meshopt_compression")
+        throw InputError(file, "/extensionsRequired/" + std::to_string(i),
+                         name +
+                             " (compressed meshes) is not supported: decompress the file "
+                             "first (e.g. gltf-transform copy)");
+    }
   for (size_t i = 0; j.contains("bufferViews") && i < j["bufferViews"].size(); ++i) {
     const Json& bv = j["bufferViews"][i];
     if (bv.contains("byteStride")) {

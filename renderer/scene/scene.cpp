@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "renderer/core/error.h"
+#include "renderer/core/log.h"
 
 namespace trc {
 
@@ -90,6 +92,62 @@ size_t Scene::emissive_triangle_count() const {
     if (materials[size_t(m.material)].is_emissive()) n += m.triangle_count();
   }
   return n;
+}
+
+void Scene::mark_animated() {
+  for (Node& n : nodes) n.animated = false;
+  anim_start = anim_end = 0;
+  bool any = false;
+  for (const Track& t : tracks) {
+    nodes[size_t(t.node)].animated = true;
+    anim_start = any ? std::min(anim_start, t.times.front()) : t.times.front();
+    anim_end = any ? std::max(anim_end, t.times.back()) : t.times.back();
+    any = true;
+  }
+  // A node is animated when it or an ancestor has a track (node_order has parents first).
+  for (int i : node_order) {
+    Node& nd = nodes[size_t(i)];
+    if (nd.parent >= 0 && nodes[size_t(nd.parent)].animated) nd.animated = true;
+  }
+}
+
+void Scene::select_clip(const nlohmann::json& which, const std::string& settings_file) {
+  if (which.is_string() && which.get<std::string>().empty()) {
+    std::map<int, int> driver;  // node -> the first clip driving it
+    for (const Track& t : tracks) {
+      auto [it, fresh] = driver.emplace(t.node, t.clip);
+      if (!fresh && it->second != t.clip)
+        log::warn_once("clips:" + file, file + ": clips '" + clips[size_t(it->second)] + "' and '" +
+                                            clips[size_t(t.clip)] + "' both drive node '" +
+                                            nodes[size_t(t.node)].name +
+                                            "': all clips play, the last one winning; choose "
+                                            "one with /animation");
+    }
+    return;
+  }
+  int clip = -1;
+  if (which.is_number_integer()) {
+    clip = which.get<int>();
+    if (clip < 0 || size_t(clip) >= clips.size())
+      throw InputError(settings_file, "/animation",
+                       "clip " + std::to_string(clip) + " out of range (" + file + " has " +
+                           std::to_string(clips.size()) + " animations)");
+  } else {
+    std::string name = which.get<std::string>(), all;
+    for (size_t i = 0; i < clips.size(); ++i) {
+      if (clips[i] == name) clip = int(i);
+      all += (all.empty() ? "" : ", ") + clips[i];
+    }
+    if (clip < 0)
+      throw InputError(settings_file, "/animation",
+                       "no animation named '" + name + "' in " + file +
+                           (all.empty() ? " (it has none)" : " (it has: " + all + ")"));
+  }
+  std::vector<Track> kept;
+  for (Track& t : tracks)
+    if (t.clip == clip) kept.push_back(std::move(t));
+  tracks = std::move(kept);
+  mark_animated();
 }
 
 }  // namespace trc

@@ -3,6 +3,7 @@
 // time enters only through at(time), which returns the state of one instant.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -88,10 +89,17 @@ class Scene {
   std::vector<CameraDesc> cameras;
   std::vector<PunctualLight> lights;
   std::vector<Track> tracks;
+  std::vector<std::string> clips;  // per glTF animation: its name, or "animation<i>"
   TextureSet textures;
   float anim_start = 0, anim_end = 0;  // seconds covered by animation keys
 
   SceneState at(float time) const;
+  // Keeps only the tracks of one clip: `which` is an index, a name, or ""
+  // (every clip, with a warning naming a node that several clips drive: the
+  // last one wins). InputError naming `settings_file`'s /animation otherwise.
+  void select_clip(const nlohmann::json& which, const std::string& settings_file);
+  // Each node's `animated` flag and the animation's time range, from the tracks.
+  void mark_animated();
   // Throws InputError naming the node when a mesh, camera or light of `s` is
   // not finite or lies beyond kMaxCoordinate (Embree refuses such rays, and
   // products of such numbers overflow); `when` names the frame.
