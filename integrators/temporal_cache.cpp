@@ -431,7 +431,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.key = record_key(ctx, pixel);
     l.base = (*store_)[id];
     int inst = gb_.instance[pixel];
-    if (t_.ride && t_.delta_max > 1 && inst >= 0 && ctx.scene->instance_animated(size_t(inst))) {
+    if (t_.ride && t_.delta_max > 1 && inst >= 0 && ctx.scene->instance_animated(size_t(inst)) &&
+        ctx.scene->instance_rigid(size_t(inst))) {
       RecordPlacement at = placement_of(ctx, inst);
       l.instance = inst;
       l.base = record_to_object(l.base, at);
@@ -647,10 +648,11 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
   for (const RecordVersion& v : versions_) {
     if (v.born > ctx.frame || ctx.frame >= v.end) continue;
     if (v.instance >= 0 && (size_t(v.instance) >= ctx.scene->instances.size() ||
-                            !ctx.scene->instance_animated(size_t(v.instance))))
+                            !ctx.scene->instance_animated(size_t(v.instance)) ||
+                            !ctx.scene->instance_rigid(size_t(v.instance))))
       throw InputError(t_.cache_in.empty() ? t_.cache_out : t_.cache_in, "",
                        "a record rides on instance " + std::to_string(v.instance) +
-                           ", which is not an animated instance of " + ctx.scene->file);
+                           ", which is not a rigidly animated instance of " + ctx.scene->file);
     IrradianceRecord r = v.at(ctx.frame);
     frame_stats_.riding += v.instance >= 0;
     store_->insert_at(v.slot,

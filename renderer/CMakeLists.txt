@@ -14,6 +14,7 @@ add_library(trc_renderer STATIC
   core/progress.cpp
   scene/animation.cpp
   scene/scene.cpp
+  scene/deform.cpp
   scene/gltf_accessor.cpp
   scene/gltf_loader.cpp
   scene/gltf_precheck.cpp

@@ -35,6 +35,7 @@ class GltfBuilder {
     int comps = std::string(type) == "SCALAR" ? 1
                 : std::string(type) == "VEC2" ? 2
                 : std::string(type) == "VEC3" ? 3
+                : std::string(type) == "MAT4" ? 16
                                               : 4;
     int view = add_view(v.data(), v.size() * 4);
     doc["accessors"].push_back({{"bufferView", view},

@@ -7,12 +7,17 @@
 
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
+#include "renderer/scene/deform.h"
 
 namespace trc {
 namespace {
 
-RTCDevice dev(void* p) { return static_cast<RTCDevice>(p); }
-RTCScene scn(void* p) { return static_cast<RTCScene>(p); }
+RTCDevice dev(void* p) {
+  return static_cast<RTCDevice>(p);
+}
+RTCScene scn(void* p) {
+  return static_cast<RTCScene>(p);
+}
 
 void embree_error(void*, RTCError code, const char* str) {
   log::error(std::string("Embree error ") + std::to_string(int(code)) + ": " + (str ? str : ""));
@@ -66,12 +71,16 @@ Accel::Accel(const Scene& scene) : scene_(scene) {
     g.animated = scene.instance_animated(i);
     g.xform = rest.world[size_t(inst.node)];
     g.inverse = g.xform.inverse();
-    transform_mesh(mesh, g.xform, g.inverse, g.world, g.normals);
+    g.deform = needs_deform(scene, i);
+    if (g.deform)
+      deform_instance(scene, rest, i, g.world, g.normals);
+    else
+      transform_mesh(mesh, g.xform, g.inverse, g.world, g.normals);
     RTCGeometry geom = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(), 0,
-                               sizeof(V3f), mesh.positions.size());
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(),
-                               0, 3 * sizeof(uint32_t), mesh.triangle_count());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(),
+                               0, sizeof(V3f), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               mesh.indices.data(), 0, 3 * sizeof(uint32_t), mesh.triangle_count());
     rtcSetGeometryBuildQuality(geom, g.animated ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     rtcCommitGeometry(geom);
     g.id = rtcAttachGeometry(s, geom);
@@ -92,11 +101,20 @@ void Accel::update(const SceneState& state) {
   for (size_t i = 0; i < geoms_.size(); ++i) {
     Geom& g = geoms_[i];
     const M44f& m = state.world[size_t(scene_.instances[i].node)];
-    if (!g.animated || m == g.xform) continue;
-    g.xform = m;
-    g.inverse = m.inverse();
-    const Mesh& mesh = scene_.meshes[size_t(scene_.instances[i].mesh)];
-    transform_mesh(mesh, m, g.inverse, g.world, g.normals);  // same size: the shared buffer stays valid
+    if (!g.animated) continue;
+    if (g.deform) {
+      // Skinned or morphed: the vertices move within the mesh (same count:
+      // the shared buffer stays valid; assign() keeps the capacity).
+      g.xform = m;
+      g.inverse = m.inverse();
+      deform_instance(scene_, state, i, g.world, g.normals);
+    } else {
+      if (m == g.xform) continue;
+      g.xform = m;
+      g.inverse = m.inverse();
+      const Mesh& mesh = scene_.meshes[size_t(scene_.instances[i].mesh)];
+      transform_mesh(mesh, m, g.inverse, g.world, g.normals);  // same size: the buffer stays valid
+    }
     RTCGeometry geom = rtcGetGeometry(scn(scene_handle_), g.id);
     rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(geom);
@@ -106,7 +124,9 @@ void Accel::update(const SceneState& state) {
   update_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void Accel::record_rays(std::vector<RecordedRay>* sink) { sink_ = sink; }
+void Accel::record_rays(std::vector<RecordedRay>* sink) {
+  sink_ = sink;
+}
 
 void Accel::record(const Ray& r, bool shadow) const {
   std::lock_guard<std::mutex> lock(g_record_mutex);

@@ -62,6 +62,7 @@ class Accel {
     std::vector<V3f> normals;  // world-space vertex normals, transformed once per update
     M44f xform, inverse;
     bool animated;
+    bool deform = false;  // skinned or morphed: vertices from deform_instance()
   };
   void record(const Ray& r, bool shadow) const;
 

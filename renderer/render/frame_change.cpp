@@ -40,7 +40,7 @@ FrameSnapshot snapshot(const FrameContext& ctx) {
   const Scene& scene = *ctx.scene;
   s.animated.assign(scene.instances.size(), BoundingSphere{V3f(0), -1.f});
   for (size_t i = 0; i < scene.instances.size(); ++i) {
-    if (!scene.nodes[size_t(scene.instances[i].node)].animated) continue;
+    if (!scene.instance_animated(i)) continue;
     Imath::Box3f b;
     const Mesh& mesh = scene.meshes[size_t(scene.instances[i].mesh)];
     const std::vector<V3f>& v = ctx.accel->vertices(int(i));
@@ -101,7 +101,8 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     if (before.animated[i].r < 0.f) continue;
     size_t node = size_t(scene.instances[i].node);
-    if (before.state.world[node] == after.state.world[node]) continue;
+    if (before.state.world[node] == after.state.world[node] && !scene.instances[i].deformed)
+      continue;
     c.moved[i] = 1;
     // One sphere around both (they nearly coincide for a frame's motion).
     const BoundingSphere &a = before.animated[i], &b = now.animated[i];

@@ -30,7 +30,9 @@ float value(const Track& tr, size_t k, int c) {
   size_t offset = tr.interpolation == Interpolation::CubicSpline ? n : 0;
   return tr.values[k * stride + offset + c];
 }
-float in_tangent(const Track& tr, size_t k, int c) { return tr.values[k * 3 * tr.components() + c]; }
+float in_tangent(const Track& tr, size_t k, int c) {
+  return tr.values[k * 3 * tr.components() + c];
+}
 float out_tangent(const Track& tr, size_t k, int c) {
   return tr.values[k * 3 * tr.components() + 2 * tr.components() + c];
 }
@@ -48,7 +50,8 @@ float component(const Track& tr, float t, int c) {
     case Interpolation::CubicSpline: {
       float td = tr.times[k + 1] - tr.times[k];
       float s2 = s * s, s3 = s2 * s;
-      return (2 * s3 - 3 * s2 + 1) * value(tr, k, c) + td * (s3 - 2 * s2 + s) * out_tangent(tr, k, c) +
+      return (2 * s3 - 3 * s2 + 1) * value(tr, k, c) +
+             td * (s3 - 2 * s2 + s) * out_tangent(tr, k, c) +
              (-2 * s3 + 3 * s2) * value(tr, k + 1, c) + td * (s3 - s2) * in_tangent(tr, k + 1, c);
     }
   }
@@ -76,6 +79,12 @@ Quatf sample_quat(const Track& track, float t) {
   Quatf q(component(track, t, 3), component(track, t, 0), component(track, t, 1),
           component(track, t, 2));
   return q.normalized();
+}
+
+std::vector<float> sample_weights(const Track& track, float t) {
+  std::vector<float> w(size_t(track.width));
+  for (int c = 0; c < track.width; ++c) w[size_t(c)] = component(track, t, c);
+  return w;
 }
 
 }  // namespace trc

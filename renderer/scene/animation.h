@@ -10,7 +10,7 @@
 namespace trc {
 
 enum class Interpolation { Linear, Step, CubicSpline };
-enum class TrsPath { Translation, Rotation, Scale };
+enum class TrsPath { Translation, Rotation, Scale, Weights };
 
 struct Track {
   int node = -1;
@@ -20,7 +20,10 @@ struct Track {
   std::vector<float> times;   // strictly increasing, seconds
   std::vector<float> values;  // per key: 3 (or 4 for rotation) floats; x3 for CUBICSPLINE
                               // stored as in-tangent, value, out-tangent
-  int components() const { return path == TrsPath::Rotation ? 4 : 3; }
+  int width = 0;              // Weights: the morph target count
+  int components() const {
+    return path == TrsPath::Rotation ? 4 : path == TrsPath::Weights ? width : 3;
+  }
 };
 
 // Value of a translation or scale track at time t (clamped outside the keys).
@@ -28,5 +31,7 @@ V3f sample_vec3(const Track& track, float t);
 // Value of a rotation track at time t: slerp on LINEAR (shortest arc), Hermite
 // on CUBICSPLINE then normalized, as glTF 2.0 specifies.
 Quatf sample_quat(const Track& track, float t);
+// Morph target weights of a Weights track at time t (width values).
+std::vector<float> sample_weights(const Track& track, float t);
 
 }  // namespace trc

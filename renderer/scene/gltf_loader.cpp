@@ -117,6 +117,7 @@ class Loader {
     load_materials();
     load_meshes();
     load_cameras_and_lights();
+    load_skins();
     load_nodes();
     load_animations();
     finish();
@@ -143,7 +144,6 @@ class Loader {
              "required extension " + m_.extensionsRequired[i] + " is not supported");
     for (const std::string& e : m_.extensionsUsed)
       if (!supported.count(e)) unsupported(path_, "extension " + e);
-    if (!m_.skins.empty()) unsupported(path_, "skins");
   }
 
   TextureWrap wrap(int mode) {
@@ -352,7 +352,6 @@ class Loader {
           unsupported(path_, "point and line primitives");
           continue;
         }
-        if (!p.targets.empty()) unsupported(path_, "morph targets");
         auto pos = p.attributes.find("POSITION");
         if (pos == p.attributes.end()) {  // the spec: such a primitive is not rendered
           unsupported(path_, "primitives without POSITION (skipped, as the spec says)");
@@ -383,6 +382,8 @@ class Loader {
             fail(w + "/attributes/TEXCOORD_0", "count differs from POSITION's");
           for (size_t i = 0; i < nv; ++i) mesh.uvs.emplace_back(t[2 * i], t[2 * i + 1]);
         }
+        load_skin_attributes(acc, p, w, mesh);
+        load_targets(acc, p, w, gm, mesh);
         std::vector<uint32_t> idx;
         if (p.indices >= 0) {
           idx = acc.indices(p.indices, w + "/indices");
@@ -452,6 +453,99 @@ class Loader {
           sum += scene_.textures.lookup(m.emissive_texture, p.x, p.y);
         }
       mesh.emission_mean[t] = sum / 16.f;
+    }
+  }
+
+  // JOINTS_0 and WEIGHTS_0 (four influences per vertex; further sets are warned about).
+  void load_skin_attributes(const AccessorReader& acc, const tinygltf::Primitive& p,
+                            const std::string& w, Mesh& mesh) {
+    auto j = p.attributes.find("JOINTS_0"), wt = p.attributes.find("WEIGHTS_0");
+    if (p.attributes.count("JOINTS_1")) unsupported(path_, "more than 4 joints per vertex");
+    if (j == p.attributes.end() && wt == p.attributes.end()) return;
+    if (j == p.attributes.end() || wt == p.attributes.end())
+      fail(w + "/attributes", "JOINTS_0 and WEIGHTS_0 come together");
+    size_t nv = mesh.positions.size();
+    std::vector<float> jf = acc.floats(j->second, 4, w + "/attributes/JOINTS_0");
+    std::vector<float> wf = acc.floats(wt->second, 4, w + "/attributes/WEIGHTS_0");
+    if (jf.size() != 4 * nv || wf.size() != 4 * nv)
+      fail(w + "/attributes", "JOINTS_0 and WEIGHTS_0 counts differ from POSITION's");
+    mesh.joints.resize(jf.size());
+    mesh.joint_weights.resize(wf.size());
+    for (size_t i = 0; i < jf.size(); ++i) {
+      if (!(jf[i] >= 0 && jf[i] < 65536) || !(wf[i] >= 0 && wf[i] <= 1.001f))
+        fail(w + "/attributes", "vertex " + str(i / 4) + " has a joint or weight out of range");
+      mesh.joints[i] = uint16_t(jf[i]);
+      mesh.joint_weights[i] = wf[i];
+    }
+    // Weights sum to 1 (glTF requires it; exporters round): normalized, or rigid to joint 0.
+    for (size_t v = 0; v < nv; ++v) {
+      float sum = 0;
+      for (int k = 0; k < 4; ++k) sum += mesh.joint_weights[4 * v + size_t(k)];
+      for (int k = 0; k < 4; ++k)
+        mesh.joint_weights[4 * v + size_t(k)] =
+            sum > 0 ? mesh.joint_weights[4 * v + size_t(k)] / sum : (k == 0 ? 1.f : 0.f);
+    }
+  }
+
+  // Morph targets: POSITION (and NORMAL) offsets per target; the mesh's default weights.
+  void load_targets(const AccessorReader& acc, const tinygltf::Primitive& p, const std::string& w,
+                    const tinygltf::Mesh& gm, Mesh& mesh) {
+    if (p.targets.empty()) return;
+    size_t nv = mesh.positions.size();
+    mesh.targets = int(p.targets.size());
+    mesh.target_positions.assign(nv * p.targets.size(), V3f(0));
+    bool normals = !mesh.normals.empty();
+    if (normals) mesh.target_normals.assign(nv * p.targets.size(), V3f(0));
+    for (size_t t = 0; t < p.targets.size(); ++t) {
+      std::string tw = w + "/targets/" + str(t);
+      for (const auto& [name, index] : p.targets[t]) {
+        if (name != "POSITION" && name != "NORMAL") {
+          unsupported(path_, "morph target attribute " + name);
+          continue;
+        }
+        if (name == "NORMAL" && !normals) continue;
+        std::vector<float> d = acc.floats(index, 3, tw + "/" + name);
+        if (d.size() != 3 * nv) fail(tw + "/" + name, "count differs from POSITION's");
+        std::vector<V3f>& out = name == "POSITION" ? mesh.target_positions : mesh.target_normals;
+        for (size_t i = 0; i < nv; ++i) {
+          V3f v(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+          if (!is_finite(v)) fail(tw + "/" + name, "offset " + str(i) + " is not finite");
+          out[t * nv + i] = v;
+        }
+      }
+    }
+    mesh.default_weights.assign(p.targets.size(), 0.f);
+    for (size_t t = 0; t < gm.weights.size() && t < p.targets.size(); ++t)
+      mesh.default_weights[t] = float(gm.weights[t]);
+  }
+
+  void load_skins() {
+    AccessorReader acc(m_, path_);
+    for (size_t i = 0; i < m_.skins.size(); ++i) {
+      const tinygltf::Skin& g = m_.skins[i];
+      std::string w = "/skins/" + str(i);
+      Skin skin;
+      skin.name = g.name.empty() ? "skin" + str(i) : g.name;
+      for (size_t k = 0; k < g.joints.size(); ++k) {
+        if (g.joints[k] < 0 || size_t(g.joints[k]) >= m_.nodes.size())
+          fail(w + "/joints/" + str(k), "node " + str(g.joints[k]) + " out of range");
+        skin.joints.push_back(g.joints[k]);
+      }
+      if (skin.joints.empty()) fail(w + "/joints", "a skin needs joints");
+      skin.inverse_bind.assign(skin.joints.size(), M44f());
+      if (g.inverseBindMatrices >= 0) {
+        std::vector<float> m = acc.floats(g.inverseBindMatrices, 16, w + "/inverseBindMatrices");
+        if (m.size() != 16 * skin.joints.size())
+          fail(w + "/inverseBindMatrices", "needs one matrix per joint");
+        for (size_t k = 0; k < skin.joints.size(); ++k) {
+          double d[16];
+          for (int c = 0; c < 16; ++c) d[c] = m[16 * k + size_t(c)];
+          if (!std::all_of(d, d + 16, [](double x) { return std::isfinite(x); }))
+            fail(w + "/inverseBindMatrices", "matrix " + str(k) + " is not finite");
+          skin.inverse_bind[k] = matrix_from_gltf(d);
+        }
+      }
+      scene_.skins.push_back(std::move(skin));
     }
   }
 
@@ -539,8 +633,11 @@ class Loader {
       if (g.camera >= 0 && size_t(g.camera) >= m_.cameras.size())
         fail(w + "/camera",
              "camera " + str(g.camera) + " out of range (" + str(m_.cameras.size()) + " cameras)");
-      if (g.skin >= 0) unsupported(path_, "skins");
-      if (!g.weights.empty()) unsupported(path_, "morph target weights");
+      if (g.skin >= 0 && (size_t(g.skin) >= m_.skins.size() || g.mesh < 0))
+        fail(w + "/skin", "skin " + str(g.skin) + " out of range (" + str(m_.skins.size()) +
+                              " skins), or on a node without a mesh");
+      if (!all_finite(g.weights)) fail(w + "/weights", "not finite");
+      for (double x : g.weights) node.weights.push_back(float(x));
       for (size_t c = 0; c < g.children.size(); ++c) {
         int ch = g.children[c];
         if (ch < 0 || size_t(ch) >= n)
@@ -585,7 +682,18 @@ class Loader {
       scene_.node_order.push_back(i);
       const tinygltf::Node& g = m_.nodes[size_t(i)];
       if (g.mesh >= 0)
-        for (int prim : mesh_prims_[size_t(g.mesh)]) scene_.instances.push_back({i, prim});
+        for (int prim : mesh_prims_[size_t(g.mesh)]) {
+          Instance inst{i, prim, g.skin, false};
+          const Mesh& mesh = scene_.meshes[size_t(prim)];
+          if (g.skin >= 0 && mesh.joints.empty()) inst.skin = -1;  // nothing to skin
+          if (inst.skin >= 0)
+            for (uint16_t j : mesh.joints)
+              if (j >= scene_.skins[size_t(g.skin)].joints.size())
+                fail("/nodes/" + str(i) + "/skin",
+                     "a vertex of mesh " + str(g.mesh) + " names joint " + str(int(j)) + " of " +
+                         str(scene_.skins[size_t(g.skin)].joints.size()));
+          scene_.instances.push_back(inst);
+        }
       if (g.camera >= 0 && m_.cameras[size_t(g.camera)].type == "perspective") {
         const tinygltf::Camera& c = m_.cameras[size_t(g.camera)];
         CameraDesc cd;
@@ -613,13 +721,18 @@ class Loader {
       for (size_t c = 0; c < ga.channels.size(); ++c) {
         const tinygltf::AnimationChannel& ch = ga.channels[c];
         std::string w = "/animations/" + str(a) + "/channels/" + str(c);
-        if (ch.target_path == "weights") {
-          unsupported(path_, "morph target weight animation");
-          continue;
-        }
         Track t;
         t.clip = int(a);
-        if (ch.target_path == "translation")
+        if (ch.target_path == "weights") {
+          t.path = TrsPath::Weights;
+          int mesh = ch.target_node >= 0 && size_t(ch.target_node) < m_.nodes.size()
+                         ? m_.nodes[size_t(ch.target_node)].mesh
+                         : -1;
+          if (mesh < 0 || m_.meshes[size_t(mesh)].primitives.empty() ||
+              m_.meshes[size_t(mesh)].primitives[0].targets.empty())
+            fail(w + "/target/node", "weights animated on a node without morph targets");
+          t.width = int(m_.meshes[size_t(mesh)].primitives[0].targets.size());
+        } else if (ch.target_path == "translation")
           t.path = TrsPath::Translation;
         else if (ch.target_path == "rotation")
           t.path = TrsPath::Rotation;
@@ -629,7 +742,7 @@ class Loader {
           fail(w + "/target/path", "unknown path '" + ch.target_path + "'");
         if (ch.target_node < 0 || size_t(ch.target_node) >= m_.nodes.size())
           fail(w + "/target/node", "node " + str(ch.target_node) + " out of range");
-        if (scene_.nodes[size_t(ch.target_node)].has_matrix)
+        if (t.path != TrsPath::Weights && scene_.nodes[size_t(ch.target_node)].has_matrix)
           fail(w + "/target/node",
                "animated node " + str(ch.target_node) + " has a matrix (glTF forbids this)");
         t.node = ch.target_node;
@@ -650,11 +763,12 @@ class Loader {
         for (size_t k = 1; k < t.times.size(); ++k)
           if (!(t.times[k] > t.times[k - 1]))
             fail(sw + "/input", "key times must increase (key " + str(k) + ")");
-        t.values = acc.floats(s.output, t.components(), sw + "/output");
+        t.values =
+            acc.floats(s.output, t.path == TrsPath::Weights ? 1 : t.components(), sw + "/output");
         size_t per_key =
             size_t(t.components()) * (t.interpolation == Interpolation::CubicSpline ? 3 : 1);
         if (t.values.size() != t.times.size() * per_key)
-          fail(sw + "/output", "has " + str(t.values.size() / size_t(t.components())) +
+          fail(sw + "/output", "has " + str(t.values.size() / size_t(std::max(1, t.components()))) +
                                    " elements, expected " +
                                    str(t.times.size() * per_key / size_t(t.components())));
         if (t.path == TrsPath::Rotation && t.interpolation != Interpolation::CubicSpline)

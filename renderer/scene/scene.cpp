@@ -26,6 +26,10 @@ SceneState Scene::at(float time) const {
       case TrsPath::Scale:
         x.scale = sample_vec3(t, time);
         break;
+      case TrsPath::Weights:
+        if (s.weights.empty()) s.weights.resize(nodes.size());
+        s.weights[size_t(t.node)] = sample_weights(t, time);
+        break;
     }
   }
   s.world.assign(nodes.size(), M44f());
@@ -99,15 +103,24 @@ void Scene::mark_animated() {
   anim_start = anim_end = 0;
   bool any = false;
   for (const Track& t : tracks) {
-    nodes[size_t(t.node)].animated = true;
+    if (t.path != TrsPath::Weights) nodes[size_t(t.node)].animated = true;
     anim_start = any ? std::min(anim_start, t.times.front()) : t.times.front();
     anim_end = any ? std::max(anim_end, t.times.back()) : t.times.back();
     any = true;
   }
   // A node is animated when it or an ancestor has a track (node_order has parents first).
+  std::vector<char> weights_animated(nodes.size(), 0);
+  for (const Track& t : tracks)
+    if (t.path == TrsPath::Weights) weights_animated[size_t(t.node)] = 1;
   for (int i : node_order) {
     Node& nd = nodes[size_t(i)];
     if (nd.parent >= 0 && nodes[size_t(nd.parent)].animated) nd.animated = true;
+  }
+  // An instance deforms when its morph weights or its skin's joints move.
+  for (Instance& inst : instances) {
+    inst.deformed = weights_animated[size_t(inst.node)] != 0;
+    if (inst.skin >= 0)
+      for (int j : skins[size_t(inst.skin)].joints) inst.deformed |= nodes[size_t(j)].animated;
   }
 }
 

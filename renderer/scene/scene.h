@@ -30,6 +30,15 @@ struct Mesh {  // one glTF primitive, triangles only
   std::vector<Color> emission_mean;
   int material = 0;
   V3f lo{0}, hi{0};  // object-space bounds of its positions (set by bound())
+  // Skinning (JOINTS_0, WEIGHTS_0): four joints (indices into the skin's
+  // joint list) and weights per vertex; empty when not skinned.
+  std::vector<uint16_t> joints;
+  std::vector<float> joint_weights;
+  // Morph targets: `targets` sets of per-vertex position (and normal) offsets,
+  // target-major; the mesh's default weights.
+  int targets = 0;
+  std::vector<V3f> target_positions, target_normals;
+  std::vector<float> default_weights;
   size_t triangle_count() const { return indices.size() / 3; }
   void bound();
 };
@@ -43,12 +52,21 @@ struct Node {
   Trs rest;     // TRS when no matrix; animated channels replace components
   int camera = -1;
   int light = -1;
-  bool animated = false;  // this node or an ancestor has an animation channel
+  bool animated = false;       // this node or an ancestor has an animation channel
+  std::vector<float> weights;  // the node's morph weights (glTF node.weights), or empty
+};
+
+struct Skin {
+  std::string name;
+  std::vector<int> joints;         // nodes
+  std::vector<M44f> inverse_bind;  // per joint
 };
 
 struct Instance {  // a mesh placed in the world by a node
   int node;
   int mesh;
+  int skin = -1;          // the node's skin: vertices placed by its joints, not by the node
+  bool deformed = false;  // its vertices move within it (animated joints or morph weights)
 };
 
 struct CameraDesc {
@@ -76,6 +94,8 @@ struct PunctualLight {
 struct SceneState {
   float time = 0;
   std::vector<M44f> world;  // per node
+  // Per node, animated morph weights at this time (empty: the node's or mesh's own).
+  std::vector<std::vector<float>> weights;
 };
 
 class Scene {
@@ -89,6 +109,7 @@ class Scene {
   std::vector<CameraDesc> cameras;
   std::vector<PunctualLight> lights;
   std::vector<Track> tracks;
+  std::vector<Skin> skins;
   std::vector<std::string> clips;  // per glTF animation: its name, or "animation<i>"
   TextureSet textures;
   float anim_start = 0, anim_end = 0;  // seconds covered by animation keys
@@ -104,7 +125,11 @@ class Scene {
   // not finite or lies beyond kMaxCoordinate (Embree refuses such rays, and
   // products of such numbers overflow); `when` names the frame.
   void check_bounds(const SceneState& s, const std::string& when) const;
-  bool instance_animated(size_t i) const { return nodes[size_t(instances[i].node)].animated; }
+  bool instance_animated(size_t i) const {
+    return nodes[size_t(instances[i].node)].animated || instances[i].deformed;
+  }
+  // Moves as a whole with its node's matrix (a record can ride on it).
+  bool instance_rigid(size_t i) const { return !instances[i].deformed && instances[i].skin < 0; }
   size_t triangle_count() const;
   size_t emissive_triangle_count() const;
   bool has_light() const { return !lights.empty() || emissive_triangle_count() > 0; }
