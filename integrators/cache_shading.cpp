@@ -108,10 +108,9 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     }
     const SurfacePoint& sp = r.first;
     SampleShade& o = shade[i];
-    const PhongHshTable* tab =
-        p_.radiance && sp.material->is_glossy() ? table(sp.exponent) : nullptr;
+    const PhongHshTable* tab = p_.radiance && sp.glossy() ? table(sp.exponent) : nullptr;
     Color gl(0);
-    if (sp.material->is_glossy() && !is_black(sp.ks) && !tab) {
+    if (sp.glossy() && !is_black(sp.ks) && !tab) {
       // The glossy lobe's indirect light, by one lobe sample and path continuation.
       sampler.set_dimension(1000);
       V3f wo = -cam.d;

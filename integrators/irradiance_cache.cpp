@@ -238,7 +238,7 @@ void IrradianceCacheIntegrator::fill_gbuffer(const FrameContext& ctx) {
       gb_.wo[i] = -r.d;
       gb_.material[i] = int(sp.material - ctx.scene->materials.data());
       gb_.instance[i] = h.instance;
-      gb_.glossy[i] = p_.radiance && sp.material->is_glossy() && table(sp.exponent) != nullptr;
+      gb_.glossy[i] = p_.radiance && sp.glossy() && table(sp.exponent) != nullptr;
     }
   });
 }

@@ -117,19 +117,19 @@ TEST(GltfLoader, UnsupportedFeaturesWarnOnceEach) {
   GltfBuilder b = basic();
   b.light({{"type", "point"}}, {0, 2, 0});
   b.doc["extensionsUsed"].push_back("KHR_materials_clearcoat_test_only");
-  // Two materials with a normal texture: one warning for the feature.
+  // Two materials with an occlusion texture: one warning for the feature.
   b.doc["images"] = Json::array({{{"uri", "n.png"}}});
   b.doc["textures"] = Json::array({{{"source", 0}}});
   std::ofstream(temp_dir("unsupported") + "/n.png")
-      << "x";  // never decoded: normal maps are ignored
-  b.material({{"normalTexture", {{"index", 0}}}});
-  b.material({{"normalTexture", {{"index", 0}}}});
+      << "x";  // never decoded: occlusion maps are ignored
+  b.material({{"occlusionTexture", {{"index", 0}}}});
+  b.material({{"occlusionTexture", {{"index", 0}}}});
   int before = log::warning_count();
   std::string dir = std::filesystem::temp_directory_path() / "trc_test_unsupported";
   load_gltf(b.write(dir));
   int after = log::warning_count();
   load_gltf(b.write(dir));
-  EXPECT_EQ(after - before, 2);            // the extension, normalTexture
+  EXPECT_EQ(after - before, 2);            // the extension, occlusionTexture
   EXPECT_EQ(log::warning_count(), after);  // once per process, by name
 }
 

@@ -79,7 +79,7 @@ TEST(Scenes, FlyingKiteHoldsWhatItClaims) {
   EXPECT_EQ(s.triangle_count(), 28246u);
   EXPECT_EQ(animated_instances(s), 2u);  // the kite and its tail (a child node)
   size_t textured = 0;
-  for (const Material& m : s.materials) textured += m.base_color_texture >= 0;
+  for (const Material& m : s.materials) textured += m.base_color.valid();
   EXPECT_EQ(textured, 2u);
   EXPECT_FLOAT_EQ(s.anim_end, 12.f);
 }

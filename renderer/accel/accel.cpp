@@ -48,6 +48,18 @@ void transform_mesh(const Mesh& mesh, const M44f& m, const M44f& inverse, std::v
     normals[i] = normalize_or(transform_normal(inverse, mesh.normals[i]), V3f(0, 0, 1));
 }
 
+// alphaMode MASK: a hit where the material's alpha is below its cutoff is
+// not a hit (for intersection and occlusion rays alike).
+void mask_filter(const RTCFilterFunctionNArguments* args) {
+  const auto* m = static_cast<const Accel::Mask*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    size_t prim = RTCHitN_primID(args->hit, args->N, i);
+    float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+    if (m->scene->alpha(*m->mesh, prim, u, v) < m->cutoff) args->valid[i] = 0;
+  }
+}
+
 }  // namespace
 
 Accel::Accel(const Scene& scene) : scene_(scene) {
@@ -82,6 +94,13 @@ Accel::Accel(const Scene& scene) : scene_(scene) {
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                mesh.indices.data(), 0, 3 * sizeof(uint32_t), mesh.triangle_count());
     rtcSetGeometryBuildQuality(geom, g.animated ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
+    const Material& mat = scene.materials[size_t(mesh.material)];
+    if (mat.mask) {
+      g.mask = {&scene, &mesh, mat.alpha_cutoff};  // geoms_ is never resized again
+      rtcSetGeometryUserData(geom, &g.mask);
+      rtcSetGeometryIntersectFilterFunction(geom, mask_filter);
+      rtcSetGeometryOccludedFilterFunction(geom, mask_filter);
+    }
     rtcCommitGeometry(geom);
     g.id = rtcAttachGeometry(s, geom);
     TRC_CHECK(g.id == i, "Embree geometry ids must equal instance indices");

@@ -10,6 +10,8 @@
 // static meshes built once at high quality, animated meshes transformed on the
 // CPU each frame and refit (RTC_BUILD_QUALITY_REFIT: rigid motion keeps the
 // topology, so the refit tree stays tight).
+// alphaMode MASK materials are cut out by an Embree filter function on their
+// geometries: every ray (camera, gather, shadow) passes where alpha < cutoff.
 #pragma once
 
 #include <atomic>
@@ -29,6 +31,11 @@ struct RecordedRay {  // for the raw-throughput benchmark
 
 class Accel {
  public:
+  struct Mask {  // what an alphaMode MASK geometry's filter function reads
+    const Scene* scene = nullptr;
+    const Mesh* mesh = nullptr;
+    float cutoff = 0.5f;
+  };
   explicit Accel(const Scene& scene);
   ~Accel();
   Accel(const Accel&) = delete;
@@ -58,6 +65,7 @@ class Accel {
  private:
   struct Geom {
     unsigned id;
+    Mask mask;
     std::vector<V3f> world;    // world-space vertices (padded for Embree's 16-byte reads)
     std::vector<V3f> normals;  // world-space vertex normals, transformed once per update
     M44f xform, inverse;

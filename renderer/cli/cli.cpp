@@ -149,7 +149,7 @@ int cmd_info(const std::vector<std::string>& a) {
     const Material& m = scene.materials[i];
     std::printf("  %-18s kd (%.3g %.3g %.3g) ks (%.3g %.3g %.3g) e %.3g%s%s\n", m.name.c_str(),
                 m.kd.x, m.kd.y, m.kd.z, m.ks.x, m.ks.y, m.ks.z, m.exponent,
-                m.is_emissive() ? " emissive" : "", m.base_color_texture >= 0 ? " textured" : "");
+                m.is_emissive() ? " emissive" : "", m.base_color.valid() ? " textured" : "");
   }
   std::printf("lights      %zu punctual\n", scene.lights.size());
   static const char* types[] = {"point", "spot", "directional"};

@@ -48,13 +48,13 @@ void TextureSet::release() {
 }
 
 int TextureSet::add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
-                    const std::string& gltf_file, const std::string& origin) {
-  return register_entry(path, wrap_s, wrap_t, nearest, gltf_file, origin, nullptr);
+                    const std::string& gltf_file, const std::string& origin, bool linear) {
+  return register_entry(path, wrap_s, wrap_t, nearest, gltf_file, origin, nullptr, linear);
 }
 
 int TextureSet::add_memory(std::vector<unsigned char> bytes, const std::string& mime,
                            TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
-                           const std::string& gltf_file, const std::string& origin) {
+                           const std::string& gltf_file, const std::string& origin, bool linear) {
   // OIIO picks the decoder by the name's extension.
   auto starts = [&](std::initializer_list<unsigned char> sig) {
     return bytes.size() >= sig.size() && std::equal(sig.begin(), sig.end(), bytes.begin());
@@ -77,12 +77,13 @@ int TextureSet::add_memory(std::vector<unsigned char> bytes, const std::string& 
   void* ptr = em->proxy.get();
   config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &ptr);
   impl_->ts->imagecache()->add_file(OIIO::ustring(name), nullptr, &config);
-  return register_entry(name, wrap_s, wrap_t, nearest, gltf_file, origin, std::move(em));
+  return register_entry(name, wrap_s, wrap_t, nearest, gltf_file, origin, std::move(em), linear);
 }
 
 int TextureSet::register_entry(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t,
                                bool nearest, const std::string& gltf_file,
-                               const std::string& origin, std::shared_ptr<Embedded> embedded) {
+                               const std::string& origin, std::shared_ptr<Embedded> embedded,
+                               bool linear) {
   OIIO::ustring name(path);
   const OIIO::ImageSpec* spec = impl_->ts->imagespec(name);
   if (!spec) {
@@ -94,8 +95,8 @@ int TextureSet::register_entry(const std::string& path, TextureWrap wrap_s, Text
                          (err.empty() ? "" : " (" + err + ")"));
   }
   // 8-bit images in glTF are sRGB-encoded; float images (EXR, HDR) are linear.
-  bool srgb = spec->format.basetype == OIIO::TypeDesc::UINT8 ||
-              spec->format.basetype == OIIO::TypeDesc::UINT16;
+  bool srgb = !linear && (spec->format.basetype == OIIO::TypeDesc::UINT8 ||
+                          spec->format.basetype == OIIO::TypeDesc::UINT16);
   entries_.push_back({path, wrap_s, wrap_t, nearest, impl_->ts->get_texture_handle(name), srgb,
                       std::move(embedded)});
   return int(entries_.size()) - 1;
@@ -131,6 +132,20 @@ Color TextureSet::lookup(int id, float s, float t) const {
   Color c(rgb[0], rgb[1], rgb[2]);
   if (e.srgb) c = Color(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z));
   return c;
+}
+
+float TextureSet::alpha(int id, float s, float t) const {
+  const Entry& e = entries_[size_t(id)];
+  OIIO::TextureOpt opt;
+  opt.swrap = to_oiio(e.wrap_s);
+  opt.twrap = to_oiio(e.wrap_t);
+  opt.fill = 1.f;  // no alpha channel: opaque
+  opt.firstchannel = 3;
+  if (e.nearest) opt.interpmode = OIIO::TextureOpt::InterpClosest;
+  float a = 1;
+  impl_->ts->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(e.handle), nullptr, opt, s, t,
+                     0, 0, 0, 0, 1, &a);
+  return a;
 }
 
 }  // namespace trc

@@ -38,13 +38,14 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       e.radiance = mat.emission;
       e.two_sided = mat.double_sided;
       if (!mesh.emission_mean.empty()) {
-        e.texture = mat.emissive_texture;
+        e.texture = mat.emissive;
         e.factor = mat.emission;
         e.radiance = mul(mat.emission, mesh.emission_mean[t]);
-        if (!mesh.uvs.empty()) {
-          e.uv0 = mesh.uvs[mesh.indices[3 * t]];
-          e.uv1 = mesh.uvs[mesh.indices[3 * t + 1]];
-          e.uv2 = mesh.uvs[mesh.indices[3 * t + 2]];
+        const std::vector<V2f>& uv = mat.emissive.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
+        if (!uv.empty()) {
+          e.uv0 = uv[mesh.indices[3 * t]];
+          e.uv1 = uv[mesh.indices[3 * t + 1]];
+          e.uv2 = uv[mesh.indices[3 * t + 2]];
         }
       }
       emitters_.push_back(e);
@@ -83,9 +84,9 @@ float FrameLights::pmf(int e) const {
 }
 
 Color FrameLights::radiance(const Emitter& e, const V2f& b) const {
-  if (e.texture < 0) return e.radiance;
-  V2f uv = (1.f - b.x - b.y) * e.uv0 + b.x * e.uv1 + b.y * e.uv2;
-  return mul(e.factor, textures_->lookup(e.texture, uv.x, uv.y));
+  if (!e.texture.valid()) return e.radiance;
+  V2f uv = e.texture.apply((1.f - b.x - b.y) * e.uv0 + b.x * e.uv1 + b.y * e.uv2);
+  return mul(e.factor, textures_->lookup(e.texture.id, uv.x, uv.y));
 }
 
 }  // namespace trc

@@ -27,9 +27,9 @@ struct Emitter {  // one emissive triangle
   Color
       radiance;  // its mean radiance (with an emissive texture: the factor times the texels' mean)
   bool two_sided;
-  int texture = -1;            // the emissive texture, or -1: radiance is uniform
+  TextureRef texture;          // the emissive texture (none: radiance is uniform)
   Color factor{0};             // with a texture: radiance at a point = factor x texel
-  V2f uv0{0}, uv1{0}, uv2{0};  // the triangle's texture coordinates
+  V2f uv0{0}, uv1{0}, uv2{0};  // the triangle's texture coordinates (the texture's set)
 };
 
 class FrameLights {

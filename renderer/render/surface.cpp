@@ -2,6 +2,33 @@
 
 namespace trc {
 
+namespace {
+
+// A normal map's shading normal: the texel (in [0, 1], scaled by `scale` in
+// x and y) in the frame of the triangle's dp/du, the normal and the
+// bitangent toward decreasing v (glTF's v runs down the image, so the map's
+// green "up" is -dp/dv). The tangent comes from the triangle's own uv
+// derivatives, orthogonalized against the interpolated normal (pbrt's
+// approach; a file's TANGENT attribute is not read).
+V3f mapped_normal(const V3f& n, const V3f* p, const V2f* t, const Color& texel, float scale) {
+  V3f dp1 = p[1] - p[0], dp2 = p[2] - p[0];
+  V2f d1 = t[1] - t[0], d2 = t[2] - t[0];
+  float det = d1.x * d2.y - d1.y * d2.x;
+  if (!(std::abs(det) > 1e-20f)) return n;
+  V3f dpdu = (dp1 * d2.y - dp2 * d1.y) / det, dpdv = (dp2 * d1.x - dp1 * d2.x) / det;
+  V3f tan = dpdu - n * n.dot(dpdu);
+  float len = tan.length();
+  if (!(len > 0.f)) return n;
+  tan /= len;
+  V3f bit = n.cross(tan);
+  if (bit.dot(dpdv) > 0.f) bit = -bit;
+  float x = (2.f * texel.x - 1.f) * scale, y = (2.f * texel.y - 1.f) * scale,
+        z = 2.f * texel.z - 1.f;
+  return normalize_or(tan * x + bit * y + n * z, n);
+}
+
+}  // namespace
+
 SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray, const Hit& hit) {
   SurfacePoint s;
   s.instance = hit.instance;
@@ -19,25 +46,54 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
   s.front = s.ng.dot(ray.d) < 0.f;
   if (!s.front) s.ng = -s.ng;
   const std::vector<V3f>& wn = accel.normals(hit.instance);
-  if (!wn.empty()) {
-    s.ns = normalize_or(b0 * wn[i0] + hit.u * wn[i1] + hit.v * wn[i2], s.ng);
-    if (!s.front) s.ns = -s.ns;
-    if (s.ns.dot(s.ng) <= 0.f)
-      s.ns = s.ng;  // interpolated normal on the far side: use the true one
-  } else {
-    s.ns = s.ng;
-  }
-  if (!mesh.uvs.empty()) s.uv = b0 * mesh.uvs[i0] + hit.u * mesh.uvs[i1] + hit.v * mesh.uvs[i2];
+  V3f ns_front = s.front ? s.ng : -s.ng;  // the interpolated normal, on the winding's front
+  if (!wn.empty()) ns_front = normalize_or(b0 * wn[i0] + hit.u * wn[i1] + hit.v * wn[i2], ns_front);
+  s.uv = mesh.uv(0, size_t(hit.prim), hit.u, hit.v);
+  s.uv1 = mesh.uv(1, size_t(hit.prim), hit.u, hit.v);
   const Material& m = scene.materials[size_t(mesh.material)];
+  auto at = [&](const TextureRef& r) { return r.apply(r.texcoord == 1 ? s.uv1 : s.uv); };
+  if (m.normal.valid()) {
+    const std::vector<V2f>& uv = m.normal.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
+    if (!uv.empty()) {
+      V3f p[3] = {wv[i0], wv[i1], wv[i2]};
+      V2f t[3] = {m.normal.apply(uv[i0]), m.normal.apply(uv[i1]), m.normal.apply(uv[i2])};
+      V2f q = at(m.normal);
+      ns_front = mapped_normal(ns_front, p, t, scene.textures.lookup(m.normal.id, q.x, q.y),
+                               m.normal_scale);
+    }
+  }
+  s.ns = s.front ? ns_front : -ns_front;
+  if (s.ns.dot(s.ng) <= 0.f) s.ns = s.ng;  // interpolated normal on the far side: use the true one
   s.material = &m;
   s.kd = m.kd;
   s.ks = m.ks;
   s.exponent = m.exponent;
-  if (m.base_color_texture >= 0 && m.kd_from_base_color)
-    s.kd = mul(s.kd, scene.textures.lookup(m.base_color_texture, s.uv.x, s.uv.y));
+  Color tint(1);  // base color texture and vertex color
+  if (m.kd_from_base_color) {
+    if (m.base_color.valid()) {
+      V2f q = at(m.base_color);
+      tint = scene.textures.lookup(m.base_color.id, q.x, q.y);
+    }
+    if (!mesh.colors.empty())
+      tint = mul(tint, b0 * mesh.colors[i0] + hit.u * mesh.colors[i1] + hit.v * mesh.colors[i2]);
+  }
+  if (m.metallic_roughness.valid() && m.pbr) {
+    // Roughness and metallic vary over the surface: the lobes at this hit.
+    V2f q = at(m.metallic_roughness);
+    Color mr = scene.textures.lookup(m.metallic_roughness.id, q.x, q.y);
+    Lobes l = pbr_lobes(mul(m.base_factor, tint), std::clamp(m.metallic * mr.z, 0.f, 1.f),
+                        std::clamp(m.roughness * mr.y, 0.f, 1.f), m.dielectric_f0);
+    s.kd = l.kd;
+    s.ks = l.ks;
+    s.exponent = l.exponent;
+  } else {
+    s.kd = mul(s.kd, tint);
+  }
   s.emitted = m.emission;
-  if (m.emissive_texture >= 0 && m.is_emissive())
-    s.emitted = mul(s.emitted, scene.textures.lookup(m.emissive_texture, s.uv.x, s.uv.y));
+  if (m.emissive.valid() && m.is_emissive()) {
+    V2f q = at(m.emissive);
+    s.emitted = mul(s.emitted, scene.textures.lookup(m.emissive.id, q.x, q.y));
+  }
   return s;
 }
 

@@ -11,9 +11,9 @@ namespace trc {
 
 struct SurfacePoint {
   V3f p;
-  V3f ng;  // unit geometric normal, on the incoming ray's side
-  V3f ns;  // unit shading normal, same side as ng
-  V2f uv{0, 0};
+  V3f ng;                   // unit geometric normal, on the incoming ray's side
+  V3f ns;                   // unit shading normal, same side as ng
+  V2f uv{0, 0}, uv1{0, 0};  // TEXCOORD_0 and _1
   int instance = -1, prim = -1;
   bool front = true;  // the ray hit the side the winding calls front
   const Material* material = nullptr;
@@ -26,6 +26,8 @@ struct SurfacePoint {
     return material && (front || material->double_sided) ? emitted : Color(0);
   }
   Bsdf bsdf() const { return Bsdf(kd, ks, exponent, ns); }
+  // A glossy lobe here (per hit: a metallic-roughness texture varies it).
+  bool glossy() const { return !is_black(ks) && exponent >= 1.f; }
 };
 
 SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray, const Hit& hit);

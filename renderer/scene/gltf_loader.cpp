@@ -135,9 +135,9 @@ class Loader {
   }
 
   void check_extensions() {
-    static const std::set<std::string> supported = {"KHR_lights_punctual",
-                                                    "KHR_materials_emissive_strength",
-                                                    "KHR_materials_specular", "KHR_materials_ior"};
+    static const std::set<std::string> supported = {
+        "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_specular",
+        "KHR_materials_ior", "KHR_texture_transform"};
     for (size_t i = 0; i < m_.extensionsRequired.size(); ++i)
       if (!supported.count(m_.extensionsRequired[i]))
         fail("/extensionsRequired/" + str(i),
@@ -152,12 +152,52 @@ class Loader {
     return TextureWrap::Repeat;
   }
 
+  // A material's texture: its image in the TextureSet, its TEXCOORD set and
+  // KHR_texture_transform. `linear`: data, not color (never sRGB-decoded).
+  TextureRef texture_ref(int index, int texcoord, const tinygltf::ExtensionMap& ext, bool linear,
+                         const std::string& where) {
+    TextureRef r;
+    r.id = texture(index, where + "/index", linear);
+    r.texcoord = texcoord;
+    auto t = ext.find("KHR_texture_transform");
+    if (t != ext.end()) {
+      const Value& v = t->second;
+      auto pair = [&](const char* key, double& x, double& y) {
+        if (!v.Has(key)) return;
+        const Value& a = v.Get(key);
+        if (!a.IsArray() || a.ArrayLen() != 2 || !number(a.Get(0), x) || !number(a.Get(1), y) ||
+            !std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1e6 || std::abs(y) > 1e6)
+          fail(where + "/extensions/KHR_texture_transform/" + key, "expected 2 finite numbers");
+      };
+      double ox = 0, oy = 0, sx = 1, sy = 1, rot = 0;
+      pair("offset", ox, oy);
+      pair("scale", sx, sy);
+      if (v.Has("rotation") && (!number(v.Get("rotation"), rot) || !std::isfinite(rot)))
+        fail(where + "/extensions/KHR_texture_transform/rotation", "expected a finite number");
+      if (v.Has("texCoord")) {
+        double tc;
+        if (!number(v.Get("texCoord"), tc) || !(tc >= 0 && tc <= 64))
+          fail(where + "/extensions/KHR_texture_transform/texCoord", "expected a set index");
+        r.texcoord = int(tc);
+      }
+      // uv' = T R S uv, with R = [cos sin; -sin cos] (the extension's matrix).
+      float c = float(std::cos(rot)), sn = float(std::sin(rot));
+      r.a = c * float(sx), r.b = sn * float(sy), r.ox = float(ox);
+      r.c = -sn * float(sx), r.d = c * float(sy), r.oy = float(oy);
+    }
+    if (r.texcoord > 1) {
+      unsupported(path_, "texture coordinate sets beyond TEXCOORD_1 (TEXCOORD_0 used)");
+      r.texcoord = 0;
+    }
+    return r;
+  }
+
   // Texture index -> TextureSet id.
-  int texture(int index, const std::string& where) {
+  int texture(int index, const std::string& where, bool linear = false) {
     if (index < 0 || size_t(index) >= m_.textures.size())
       fail(where,
            "texture " + str(index) + " out of range (" + str(m_.textures.size()) + " textures)");
-    auto it = texture_ids_.find(index);
+    auto it = texture_ids_.find({index, linear});
     if (it != texture_ids_.end()) return it->second;
     const tinygltf::Texture& t = m_.textures[size_t(index)];
     std::string tw = "/textures/" + str(index);
@@ -178,12 +218,12 @@ class Loader {
     if (img.uri.empty() || is_data_uri(img.uri)) {
       auto it = embedded_.find(t.source);
       if (it == embedded_.end()) fail(iw, "embedded image has no data (bufferView or data URI)");
-      id = scene_.textures.add_memory(it->second, img.mimeType, ws, wt, nearest, path_, iw);
+      id = scene_.textures.add_memory(it->second, img.mimeType, ws, wt, nearest, path_, iw, linear);
     } else {
       std::string file = (dir_ / decode_uri(img.uri, path_, iw + "/uri")).string();
-      id = scene_.textures.add(file, ws, wt, nearest, path_, iw + "/uri");
+      id = scene_.textures.add(file, ws, wt, nearest, path_, iw + "/uri", linear);
     }
-    texture_ids_[index] = id;
+    texture_ids_[{index, linear}] = id;
     return id;
   }
 
@@ -266,30 +306,44 @@ class Loader {
       float metallic = float(std::clamp(pbr.metallicFactor, 0.0, 1.0));
       float roughness = float(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
       Color dielectric = dielectric_f0(g, w);
-      Color f0 = dielectric * (1 - metallic) + base * metallic;
-      mat.kd = mul(Color(1) - f0, base) * (1 - metallic);
-      mat.ks = f0;
-      mat.exponent = phong_exponent_from_roughness(roughness);
-      if (mat.exponent < 1.f) {
-        mat.kd += mat.ks;
-        mat.ks = Color(0);
-        mat.exponent = 0;
+      Lobes lobes = pbr_lobes(base, metallic, roughness, dielectric);
+      mat.kd = lobes.kd;
+      mat.ks = lobes.ks;
+      mat.exponent = lobes.exponent;
+      mat.base_factor = base;
+      mat.metallic = metallic;
+      mat.roughness = roughness;
+      mat.dielectric_f0 = dielectric;
+      std::string pw = w + "/pbrMetallicRoughness";
+      if (pbr.baseColorTexture.index >= 0)
+        mat.base_color =
+            texture_ref(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                        pbr.baseColorTexture.extensions, false, pw + "/baseColorTexture");
+      if (pbr.metallicRoughnessTexture.index >= 0)
+        mat.metallic_roughness = texture_ref(
+            pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+            pbr.metallicRoughnessTexture.extensions, true, pw + "/metallicRoughnessTexture");
+      if (g.normalTexture.index >= 0) {
+        mat.normal = texture_ref(g.normalTexture.index, g.normalTexture.texCoord,
+                                 g.normalTexture.extensions, true, w + "/normalTexture");
+        if (!std::isfinite(g.normalTexture.scale) || std::abs(g.normalTexture.scale) > 1e3)
+          fail(w + "/normalTexture/scale", "must be a finite number");
+        mat.normal_scale = float(g.normalTexture.scale);
       }
-      if (pbr.baseColorTexture.index >= 0) {
-        if (pbr.baseColorTexture.texCoord != 0)
-          unsupported(path_, "texture coordinate sets other than 0");
-        mat.base_color_texture =
-            texture(pbr.baseColorTexture.index, w + "/pbrMetallicRoughness/baseColorTexture/index");
-      }
-      if (pbr.metallicRoughnessTexture.index >= 0) unsupported(path_, "metallicRoughnessTexture");
-      if (g.normalTexture.index >= 0) unsupported(path_, "normalTexture");
+      // A global-illumination renderer computes occlusion; the baked map would count it twice.
       if (g.occlusionTexture.index >= 0) unsupported(path_, "occlusionTexture");
-      if (g.emissiveTexture.index >= 0) {
-        if (g.emissiveTexture.texCoord != 0)
-          unsupported(path_, "texture coordinate sets other than 0");
-        mat.emissive_texture = texture(g.emissiveTexture.index, w + "/emissiveTexture/index");
+      if (g.emissiveTexture.index >= 0)
+        mat.emissive = texture_ref(g.emissiveTexture.index, g.emissiveTexture.texCoord,
+                                   g.emissiveTexture.extensions, false, w + "/emissiveTexture");
+      mat.alpha = pbr.baseColorFactor.size() >= 4 ? float(pbr.baseColorFactor[3]) : 1.f;
+      if (g.alphaMode == "MASK") {
+        mat.mask = true;
+        if (!(g.alphaCutoff >= 0 && g.alphaCutoff <= 1))
+          fail(w + "/alphaCutoff", "must be in [0, 1]");
+        mat.alpha_cutoff = float(g.alphaCutoff);
+      } else if (g.alphaMode != "OPAQUE") {
+        unsupported(path_, "alphaMode " + g.alphaMode + " (rendered opaque)");
       }
-      if (g.alphaMode != "OPAQUE") unsupported(path_, "alphaMode " + g.alphaMode);
       for (const auto& e : g.extensions)
         if (!kMaterialExtensions.count(e.first))
           unsupported(path_, "material extension " + e.first);
@@ -318,6 +372,7 @@ class Loader {
           if (key != "kd" && key != "ks" && key != "exponent")
             fail(tw + "/" + key, "unknown material override (known: kd, ks, exponent)");
         if (t.Has("kd")) mat.kd_from_base_color = false;
+        mat.pbr = false;  // the lobes are the override's, not metallic-roughness
         mat.kd = extras_color(t, "kd", tw, mat.kd);
         mat.ks = extras_color(t, "ks", tw, mat.ks);
         if (t.Has("exponent")) {
@@ -384,6 +439,31 @@ class Loader {
         }
         load_skin_attributes(acc, p, w, mesh);
         load_targets(acc, p, w, gm, mesh);
+        auto uv1 = p.attributes.find("TEXCOORD_1");
+        if (uv1 != p.attributes.end()) {
+          std::vector<float> t = acc.floats(uv1->second, 2, w + "/attributes/TEXCOORD_1");
+          if (t.size() / 2 != nv)
+            fail(w + "/attributes/TEXCOORD_1", "count differs from POSITION's");
+          for (size_t i = 0; i < nv; ++i) mesh.uvs1.emplace_back(t[2 * i], t[2 * i + 1]);
+        }
+        auto col = p.attributes.find("COLOR_0");
+        if (col != p.attributes.end()) {
+          int comps = m_.accessors.size() > size_t(col->second) && col->second >= 0 &&
+                              m_.accessors[size_t(col->second)].type == TINYGLTF_TYPE_VEC4
+                          ? 4
+                          : 3;
+          std::vector<float> c = acc.floats(col->second, comps, w + "/attributes/COLOR_0");
+          if (c.size() / size_t(comps) != nv)
+            fail(w + "/attributes/COLOR_0", "count differs from POSITION's");
+          for (size_t i = 0; i < nv; ++i) {
+            Color v(c[comps * i], c[comps * i + 1], c[comps * i + 2]);
+            if (!std::isfinite(v.x + v.y + v.z) || v.x < 0 || v.y < 0 || v.z < 0 || v.x > 1.001f ||
+                v.y > 1.001f || v.z > 1.001f)
+              fail(w + "/attributes/COLOR_0", "color " + str(i) + " is not in [0, 1]");
+            mesh.colors.push_back(v);
+            if (comps == 4) mesh.alphas.push_back(std::clamp(c[4 * i + 3], 0.f, 1.f));
+          }
+        }
         std::vector<uint32_t> idx;
         if (p.indices >= 0) {
           idx = acc.indices(p.indices, w + "/indices");
@@ -438,19 +518,16 @@ class Loader {
   // few lit texels is still found by BSDF rays, with MIS weight 1: unbiased).
   void emission_means(Mesh& mesh) {
     const Material& m = scene_.materials[size_t(mesh.material)];
-    if (m.emissive_texture < 0 || !m.is_emissive()) return;
+    if (!m.emissive.valid() || !m.is_emissive()) return;
     mesh.emission_mean.resize(mesh.triangle_count());
     for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-      V2f uv[3] = {V2f(0), V2f(0), V2f(0)};
-      if (!mesh.uvs.empty())
-        for (int k = 0; k < 3; ++k) uv[k] = mesh.uvs[mesh.indices[3 * t + size_t(k)]];
       Color sum(0);
       for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j) {
           float u1 = (float(i) + 0.5f) / 4.f, u2 = (float(j) + 0.5f) / 4.f;
           float r = std::sqrt(u1), b1 = 1.f - r, b2 = u2 * r;  // uniform on the triangle
-          V2f p = (1.f - b1 - b2) * uv[0] + b1 * uv[1] + b2 * uv[2];
-          sum += scene_.textures.lookup(m.emissive_texture, p.x, p.y);
+          V2f p = texture_uv(mesh, t, b1, b2, m.emissive);
+          sum += scene_.textures.lookup(m.emissive.id, p.x, p.y);
         }
       mesh.emission_mean[t] = sum / 16.f;
     }
@@ -509,14 +586,18 @@ class Loader {
         std::vector<V3f>& out = name == "POSITION" ? mesh.target_positions : mesh.target_normals;
         for (size_t i = 0; i < nv; ++i) {
           V3f v(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
-          if (!is_finite(v)) fail(tw + "/" + name, "offset " + str(i) + " is not finite");
+          // Bounded so that weighted sums of offsets stay within kMaxCoordinate.
+          if (!is_finite(v) || std::abs(v.x) > 1e6f || std::abs(v.y) > 1e6f || std::abs(v.z) > 1e6f)
+            fail(tw + "/" + name, "offset " + str(i) + " is not finite or beyond 1e6");
           out[t * nv + i] = v;
         }
       }
     }
     mesh.default_weights.assign(p.targets.size(), 0.f);
-    for (size_t t = 0; t < gm.weights.size() && t < p.targets.size(); ++t)
+    for (size_t t = 0; t < gm.weights.size() && t < p.targets.size(); ++t) {
+      if (!(std::abs(gm.weights[t]) <= 1e3)) fail(w, "mesh morph weights must be in [-1e3, 1e3]");
       mesh.default_weights[t] = float(gm.weights[t]);
+    }
   }
 
   void load_skins() {
@@ -636,7 +717,8 @@ class Loader {
       if (g.skin >= 0 && (size_t(g.skin) >= m_.skins.size() || g.mesh < 0))
         fail(w + "/skin", "skin " + str(g.skin) + " out of range (" + str(m_.skins.size()) +
                               " skins), or on a node without a mesh");
-      if (!all_finite(g.weights)) fail(w + "/weights", "not finite");
+      for (double x : g.weights)
+        if (!(std::abs(x) <= 1e3)) fail(w + "/weights", "morph weights must be in [-1e3, 1e3]");
       for (double x : g.weights) node.weights.push_back(float(x));
       for (size_t c = 0; c < g.children.size(); ++c) {
         int ch = g.children[c];
@@ -771,6 +853,10 @@ class Loader {
           fail(sw + "/output", "has " + str(t.values.size() / size_t(std::max(1, t.components()))) +
                                    " elements, expected " +
                                    str(t.times.size() * per_key / size_t(t.components())));
+        if (t.path == TrsPath::Weights)
+          for (float x : t.values)
+            if (!(std::abs(x) <= 1e3f))
+              fail(sw + "/output", "morph weights must be in [-1e3, 1e3]");
         if (t.path == TrsPath::Rotation && t.interpolation != Interpolation::CubicSpline)
           for (size_t k = 0; k < t.times.size(); ++k) {
             const float* q = &t.values[4 * k];
@@ -832,10 +918,10 @@ class Loader {
   fs::path dir_;
   tinygltf::Model m_;
   Scene scene_;
-  std::vector<std::vector<int>> mesh_prims_;  // glTF mesh -> our meshes (one per primitive)
-  std::vector<PunctualLight> lights_;         // glTF lights, placed by nodes
-  std::map<int, int> texture_ids_;
-  EmbeddedImages embedded_;  // image index -> bytes, for images in the file
+  std::vector<std::vector<int>> mesh_prims_;         // glTF mesh -> our meshes (one per primitive)
+  std::vector<PunctualLight> lights_;                // glTF lights, placed by nodes
+  std::map<std::pair<int, bool>, int> texture_ids_;  // (texture, linear) -> TextureSet id
+  EmbeddedImages embedded_;                          // image index -> bytes, for images in the file
   int default_material_ = 0;
 };
 

@@ -16,16 +16,39 @@
 
 namespace trc {
 
+// A material's use of a texture: which image, which TEXCOORD set, and
+// KHR_texture_transform's affine map (offset, rotation, scale):
+//   u' = a u + b v + ox,  v' = c u + d v + oy
+struct TextureRef {
+  int id = -1;       // index into the TextureSet, -1 for none
+  int texcoord = 0;  // TEXCOORD_0 or TEXCOORD_1
+  float a = 1, b = 0, c = 0, d = 1, ox = 0, oy = 0;
+  bool valid() const { return id >= 0; }
+  V2f apply(const V2f& uv) const { return V2f(a * uv.x + b * uv.y + ox, c * uv.x + d * uv.y + oy); }
+};
+
 struct Material {
   std::string name;
-  Color kd{0.8f, 0.8f, 0.8f};      // diffuse albedo; multiplied by the base color texture
-  Color ks{0, 0, 0};               // glossy albedo
-  float exponent = 0;              // Phong exponent of the glossy lobe
-  Color emission{0, 0, 0};         // emitted radiance
-  bool double_sided = false;       // emission from both sides (reflection is always two-sided)
-  int base_color_texture = -1;     // index into the TextureSet, -1 for none
-  int emissive_texture = -1;       // multiplies emission (an emitter's power: its texels' mean)
+  Color kd{0.8f, 0.8f, 0.8f};     // diffuse albedo; multiplied by the base color texture
+  Color ks{0, 0, 0};              // glossy albedo
+  float exponent = 0;             // Phong exponent of the glossy lobe
+  Color emission{0, 0, 0};        // emitted radiance
+  bool double_sided = false;      // emission from both sides (reflection is always two-sided)
+  TextureRef base_color;          // sRGB
+  TextureRef emissive;            // multiplies emission (an emitter's power: its texels' mean)
+  TextureRef metallic_roughness;  // linear: G scales roughness, B metallic (per hit)
+  TextureRef normal;              // linear, tangent space
+  float normal_scale = 1;
   bool kd_from_base_color = true;  // texture modulates kd (false when extras override kd)
+  // The metallic-roughness inputs, for lobes evaluated per hit (a
+  // metallicRoughnessTexture); `pbr` false when extras set kd, ks or the exponent.
+  bool pbr = true;
+  Color base_factor{1, 1, 1};
+  float metallic = 1, roughness = 1;
+  Color dielectric_f0{0.04f, 0.04f, 0.04f};
+  // alphaMode MASK: a cut-out where base alpha (factor x texture x COLOR_0) < cutoff.
+  bool mask = false;
+  float alpha = 1, alpha_cutoff = 0.5f;
 
   bool is_emissive() const { return !is_black(emission); }
   bool is_glossy() const { return !is_black(ks) && exponent >= 1.f; }
@@ -39,6 +62,24 @@ constexpr float kMaxPhongExponent = 1e5f;
 inline float phong_exponent_from_roughness(float roughness) {
   float r = std::max(roughness, 1e-3f);
   return std::min(2.f / (r * r * r * r) - 2.f, kMaxPhongExponent);
+}
+
+// The lobes of glTF's metallic-roughness (the mapping above), at the loader
+// and per hit where a texture varies them.
+struct Lobes {
+  Color kd, ks;
+  float exponent;
+};
+inline Lobes pbr_lobes(const Color& base, float metallic, float roughness,
+                       const Color& dielectric) {
+  Color f0 = dielectric * (1 - metallic) + base * metallic;
+  Lobes l{mul(Color(1) - f0, base) * (1 - metallic), f0, phong_exponent_from_roughness(roughness)};
+  if (l.exponent < 1.f) {
+    l.kd += l.ks;
+    l.ks = Color(0);
+    l.exponent = 0;
+  }
+  return l;
 }
 
 }  // namespace trc

@@ -163,4 +163,17 @@ void Scene::select_clip(const nlohmann::json& which, const std::string& settings
   mark_animated();
 }
 
+float Scene::alpha(const Mesh& m, size_t t, float b1, float b2) const {
+  const Material& mat = materials[size_t(m.material)];
+  float a = mat.alpha;
+  if (mat.base_color.valid()) {
+    V2f uv = texture_uv(m, t, b1, b2, mat.base_color);
+    a *= textures.alpha(mat.base_color.id, uv.x, uv.y);
+  }
+  if (!m.alphas.empty())
+    a *= (1.f - b1 - b2) * m.alphas[m.indices[3 * t]] + b1 * m.alphas[m.indices[3 * t + 1]] +
+         b2 * m.alphas[m.indices[3 * t + 2]];
+  return a;
+}
+
 }  // namespace trc

@@ -24,6 +24,9 @@ struct Mesh {  // one glTF primitive, triangles only
   std::vector<V3f> positions;
   std::vector<V3f> normals;       // empty, or one per position
   std::vector<V2f> uvs;           // empty, or one per position
+  std::vector<V2f> uvs1;          // TEXCOORD_1: empty, or one per position
+  std::vector<Color> colors;      // COLOR_0 (linear RGB): empty, or one per position
+  std::vector<float> alphas;      // COLOR_0's alpha where it has one: empty, or one per position
   std::vector<uint32_t> indices;  // three per triangle, degenerate ones removed
   // Per triangle, the mean of its material's emissive texture over it (empty
   // without one): what light sampling picks emitters by.
@@ -41,7 +44,20 @@ struct Mesh {  // one glTF primitive, triangles only
   std::vector<float> default_weights;
   size_t triangle_count() const { return indices.size() / 3; }
   void bound();
+  // TEXCOORD_`set` at barycentrics (b1, b2) of triangle t ((0, 0) without that set).
+  V2f uv(int set, size_t t, float b1, float b2) const {
+    const std::vector<V2f>& s = set == 1 ? uvs1 : uvs;
+    if (s.empty()) return V2f(0);
+    return (1.f - b1 - b2) * s[indices[3 * t]] + b1 * s[indices[3 * t + 1]] +
+           b2 * s[indices[3 * t + 2]];
+  }
 };
+
+// The texture coordinates a material's texture reads at barycentrics (b1, b2)
+// of triangle t (its set, transformed).
+inline V2f texture_uv(const Mesh& mesh, size_t t, float b1, float b2, const TextureRef& ref) {
+  return ref.apply(mesh.uv(ref.texcoord, t, b1, b2));
+}
 
 struct Node {
   std::string name;
@@ -133,6 +149,9 @@ class Scene {
   size_t triangle_count() const;
   size_t emissive_triangle_count() const;
   bool has_light() const { return !lights.empty() || emissive_triangle_count() > 0; }
+  // alphaMode MASK: the base alpha (factor x texture x COLOR_0) of triangle t
+  // of mesh `m` at barycentrics (b1, b2).
+  float alpha(const Mesh& m, size_t t, float b1, float b2) const;
 };
 
 }  // namespace trc

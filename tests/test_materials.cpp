@@ -1,0 +1,201 @@
+// The material maps of real files (issue 15): normal maps, metallic-
+// roughness textures, COLOR_0, texture coordinate sets and transforms, and
+// alphaMode MASK cut-outs, each against hand values.
+#include <gtest/gtest.h>
+
+#include "gltf_builder.h"
+#include "renderer/accel/accel.h"
+#include "renderer/film/image_io.h"
+#include "renderer/render/surface.h"
+#include "test_job.h"
+
+namespace trc {
+namespace {
+
+using test::GltfBuilder;
+using test::temp_dir;
+
+// A PNG of w x h texels (RGB in [0, 1], stored as 8-bit values as given).
+void png(const std::string& path, const std::vector<float>& rgb, int w, int h) {
+  std::string b = encode_png(path, rgb, w, h);
+  std::ofstream(path, std::ios::binary).write(b.data(), std::streamsize(b.size()));
+}
+
+// A quad in y = 0 facing +y, u along +x and v along +z, with `extra`
+// attributes and material `m`.
+int uv_quad(GltfBuilder& b, int m, const Json& extra = Json::object()) {
+  std::vector<float> p = {-1, 0, -1, -1, 0, 1, 1, 0, 1, 1, 0, -1};
+  std::vector<float> uv = {0, 0, 0, 1, 1, 1, 1, 0};
+  Json attrs = {{"POSITION", b.floats(p, "VEC3")}, {"TEXCOORD_0", b.floats(uv, "VEC2")}};
+  for (auto& [k, v] : extra.items()) attrs[k] = v;
+  b.doc["meshes"].push_back(
+      {{"primitives", Json::array({{{"attributes", attrs},
+                                    {"indices", b.indices({0, 1, 2, 0, 2, 3})},
+                                    {"material", m}}})}});
+  return b.node({{"mesh", b.doc["meshes"].size() - 1}});
+}
+
+int add_texture(GltfBuilder& b, const std::string& uri, bool nearest = true) {
+  if (!b.doc.contains("images")) b.doc["images"] = Json::array();
+  if (!b.doc.contains("textures")) b.doc["textures"] = Json::array();
+  b.doc["samplers"] =
+      Json::array({{{"magFilter", nearest ? 9728 : 9729}, {"wrapS", 33071}, {"wrapT", 33071}}});
+  b.doc["images"].push_back({{"uri", uri}});
+  b.doc["textures"].push_back({{"source", b.doc["images"].size() - 1}, {"sampler", 0}});
+  return int(b.doc["textures"].size()) - 1;
+}
+
+// The surface seen straight down at (x, z) of the quad.
+SurfacePoint surface_at(const Scene& scene, const Accel& accel, float x, float z) {
+  Ray r;
+  r.o = V3f(x, 1, z);
+  r.d = V3f(0, -1, 0);
+  Hit h = accel.intersect(r);
+  EXPECT_TRUE(h.valid());
+  return make_surface(scene, accel, r, h);
+}
+
+TEST(NormalMap, TiltsTheShadingNormalByTheTexelsAngle) {
+  // A texel of (sin 30, 0, cos 30) in tangent space tilts the normal 30
+  // degrees toward +u (+x); one of (0, sin 30, cos 30) toward the map's "up",
+  // which is decreasing v (-z): glTF's v runs down the image.
+  std::string dir = temp_dir("normal_map");
+  float s = 0.5f, c = 0.8660254f;
+  png(dir + "/tilt_u.png", {0.5f + 0.5f * s, 0.5f, 0.5f + 0.5f * c}, 1, 1);
+  png(dir + "/tilt_v.png", {0.5f, 0.5f + 0.5f * s, 0.5f + 0.5f * c}, 1, 1);
+  for (int which = 0; which < 2; ++which) {
+    GltfBuilder b;
+    int t = add_texture(b, which == 0 ? "tilt_u.png" : "tilt_v.png");
+    int m = b.material({{"normalTexture", {{"index", t}}}});
+    uv_quad(b, m);
+    b.camera({0, 1, 3});
+    Scene scene = load_gltf(b.write(dir));
+    Accel accel(scene);
+    SurfacePoint sp = surface_at(scene, accel, 0.3f, -0.2f);
+    V3f toward = which == 0 ? V3f(1, 0, 0) : V3f(0, 0, -1);
+    float angle = std::asin(std::clamp(sp.ns.dot(toward), -1.f, 1.f)) * 180.f / kPi;
+    EXPECT_NEAR(angle, 30.f, 0.5f) << which;  // 8-bit texels: within half a degree
+    EXPECT_NEAR(sp.ns.length(), 1.f, 1e-5f);
+    EXPECT_EQ(sp.ng, V3f(0, 1, 0));  // the true normal is untouched
+  }
+}
+
+TEST(MetallicRoughnessTexture, VariesTheLobesPerHit) {
+  // Factors 1 and 1, texture G = roughness, B = metallic: the left texel
+  // (G 0.5, B 0) is a dielectric of exponent 2 / 0.5^4 - 2 = 30 with ks 0.04;
+  // the right (G 1, B 1) a rough metal, folded into kd = baseColor.
+  std::string dir = temp_dir("mr_texture");
+  png(dir + "/mr.png", {0, 0.5f, 0, 0, 1, 1}, 2, 1);
+  GltfBuilder b;
+  int t = add_texture(b, "mr.png");
+  int m = b.material(
+      {{"pbrMetallicRoughness",
+        {{"baseColorFactor", {0.5, 0.6, 0.7, 1}}, {"metallicRoughnessTexture", {{"index", t}}}}}});
+  uv_quad(b, m);
+  b.camera({0, 1, 3});
+  Scene scene = load_gltf(b.write(dir));
+  Accel accel(scene);
+  SurfacePoint left = surface_at(scene, accel, -0.5f, 0), right = surface_at(scene, accel, 0.5f, 0);
+  float r = 128.f / 255.f;  // the 8-bit texel
+  EXPECT_NEAR(left.exponent, 2.f / (r * r * r * r) - 2.f, 1e-2f);
+  EXPECT_NEAR(left.ks.x, 0.04f, 1e-6f);
+  EXPECT_NEAR(left.kd.y, 0.96f * 0.6f, 1e-5f);
+  EXPECT_EQ(right.ks, Color(0));
+  EXPECT_NEAR(right.kd.z, 0.7f, 1e-5f);
+}
+
+TEST(VertexColors, MultiplyTheBaseColor) {
+  std::string dir = temp_dir("color_0");
+  GltfBuilder b;
+  int m = b.material({{"pbrMetallicRoughness",
+                       {{"baseColorFactor", {0.5, 0.5, 0.5, 1}},
+                        {"metallicFactor", 0.0},
+                        {"roughnessFactor", 1.0}}}});
+  // Red on the left edge (x = -1), blue on the right, as RGBA.
+  int col = b.floats({1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 1}, "VEC4");
+  uv_quad(b, m, {{"COLOR_0", col}});
+  b.camera({0, 1, 3});
+  Scene scene = load_gltf(b.write(dir));
+  Accel accel(scene);
+  SurfacePoint left = surface_at(scene, accel, -0.5f, 0);  // a quarter of the way
+  // The material's kd: 0.96 x 0.5 plus its folded 0.04 (roughness 1).
+  float kd = 0.96f * 0.5f + 0.04f;
+  EXPECT_NEAR(left.kd.x, kd * 0.75f, 1e-5f);
+  EXPECT_NEAR(left.kd.z, kd * 0.25f, 1e-5f);
+  EXPECT_NEAR(left.kd.y, 0.f, 1e-6f);
+}
+
+TEST(TextureCoordinates, SetOneAndTheTransformAreHonoured) {
+  // A red | blue texture. TEXCOORD_0 is all 0.75 (blue), TEXCOORD_1 all
+  // 0.25 (red): texCoord 1 reads red; KHR_texture_transform's offset of 0.5
+  // on it reads blue again; a rotation of pi about the origin with scale 1
+  // maps 0.25 to -0.25, clamped to red.
+  std::string dir = temp_dir("texcoords");
+  png(dir + "/rb.png", {1, 0, 0, 0, 0, 1}, 2, 1);
+  auto kd_x = [&](const Json& info) {
+    GltfBuilder b;
+    int t = add_texture(b, "rb.png");
+    Json ti = info;
+    ti["index"] = t;
+    int m = b.material(
+        {{"pbrMetallicRoughness",
+          {{"baseColorTexture", ti}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}});
+    int uv0 = b.floats({0.75f, 0.5f, 0.75f, 0.5f, 0.75f, 0.5f, 0.75f, 0.5f}, "VEC2");
+    int uv1 = b.floats({0.25f, 0.5f, 0.25f, 0.5f, 0.25f, 0.5f, 0.25f, 0.5f}, "VEC2");
+    uv_quad(b, m, {{"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}});
+    b.camera({0, 1, 3});
+    Scene scene = load_gltf(b.write(dir));
+    Accel accel(scene);
+    return surface_at(scene, accel, 0.1f, 0.1f).kd.x;
+  };
+  EXPECT_LT(kd_x(Json::object()), 0.01f);    // set 0: blue
+  EXPECT_GT(kd_x({{"texCoord", 1}}), 0.9f);  // set 1: red
+  EXPECT_LT(
+      kd_x({{"texCoord", 1}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0}}}}}}}),
+      0.01f);  // shifted to blue
+  EXPECT_LT(kd_x({{"extensions", {{"KHR_texture_transform", {{"texCoord", 0}}}}}}), 0.01f);
+}
+
+TEST(AlphaMask, CutOutsLetEveryRayThroughAndShadowsHaveTheHole) {
+  // A floor under an occluder of two squares, both MASK: the left with base
+  // alpha 0.2 (below the cutoff 0.5: a hole), the right 0.9 (opaque). A ray
+  // down through the hole reaches the floor, through the rest it stops;
+  // shadow rays and packets (the gathers) see the same.
+  std::string dir = temp_dir("alpha_mask");
+  GltfBuilder b;
+  int floor = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(3, 0, floor)}});
+  auto square = [&](float x0, float alpha) {
+    int m = b.material(
+        {{"alphaMode", "MASK"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, alpha}}}}});
+    std::vector<float> p = {x0, 1, -0.5f, x0, 1, 0.5f, x0 + 1, 1, 0.5f, x0 + 1, 1, -0.5f};
+    b.node({{"mesh", b.mesh(p, {0, 1, 2, 0, 2, 3}, m)}});
+  };
+  square(-1.f, 0.2f);
+  square(0.f, 0.9f);
+  b.camera({0, 3, 3});
+  Scene scene = load_gltf(b.write(dir));
+  EXPECT_TRUE(scene.materials[1].mask);
+  Accel accel(scene);
+  auto down = [](float x) {
+    Ray r;
+    r.o = V3f(x, 2, 0);
+    r.d = V3f(0, -1, 0);
+    return r;
+  };
+  EXPECT_NEAR(accel.intersect(down(-0.5f)).t, 2.f, 1e-4f);  // through the hole to the floor
+  EXPECT_NEAR(accel.intersect(down(0.5f)).t, 1.f, 1e-4f);   // stopped by the opaque square
+  Ray shadow_hole = spawn_ray(V3f(-0.5f, 0, 0), V3f(0, 1, 0), V3f(0, 1, 0));
+  Ray shadow_solid = spawn_ray(V3f(0.5f, 0, 0), V3f(0, 1, 0), V3f(0, 1, 0));
+  shadow_hole.tfar = shadow_solid.tfar = 1.5f;
+  EXPECT_FALSE(accel.occluded(shadow_hole));
+  EXPECT_TRUE(accel.occluded(shadow_solid));
+  Ray rays[2] = {down(-0.5f), down(0.5f)};
+  Hit hits[2];
+  accel.intersect16(rays, 2, hits);
+  EXPECT_NEAR(hits[0].t, 2.f, 1e-4f);
+  EXPECT_NEAR(hits[1].t, 1.f, 1e-4f);
+}
+
+}  // namespace
+}  // namespace trc
