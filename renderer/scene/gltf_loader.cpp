@@ -185,7 +185,7 @@ class Loader {
       r.a = c * float(sx), r.b = sn * float(sy), r.ox = float(ox);
       r.c = -sn * float(sx), r.d = c * float(sy), r.oy = float(oy);
     }
-    if (r.texcoord > 1) {
+    if (r.texcoord > 1 || r.texcoord < 0) {
       unsupported(path_, "texture coordinate sets beyond TEXCOORD_1 (TEXCOORD_0 used)");
       r.texcoord = 0;
     }
