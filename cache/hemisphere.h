@@ -14,6 +14,9 @@
 
 namespace trc {
 
+// A kept cell whose direction was below the true surface: no ray, L = 0.
+constexpr int kBelowSurface = -2;
+
 struct HemisphereSamples {
   int M = 0, N = 0;
   std::vector<V3f> dir;     // local (z = normal), per cell j * N + k
@@ -23,7 +26,7 @@ struct HemisphereSamples {
   // Kept for the E(t+1) reprojection only (GatherParams::keep_hits): where
   // each cell's ray hit, which instance, and the direct part of L. Transient.
   std::vector<V3f> hit_point;
-  std::vector<int> hit_instance;  // -1 for a miss
+  std::vector<int> hit_instance;  // -1 for a miss (the sky), kBelowSurface for no ray
   std::vector<int> hit_prim;
   std::vector<V2f> hit_uv;  // barycentrics: the same surface point on the moved object
   std::vector<Color> direct;

@@ -32,7 +32,10 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     int count = 0;
     for (size_t i = start; i < std::min(cells, start + 16); ++i) {
       V3f d = frame.to_world(out.dir[i]);
-      if (d.dot(ng) <= 0.f) continue;  // below the true surface (shading normal tilt)
+      if (d.dot(ng) <= 0.f) {  // below the true surface (shading normal tilt): no ray
+        if (params.keep_hits) out.hit_instance[i] = kBelowSurface;
+        continue;
+      }
       batch[count] = spawn_ray(p, ng, d);
       index[count++] = i;
     }

@@ -88,8 +88,8 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     out.dir[i] = s.dir[i];
     if (s.hit_instance[i] >= 0) continue;
     filled[i] = 1;
-    // (A black cell is one the gather skipped below the true surface, or black sky: kept.)
-    out.L[i] = record_moved && sky && !is_black(s.L[i]) ? sky(frame.to_world(s.dir[i])) : s.L[i];
+    bool escaped = s.hit_instance[i] != kBelowSurface;  // not a cell the gather skipped
+    out.L[i] = record_moved && sky && escaped ? sky(frame.to_world(s.dir[i])) : s.L[i];
   }
   for (size_t i = 0; i < s.dir.size(); ++i) {
     if (s.hit_instance[i] < 0) continue;

@@ -104,6 +104,18 @@ TEST(EmbeddedImages, GlbBufferViewAndDataUriRenderAsTheExternalFile) {
   }
 }
 
+TEST(EmbeddedImages, AViewPastItsBufferIsRefusedNotRead) {
+  // tinygltf does not bound-check an image's bufferView: the loader does,
+  // before a byte is copied.
+  std::string dir = temp_dir("embedded_past_end");
+  GltfBuilder glb = textured_floor();
+  int view = glb.bytes_view({0x89, 'P', 'N', 'G', 1, 2, 3, 4});
+  glb.doc["images"] = Json::array({{{"bufferView", view}, {"mimeType", "image/png"}}});
+  glb.doc["bufferViews"][view]["byteLength"] = 1 << 20;
+  std::string msg = test::load_error(glb.write_glb(dir, "past"));
+  EXPECT_NE(msg.find("/bufferViews/" + std::to_string(view)), std::string::npos) << msg;
+}
+
 TEST(EmbeddedImages, UndecodableBytesNameTheImage) {
   std::string dir = temp_dir("embedded_bad");
   GltfBuilder glb = textured_floor();

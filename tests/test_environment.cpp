@@ -160,6 +160,54 @@ TEST(Environment, ReprojectedEscapedCellsCarryTheSky) {
   EXPECT_NEAR(hemisphere_irradiance(out).x, 2 * kPi, 1e-4f);
 }
 
+TEST(Environment, SkyAndLampTogetherAgreeAcrossIntegrators) {
+  // A uniform sky and an emissive lamp over a floor: one light sample picks
+  // between them, and the caches' pixels leave the sky to their records. The
+  // path tracer and ic must see the same light (MIS weights and pdfs of both
+  // branches, with and without the sky).
+  std::string dir = temp_dir("env_sky_lamp");
+  GltfBuilder b;
+  int floor = b.lambert(0.5f), lamp = b.lambert(0.f, 4.f);
+  b.node({{"mesh", b.quad_y(2, 0, floor)}});
+  b.node({{"mesh", b.quad_y(0.3f, 1, lamp, true)}});
+  b.camera({0, 2.5f, 2.5f}, 0.7f, {-0.3826834f, 0, 0, 0.9238795f});
+  b.write(dir);
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"},
+                                       {"resolution", {24, 24}},
+                                       {"spp", 64},
+                                       {"environment", {{"kind", "uniform"}, {"visible", false}}}});
+  double mean[2] = {0, 0};
+  int k = 0;
+  for (const char* integ : {"path", "ic"}) {
+    TestJob j(s, {{"/integrator", integ}});
+    Film f = j.render();
+    for (const Color& c : f.beauty) mean[k] += c.x;
+    mean[k++] /= double(f.pixel_count());
+  }
+  EXPECT_GT(mean[0], 0.1);
+  EXPECT_NEAR(mean[1] / mean[0], 1.0, 0.03);
+}
+
+TEST(Environment, SkippedCellsStayBlackWhenARidingRecordTurns) {
+  // A cell the gather skipped below the true surface has no sky behind it:
+  // reprojected for a record that moved, it stays 0 (it is not an escaped ray).
+  HemisphereSamples s;
+  s.resize(2, 2);
+  s.hit_instance = {-1, kBelowSurface, -1, kBelowSurface};
+  s.hit_point.assign(4, V3f(0));
+  s.direct.assign(4, Color(0));
+  for (int c = 0; c < 4; ++c)
+    s.dir[size_t(c)] = hemisphere_direction(c / 2, c % 2, 2, 2, 0.5f, 0.5f);
+  s.L = {Color(0), Color(0), Color(1), Color(0)};  // a black sky cell, then a lit one
+  Sky sky = [](const V3f&) { return Color(3.f); };
+  NextHit none = [](size_t) { return MovedHit(); };
+  HemisphereSamples out = reproject(V3f(0), V3f(0, 1, 0), s, none, true, sky);
+  EXPECT_EQ(out.L[0], Color(3.f));  // black sky turned toward a bright part: it takes it
+  EXPECT_EQ(out.L[1], Color(0));
+  EXPECT_EQ(out.L[2], Color(3.f));
+  EXPECT_EQ(out.L[3], Color(0));
+}
+
 // A random map with a few bright texels (a sun), for the sampling tests.
 std::shared_ptr<const Environment> random_map(int w, int h, float rotation) {
   std::mt19937 rng(7);

@@ -126,13 +126,12 @@ TEST(VertexColors, MultiplyTheBaseColor) {
 }
 
 TEST(TextureCoordinates, SetOneAndTheTransformAreHonoured) {
-  // A red | blue texture. TEXCOORD_0 is all 0.75 (blue), TEXCOORD_1 all
-  // 0.25 (red): texCoord 1 reads red; KHR_texture_transform's offset of 0.5
-  // on it reads blue again; a rotation of pi about the origin with scale 1
-  // maps 0.25 to -0.25, clamped to red.
+  // A red | blue texture. TEXCOORD_0 is all u = 0.75 (blue), TEXCOORD_1 all
+  // u = 0.25 (red): texCoord 1 reads red; KHR_texture_transform's offset of
+  // 0.5 on it reads blue again; its rotation turns (u, v) as the extension's matrix does.
   std::string dir = temp_dir("texcoords");
   png(dir + "/rb.png", {1, 0, 0, 0, 0, 1}, 2, 1);
-  auto kd_x = [&](const Json& info) {
+  auto kd_x = [&](const Json& info, float u1 = 0.25f) {
     GltfBuilder b;
     int t = add_texture(b, "rb.png");
     Json ti = info;
@@ -141,7 +140,7 @@ TEST(TextureCoordinates, SetOneAndTheTransformAreHonoured) {
         {{"pbrMetallicRoughness",
           {{"baseColorTexture", ti}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}});
     int uv0 = b.floats({0.75f, 0.5f, 0.75f, 0.5f, 0.75f, 0.5f, 0.75f, 0.5f}, "VEC2");
-    int uv1 = b.floats({0.25f, 0.5f, 0.25f, 0.5f, 0.25f, 0.5f, 0.25f, 0.5f}, "VEC2");
+    int uv1 = b.floats({u1, 0.75f, u1, 0.75f, u1, 0.75f, u1, 0.75f}, "VEC2");
     uv_quad(b, m, {{"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}});
     b.camera({0, 1, 3});
     Scene scene = load_gltf(b.write(dir));
@@ -154,6 +153,13 @@ TEST(TextureCoordinates, SetOneAndTheTransformAreHonoured) {
       kd_x({{"texCoord", 1}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0}}}}}}}),
       0.01f);  // shifted to blue
   EXPECT_LT(kd_x({{"extensions", {{"KHR_texture_transform", {{"texCoord", 0}}}}}}), 0.01f);
+  // A rotation of +pi/2 takes (0.25, 0.75) to (0.75, -0.25): blue (-pi/2 would give red).
+  EXPECT_LT(
+      kd_x({{"texCoord", 1}, {"extensions", {{"KHR_texture_transform", {{"rotation", kPi / 2}}}}}}),
+      0.01f);
+  EXPECT_GT(kd_x({{"texCoord", 1},
+                  {"extensions", {{"KHR_texture_transform", {{"rotation", -kPi / 2}}}}}}),
+            0.9f);
 }
 
 TEST(AlphaMask, CutOutsLetEveryRayThroughAndShadowsHaveTheHole) {
@@ -195,6 +201,29 @@ TEST(AlphaMask, CutOutsLetEveryRayThroughAndShadowsHaveTheHole) {
   accel.intersect16(rays, 2, hits);
   EXPECT_NEAR(hits[0].t, 2.f, 1e-4f);
   EXPECT_NEAR(hits[1].t, 1.f, 1e-4f);
+}
+
+TEST(AlphaMask, ACutOutEmitsNothing) {
+  // An emissive MASK square whose alpha (0.2) is below the cutoff is all
+  // hole: light sampling finds no light there, as BSDF rays find none.
+  std::string dir = temp_dir("alpha_mask_lamp");
+  GltfBuilder b;
+  int floor = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(3, 0, floor)}});
+  int lamp = b.material({{"alphaMode", "MASK"},
+                         {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.2}}}},
+                         {"emissiveFactor", {1, 1, 1}}});
+  b.node({{"mesh", b.quad_y(0.5f, 1, lamp, true)}});
+  b.light({{"type", "point"}, {"intensity", 1}}, {5, 5, 5});
+  b.camera({0, 3, 3});
+  std::string path = b.write(dir);
+  std::string s = test::write_settings(dir, {{"scene", "scene.gltf"}});
+  test::TestJob j(s, {});
+  Session session(j.scene, j.job, j.settings);
+  FrameContext ctx = session.frame(0);
+  ASSERT_EQ(ctx.lights.emitters().size(), 2u);
+  for (const Emitter& e : ctx.lights.emitters())
+    EXPECT_EQ(ctx.lights.radiance(e, V2f(0.3f, 0.3f)), Color(0));
 }
 
 }  // namespace

@@ -6,7 +6,7 @@ namespace trc {
 
 FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
                          std::shared_ptr<const Environment> environment)
-    : env_(std::move(environment)), textures_(&scene.textures) {
+    : env_(std::move(environment)), scene_(&scene) {
   for (const PunctualLight& l : scene.lights) {
     const M44f& m = state.world[size_t(l.node)];
     WorldLight w;
@@ -37,6 +37,10 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       e.n = normalize_or(c, V3f(0, 0, 1));
       e.radiance = mat.emission;
       e.two_sided = mat.double_sided;
+      if (mat.mask) {
+        e.mask = &mesh;
+        e.triangle = uint32_t(t);
+      }
       if (!mesh.emission_mean.empty()) {
         e.texture = mat.emissive;
         e.factor = mat.emission;
@@ -84,9 +88,13 @@ float FrameLights::pmf(int e) const {
 }
 
 Color FrameLights::radiance(const Emitter& e, const V2f& b) const {
+  // A light point in a cut-out: nothing there (BSDF rays pass through it too).
+  if (e.mask && scene_->alpha(*e.mask, e.triangle, b.x, b.y) <
+                    scene_->materials[size_t(e.mask->material)].alpha_cutoff)
+    return Color(0);
   if (!e.texture.valid()) return e.radiance;
   V2f uv = e.texture.apply((1.f - b.x - b.y) * e.uv0 + b.x * e.uv1 + b.y * e.uv2);
-  return mul(e.factor, textures_->lookup(e.texture.id, uv.x, uv.y));
+  return mul(e.factor, scene_->textures.lookup(e.texture.id, uv.x, uv.y));
 }
 
 }  // namespace trc

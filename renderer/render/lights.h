@@ -30,6 +30,8 @@ struct Emitter {  // one emissive triangle
   TextureRef texture;          // the emissive texture (none: radiance is uniform)
   Color factor{0};             // with a texture: radiance at a point = factor x texel
   V2f uv0{0}, uv1{0}, uv2{0};  // the triangle's texture coordinates (the texture's set)
+  const Mesh* mask = nullptr;  // alphaMode MASK: its mesh (cut-outs emit nothing)
+  uint32_t triangle = 0;
 };
 
 class FrameLights {
@@ -68,7 +70,7 @@ class FrameLights {
   std::vector<float> cdf_;  // normalized, cdf_.back() == 1
   std::vector<int> first_;  // per instance
   std::shared_ptr<const Environment> env_;
-  const TextureSet* textures_ = nullptr;  // the scene's (it outlives its frames)
+  const Scene* scene_ = nullptr;  // it outlives its frames
 };
 
 // Spot attenuation as glTF's KHR_lights_punctual recommends (smooth, squared).

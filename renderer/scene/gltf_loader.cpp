@@ -11,6 +11,7 @@
 #include "renderer/core/error.h"
 #include "renderer/core/files.h"
 #include "renderer/core/log.h"
+#include "renderer/scene/deform.h"
 #include "renderer/scene/gltf_accessor.h"
 #include "renderer/scene/gltf_precheck.h"
 
@@ -37,7 +38,9 @@ void unsupported(const std::string& file, const std::string& feature) {
 using EmbeddedImages = std::map<int, std::vector<unsigned char>>;
 bool keep_image_undecoded(tinygltf::Image* image, const int index, std::string*, std::string*, int,
                           int, const unsigned char* bytes, int size, void* user) {
-  if (image->uri.empty() && bytes && size > 0)
+  // A bufferView image's pointer is not bound-checked by tinygltf: its bytes
+  // are taken later (view_bytes), after the view is checked against its buffer.
+  if (image->uri.empty() && image->bufferView < 0 && bytes && size > 0)
     (*static_cast<EmbeddedImages*>(user))[index].assign(bytes, bytes + size);
   return true;
 }
@@ -192,6 +195,21 @@ class Loader {
     return r;
   }
 
+  // The bytes of buffer view `index`, checked to lie inside its buffer.
+  std::vector<unsigned char> view_bytes(int index, const std::string& where) {
+    if (index < 0 || size_t(index) >= m_.bufferViews.size())
+      fail(where, "buffer view " + str(index) + " out of range");
+    const tinygltf::BufferView& bv = m_.bufferViews[size_t(index)];
+    std::string bw = "/bufferViews/" + str(index);
+    if (bv.buffer < 0 || size_t(bv.buffer) >= m_.buffers.size())
+      fail(bw + "/buffer", "buffer " + str(bv.buffer) + " out of range");
+    const std::vector<unsigned char>& data = m_.buffers[size_t(bv.buffer)].data;
+    if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
+      fail(bw, "extends past the end of buffer " + str(bv.buffer));
+    return std::vector<unsigned char>(data.begin() + long(bv.byteOffset),
+                                      data.begin() + long(bv.byteOffset + bv.byteLength));
+  }
+
   // Texture index -> TextureSet id.
   int texture(int index, const std::string& where, bool linear = false) {
     if (index < 0 || size_t(index) >= m_.textures.size())
@@ -215,7 +233,10 @@ class Loader {
       nearest = m_.samplers[size_t(t.sampler)].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
     }
     std::string iw = "/images/" + str(t.source);
-    if (img.uri.empty() || is_data_uri(img.uri)) {
+    if (img.bufferView >= 0) {
+      id = scene_.textures.add_memory(view_bytes(img.bufferView, iw + "/bufferView"), img.mimeType,
+                                      ws, wt, nearest, path_, iw, linear);
+    } else if (img.uri.empty() || is_data_uri(img.uri)) {
       auto it = embedded_.find(t.source);
       if (it == embedded_.end()) fail(iw, "embedded image has no data (bufferView or data URI)");
       id = scene_.textures.add_memory(it->second, img.mimeType, ws, wt, nearest, path_, iw, linear);
@@ -569,6 +590,10 @@ class Loader {
                     const tinygltf::Mesh& gm, Mesh& mesh) {
     if (p.targets.empty()) return;
     size_t nv = mesh.positions.size();
+    // Refused before allocating: a few bytes of JSON can name thousands of targets.
+    if (p.targets.size() > 1024 || p.targets.size() * nv > (size_t(1) << 24))
+      fail(w + "/targets", str(p.targets.size()) + " morph targets of " + str(nv) +
+                               " vertices are more than trc keeps (2^24 offsets)");
     mesh.targets = int(p.targets.size());
     mesh.target_positions.assign(nv * p.targets.size(), V3f(0));
     bool normals = !mesh.normals.empty();
@@ -883,7 +908,15 @@ class Loader {
     constexpr float kDefaultFov = 0.6911f;  // 2 atan(18 / 50)
     SceneState rest = scene_.at(0.f);
     Imath::Box3f box;
-    for (const Instance& inst : scene_.instances) {
+    std::vector<V3f> world, normals;
+    for (size_t i = 0; i < scene_.instances.size(); ++i) {
+      const Instance& inst = scene_.instances[i];
+      if (needs_deform(scene_, i)) {  // skinned or morphed: where its vertices are at rest
+        deform_instance(scene_, rest, i, world, normals);
+        world.pop_back();  // the spare element
+        for (const V3f& p : world) box.extendBy(p);
+        continue;
+      }
       const M44f& m = rest.world[size_t(inst.node)];
       for (const V3f& p : scene_.meshes[size_t(inst.mesh)].positions)
         box.extendBy(transform_point(m, p));
