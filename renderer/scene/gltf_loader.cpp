@@ -451,22 +451,10 @@ class Loader {
             mesh.normals.push_back(
                 normalize_or(V3f(n[3 * i], n[3 * i + 1], n[3 * i + 2]), V3f(0, 0, 1)));
         }
-        auto uv = p.attributes.find("TEXCOORD_0");
-        if (uv != p.attributes.end()) {
-          std::vector<float> t = acc.floats(uv->second, 2, w + "/attributes/TEXCOORD_0");
-          if (t.size() / 2 != nv)
-            fail(w + "/attributes/TEXCOORD_0", "count differs from POSITION's");
-          for (size_t i = 0; i < nv; ++i) mesh.uvs.emplace_back(t[2 * i], t[2 * i + 1]);
-        }
+        load_uvs(acc, p, "TEXCOORD_0", w, nv, mesh.uvs);
+        load_uvs(acc, p, "TEXCOORD_1", w, nv, mesh.uvs1);
         load_skin_attributes(acc, p, w, mesh);
         load_targets(acc, p, w, gm, mesh);
-        auto uv1 = p.attributes.find("TEXCOORD_1");
-        if (uv1 != p.attributes.end()) {
-          std::vector<float> t = acc.floats(uv1->second, 2, w + "/attributes/TEXCOORD_1");
-          if (t.size() / 2 != nv)
-            fail(w + "/attributes/TEXCOORD_1", "count differs from POSITION's");
-          for (size_t i = 0; i < nv; ++i) mesh.uvs1.emplace_back(t[2 * i], t[2 * i + 1]);
-        }
         auto col = p.attributes.find("COLOR_0");
         if (col != p.attributes.end()) {
           int comps = m_.accessors.size() > size_t(col->second) && col->second >= 0 &&
@@ -552,6 +540,16 @@ class Loader {
         }
       mesh.emission_mean[t] = sum / 16.f;
     }
+  }
+
+  // A TEXCOORD_n attribute, when the primitive has it: one per position.
+  void load_uvs(const AccessorReader& acc, const tinygltf::Primitive& p, const std::string& name,
+                const std::string& w, size_t nv, std::vector<V2f>& out) {
+    auto a = p.attributes.find(name);
+    if (a == p.attributes.end()) return;
+    std::vector<float> t = acc.floats(a->second, 2, w + "/attributes/" + name);
+    if (t.size() / 2 != nv) fail(w + "/attributes/" + name, "count differs from POSITION's");
+    for (size_t i = 0; i < nv; ++i) out.emplace_back(t[2 * i], t[2 * i + 1]);
   }
 
   // JOINTS_0 and WEIGHTS_0 (four influences per vertex; further sets are warned about).
