@@ -15,6 +15,7 @@ add_library(trc_renderer STATIC
   scene/animation.cpp
   scene/scene.cpp
   scene/deform.cpp
+  scene/tangents.cpp
   scene/gltf_accessor.cpp
   scene/gltf_loader.cpp
   scene/gltf_precheck.cpp

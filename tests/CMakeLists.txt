@@ -33,6 +33,7 @@ add_executable(trc_tests
   test_embedded_images.cpp
   test_deform.cpp
   test_materials.cpp
+  test_tangents.cpp
 )
 target_link_libraries(trc_tests PRIVATE trc_fuzz_targets trc_integrators trc_farm trc_renderer GTest::gtest_main)
 target_compile_definitions(trc_tests PRIVATE

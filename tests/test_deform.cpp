@@ -87,6 +87,28 @@ TEST(Skinning, TwoBoneBarBendsByTheJointsAngle) {
   expect_near(accel.vertices(0)[4], V3f(1 + 0.70710678f, 0.70710678f, -0.1f), "tip at 45");
 }
 
+TEST(Skinning, NormalMapTangentsFollowTheJoints) {
+  // Every corner's tangent +x at rest; joint 1 turned 90 degrees about +Z:
+  // the tip's tangents (joint 1 only) turn to +y, the root's stay, and the
+  // elbow's (half and half) are the normalized blend. Signs are kept.
+  std::string dir = temp_dir("skin_bar_tangents");
+  int node;
+  GltfBuilder b = bending_bar(node);
+  Scene scene = load_gltf(b.write(dir));
+  Mesh& mesh = scene.meshes[0];
+  mesh.tangents.assign(mesh.indices.size(), V4f(1, 0, 0, -1));
+  Accel accel(scene);
+  accel.update(scene.at(1.f));
+  const std::vector<V4f>& t = accel.tangents(0);
+  ASSERT_EQ(t.size(), mesh.indices.size());
+  const V3f expected[3] = {V3f(1, 0, 0), V3f(1, 1, 0).normalized(), V3f(0, 1, 0)};
+  for (size_t c = 0; c < t.size(); ++c) {
+    expect_near(V3f(t[c].x, t[c].y, t[c].z), expected[mesh.indices[c] / 2],
+                "corner " + std::to_string(c));
+    EXPECT_EQ(t[c].w, -1.f);
+  }
+}
+
 TEST(Skinning, TheTemporalCacheRendersABendingBar) {
   // trc over a bend: records on the bar stay where they were born (no
   // riding on a deforming mesh), reprojection follows the deformed hits,

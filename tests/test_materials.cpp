@@ -6,6 +6,7 @@
 #include "gltf_builder.h"
 #include "renderer/accel/accel.h"
 #include "renderer/film/image_io.h"
+#include "renderer/render/lights.h"
 #include "renderer/render/surface.h"
 #include "test_job.h"
 
@@ -77,6 +78,110 @@ TEST(NormalMap, TiltsTheShadingNormalByTheTexelsAngle) {
     EXPECT_NEAR(angle, 30.f, 0.5f) << which;  // 8-bit texels: within half a degree
     EXPECT_NEAR(sp.ns.length(), 1.f, 1e-5f);
     EXPECT_EQ(sp.ng, V3f(0, 1, 0));  // the true normal is untouched
+  }
+}
+
+// The shading normal a 1x1 normal map tilts 30 degrees toward +tangent
+// (tilt_u) or +bitangent, on a uv_quad with NORMAL +y and a TANGENT when
+// given (one per corner of the quad), under a node with `node_fields`;
+// seen straight down at (0.3, -0.2).
+V3f mapped_normal_at(const std::string& dir, bool tilt_u, const std::vector<float>& tangent,
+                     const Json& node_fields = Json::object()) {
+  float s = 0.5f, c = 0.8660254f;
+  std::string image = tilt_u ? "tilt_u.png" : "tilt_v.png";  // one name per content: OIIO caches
+  png(dir + "/" + image,
+      tilt_u ? std::vector<float>{0.5f + 0.5f * s, 0.5f, 0.5f + 0.5f * c}
+             : std::vector<float>{0.5f, 0.5f + 0.5f * s, 0.5f + 0.5f * c},
+      1, 1);
+  GltfBuilder b;
+  int t = add_texture(b, image);
+  int m = b.material({{"normalTexture", {{"index", t}}}});
+  Json extra = {{"NORMAL", b.floats({0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0}, "VEC3")}};
+  if (!tangent.empty()) {
+    std::vector<float> all;
+    for (int i = 0; i < 4; ++i) all.insert(all.end(), tangent.begin(), tangent.end());
+    extra["TANGENT"] = b.floats(all, "VEC4");
+  }
+  int n = uv_quad(b, m, extra);
+  for (auto& [k, v] : node_fields.items()) b.doc["nodes"][size_t(n)][k] = v;
+  b.camera({0, 1, 3});
+  Scene scene = load_gltf(b.write(dir));
+  Accel accel(scene);
+  SurfacePoint sp = surface_at(scene, accel, 0.3f, -0.2f);
+  EXPECT_EQ(sp.ng, V3f(0, 1, 0));
+  EXPECT_NEAR(sp.ns.length(), 1.f, 1e-5f);
+  return sp.ns;
+}
+
+float degrees_toward(const V3f& n, const V3f& dir) {
+  return std::asin(std::clamp(n.dot(dir), -1.f, 1.f)) * 180.f / kPi;
+}
+
+TEST(NormalMap, ReadsTheFilesTangents) {
+  // TANGENT +z (sign +1) where the uvs' dp/du is +x: the map follows the
+  // file, a tilt toward +u going toward +z and one toward the bitangent
+  // (n x t = +x) toward +x. With sign -1 the bitangent turns to -x.
+  std::string dir = temp_dir("normal_map_tangent");
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, true, {0, 0, 1, 1}), V3f(0, 0, 1)), 30.f, 0.5f);
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, false, {0, 0, 1, 1}), V3f(1, 0, 0)), 30.f, 0.5f);
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, false, {0, 0, 1, -1}), V3f(-1, 0, 0)), 30.f,
+              0.5f);
+  // Without TANGENT, MikkTSpace's: +x, and the bitangent toward -dp/dv (-z).
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, true, {}), V3f(1, 0, 0)), 30.f, 0.5f);
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, false, {}), V3f(0, 0, -1)), 30.f, 0.5f);
+}
+
+TEST(NormalMap, MirroredNodeKeepsItsFrontAndItsTangentFrame) {
+  // Scale -1 in x mirrors the quad: glTF then takes clockwise winding as the
+  // front, so the vertex normal (+y) is still the front and smooth shading
+  // stays; +u now runs along -x and the frame's handedness turns with it,
+  // so a tilt toward the map's "up" (-dp/dv, -z) still goes toward -z.
+  std::string dir = temp_dir("normal_map_mirror");
+  Json mirror = {{"scale", {-1, 1, 1}}};
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, true, {}, mirror), V3f(-1, 0, 0)), 30.f, 0.5f);
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, false, {}, mirror), V3f(0, 0, -1)), 30.f, 0.5f);
+  EXPECT_NEAR(degrees_toward(mapped_normal_at(dir, false, {1, 0, 0, 1}, mirror), V3f(0, 0, -1)),
+              30.f, 0.5f);
+}
+
+TEST(MirroredNode, OneSidedEmitterStillFacesItsWay) {
+  // A one-sided lamp facing -y, mirrored in x: its mirror image still faces
+  // -y (glTF: a negative determinant makes clockwise winding the front).
+  std::string dir = temp_dir("mirrored_emitter");
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(1, 2, b.lambert(0.5f, 4.f), true)}, {"scale", {-1, 1, 1}}});
+  b.node({{"mesh", b.quad_y(3, 0, b.lambert(0.5f))}});
+  b.camera({0, 1, 3});
+  Scene scene = load_gltf(b.write(dir));
+  Accel accel(scene);
+  FrameLights lights(scene, scene.at(0.f), accel, nullptr);
+  ASSERT_EQ(lights.emitters().size(), 2u);
+  for (const Emitter& e : lights.emitters()) EXPECT_EQ(e.n, V3f(0, -1, 0));
+  Ray up;
+  up.o = V3f(0.2f, 1, 0.1f);
+  up.d = V3f(0, 1, 0);
+  Hit h = accel.intersect(up);
+  ASSERT_TRUE(h.valid());
+  EXPECT_EQ(make_surface(scene, accel, up, h).emission(), Color(4.f));  // seen from below: lit
+  Ray down;
+  down.o = V3f(0.2f, 3, 0.1f);
+  down.d = V3f(0, -1, 0);
+  h = accel.intersect(down);
+  ASSERT_TRUE(h.valid());
+  EXPECT_EQ(make_surface(scene, accel, down, h).emission(), Color(0.f));  // its back: dark
+}
+
+TEST(NormalMap, NonFiniteTangentIsAnErrorNamingItsAccessor) {
+  std::string dir = temp_dir("normal_map_bad_tangent");
+  float inf = std::numeric_limits<float>::infinity();
+  try {
+    mapped_normal_at(dir, true, {inf, 0, 0, 1});
+    FAIL() << "loaded";
+  } catch (const std::exception& e) {
+    // Accessor 1 holds the tangents (0 is NORMAL); the reader checks every float.
+    EXPECT_NE(std::string(e.what()).find("/accessors/1: element 0 is not a finite number"),
+              std::string::npos)
+        << e.what();
   }
 }
 

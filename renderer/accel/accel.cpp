@@ -39,13 +39,14 @@ RTCRay to_rtc(const Ray& r) {
 }
 
 void transform_mesh(const Mesh& mesh, const M44f& m, const M44f& inverse, std::vector<V3f>& out,
-                    std::vector<V3f>& normals) {
+                    std::vector<V3f>& normals, std::vector<V4f>& tangents) {
   out.resize(mesh.positions.size() + 1);  // one spare: Embree reads 16 bytes at the last vertex
   for (size_t i = 0; i < mesh.positions.size(); ++i) out[i] = transform_point(m, mesh.positions[i]);
   out.back() = V3f(0);
   normals.resize(mesh.normals.size());
   for (size_t i = 0; i < mesh.normals.size(); ++i)
     normals[i] = normalize_or(transform_normal(inverse, mesh.normals[i]), V3f(0, 0, 1));
+  transform_tangents(mesh.tangents, m, tangents);
 }
 
 // alphaMode MASK: a hit where the material's alpha is below its cutoff is
@@ -84,10 +85,11 @@ Accel::Accel(const Scene& scene) : scene_(scene) {
     g.xform = rest.world[size_t(inst.node)];
     g.inverse = g.xform.inverse();
     g.deform = needs_deform(scene, i);
+    g.winding = inst.skin >= 0 ? 1.f : handedness(g.xform);
     if (g.deform)
-      deform_instance(scene, rest, i, g.world, g.normals);
+      deform_instance(scene, rest, i, g.world, g.normals, &g.tangents);
     else
-      transform_mesh(mesh, g.xform, g.inverse, g.world, g.normals);
+      transform_mesh(mesh, g.xform, g.inverse, g.world, g.normals, g.tangents);
     RTCGeometry geom = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(),
                                0, sizeof(V3f), mesh.positions.size());
@@ -126,13 +128,16 @@ void Accel::update(const SceneState& state) {
       // the shared buffer stays valid; assign() keeps the capacity).
       g.xform = m;
       g.inverse = m.inverse();
-      deform_instance(scene_, state, i, g.world, g.normals);
+      g.winding = scene_.instances[i].skin >= 0 ? 1.f : handedness(m);
+      deform_instance(scene_, state, i, g.world, g.normals, &g.tangents);
     } else {
       if (m == g.xform) continue;
       g.xform = m;
       g.inverse = m.inverse();
+      g.winding = handedness(m);
       const Mesh& mesh = scene_.meshes[size_t(scene_.instances[i].mesh)];
-      transform_mesh(mesh, m, g.inverse, g.world, g.normals);  // same size: the buffer stays valid
+      transform_mesh(mesh, m, g.inverse, g.world, g.normals,
+                     g.tangents);  // same size: the buffer stays valid
     }
     RTCGeometry geom = rtcGetGeometry(scn(scene_handle_), g.id);
     rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0);

@@ -54,6 +54,11 @@ class Accel {
   const std::vector<V3f>& vertices(int instance) const { return geoms_[size_t(instance)].world; }
   // World-space unit vertex normals (empty when the mesh has none).
   const std::vector<V3f>& normals(int instance) const { return geoms_[size_t(instance)].normals; }
+  // World-space normal-map tangents, per corner (empty when the mesh has none).
+  const std::vector<V4f>& tangents(int instance) const { return geoms_[size_t(instance)].tangents; }
+  // +1, or -1 where the instance's matrix mirrors: glTF then takes clockwise
+  // winding as the front (a skinned mesh's own matrix is not applied: +1).
+  float winding(int instance) const { return geoms_[size_t(instance)].winding; }
   const M44f& world_inverse(int instance) const { return geoms_[size_t(instance)].inverse; }
   const M44f& world(int instance) const { return geoms_[size_t(instance)].xform; }
 
@@ -66,10 +71,12 @@ class Accel {
   struct Geom {
     unsigned id;
     Mask mask;
-    std::vector<V3f> world;    // world-space vertices (padded for Embree's 16-byte reads)
-    std::vector<V3f> normals;  // world-space vertex normals, transformed once per update
+    std::vector<V3f> world;     // world-space vertices (padded for Embree's 16-byte reads)
+    std::vector<V3f> normals;   // world-space vertex normals, transformed once per update
+    std::vector<V4f> tangents;  // world-space per-corner tangents, likewise
     M44f xform, inverse;
     bool animated;
+    float winding = 1;
     bool deform = false;  // skinned or morphed: vertices from deform_instance()
   };
   void record(const Ray& r, bool shadow) const;

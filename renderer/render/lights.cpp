@@ -32,7 +32,7 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       e.p0 = v[mesh.indices[3 * t]];
       e.e1 = v[mesh.indices[3 * t + 1]] - e.p0;
       e.e2 = v[mesh.indices[3 * t + 2]] - e.p0;
-      V3f c = e.e1.cross(e.e2);
+      V3f c = accel.winding(int(i)) * e.e1.cross(e.e2);
       e.area = 0.5f * c.length();
       e.n = normalize_or(c, V3f(0, 0, 1));
       e.radiance = mat.emission;

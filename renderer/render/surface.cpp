@@ -4,27 +4,33 @@ namespace trc {
 
 namespace {
 
-// A normal map's shading normal: the texel (in [0, 1], scaled by `scale` in
-// x and y) in the frame of the triangle's dp/du, the normal and the
-// bitangent toward decreasing v (glTF's v runs down the image, so the map's
-// green "up" is -dp/dv). The tangent comes from the triangle's own uv
-// derivatives, orthogonalized against the interpolated normal (pbrt's
-// approach; a file's TANGENT attribute is not read).
-V3f mapped_normal(const V3f& n, const V3f* p, const V2f* t, const Color& texel, float scale) {
+// A normal map's shading normal: the texel (in [0, 1], x and y scaled by
+// `scale`) in the frame of the tangent t, the bitangent sign * n x t and the
+// normal n. As MikkTSpace's pixel convention asks, the frame is rebuilt at
+// each hit from the interpolated normal and tangent, and only the result is
+// normalized.
+V3f mapped_normal(const V3f& n, const V3f& t, float sign, const Color& texel, float scale) {
+  float x = (2.f * texel.x - 1.f) * scale, y = (2.f * texel.y - 1.f) * scale,
+        z = 2.f * texel.z - 1.f;
+  return normalize_or(t * x + sign * n.cross(t) * y + n * z, n);
+}
+
+// Where a corner's tangent is unusable (a file's zero TANGENT, or one along
+// the normal): the triangle's own dp/du in n's plane, and the sign that
+// puts the bitangent toward decreasing v (glTF's v runs down the image, so
+// the map's green "up" is -dp/dv). False when the mapping is degenerate.
+bool triangle_tangent(const V3f& n, const V3f* p, const V2f* t, V3f& tangent, float& sign) {
   V3f dp1 = p[1] - p[0], dp2 = p[2] - p[0];
   V2f d1 = t[1] - t[0], d2 = t[2] - t[0];
   float det = d1.x * d2.y - d1.y * d2.x;
-  if (!(std::abs(det) > 1e-20f)) return n;
+  if (!(std::abs(det) > 1e-20f)) return false;
   V3f dpdu = (dp1 * d2.y - dp2 * d1.y) / det, dpdv = (dp2 * d1.x - dp1 * d2.x) / det;
-  V3f tan = dpdu - n * n.dot(dpdu);
-  float len = tan.length();
-  if (!(len > 0.f)) return n;
-  tan /= len;
-  V3f bit = n.cross(tan);
-  if (bit.dot(dpdv) > 0.f) bit = -bit;
-  float x = (2.f * texel.x - 1.f) * scale, y = (2.f * texel.y - 1.f) * scale,
-        z = 2.f * texel.z - 1.f;
-  return normalize_or(tan * x + bit * y + n * z, n);
+  tangent = dpdu - n * n.dot(dpdu);
+  float len = tangent.length();
+  if (!(len > 0.f)) return false;
+  tangent /= len;
+  sign = n.cross(tangent).dot(dpdv) > 0.f ? -1.f : 1.f;
+  return true;
 }
 
 }  // namespace
@@ -41,7 +47,7 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
   float b0 = 1.f - hit.u - hit.v;
   // Barycentric interpolation is more accurate than o + t d far from the origin.
   s.p = b0 * wv[i0] + hit.u * wv[i1] + hit.v * wv[i2];
-  V3f n = (wv[i1] - wv[i0]).cross(wv[i2] - wv[i0]);
+  V3f n = accel.winding(hit.instance) * (wv[i1] - wv[i0]).cross(wv[i2] - wv[i0]);
   s.ng = normalize_or(n, V3f(0, 0, 1));
   s.front = s.ng.dot(ray.d) < 0.f;
   if (!s.front) s.ng = -s.ng;
@@ -52,14 +58,24 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
   s.uv1 = mesh.uv(1, size_t(hit.prim), hit.u, hit.v);
   const Material& m = scene.materials[size_t(mesh.material)];
   auto at = [&](const TextureRef& r) { return r.apply(r.texcoord == 1 ? s.uv1 : s.uv); };
-  if (m.normal.valid()) {
-    const std::vector<V2f>& uv = m.normal.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
-    if (!uv.empty()) {
+  const std::vector<V4f>& wt = accel.tangents(hit.instance);
+  if (m.normal.valid() && !wt.empty()) {
+    // The corners' tangents interpolated, then made orthogonal to the normal.
+    const size_t c = 3 * size_t(hit.prim);
+    V4f ti = b0 * wt[c] + hit.u * wt[c + 1] + hit.v * wt[c + 2];
+    V3f tangent = V3f(ti.x, ti.y, ti.z) - ns_front * ns_front.dot(V3f(ti.x, ti.y, ti.z));
+    float sign = ti.w < 0.f ? -1.f : 1.f;
+    bool usable = tangent.length2() > 1e-12f;
+    if (!usable) {
+      const std::vector<V2f>& uv = m.normal.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
       V3f p[3] = {wv[i0], wv[i1], wv[i2]};
       V2f t[3] = {m.normal.apply(uv[i0]), m.normal.apply(uv[i1]), m.normal.apply(uv[i2])};
+      usable = triangle_tangent(ns_front, p, t, tangent, sign);
+    }
+    if (usable) {
       V2f q = at(m.normal);
-      ns_front = mapped_normal(ns_front, p, t, scene.textures.lookup(m.normal.id, q.x, q.y),
-                               m.normal_scale);
+      ns_front = mapped_normal(ns_front, tangent, sign,
+                               scene.textures.lookup(m.normal.id, q.x, q.y), m.normal_scale);
     }
   }
   s.ns = s.front ? ns_front : -ns_front;

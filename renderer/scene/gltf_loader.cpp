@@ -14,6 +14,7 @@
 #include "renderer/scene/deform.h"
 #include "renderer/scene/gltf_accessor.h"
 #include "renderer/scene/gltf_precheck.h"
+#include "renderer/scene/tangents.h"
 
 namespace trc {
 namespace {
@@ -512,6 +513,7 @@ class Loader {
                                     str(m_.materials.size()) + " materials)");
         mesh.material = p.material >= 0 ? p.material : default_material_;
         if (mesh.indices.empty()) continue;
+        load_tangents(acc, p, w, mesh);
         mesh.bound();
         emission_means(mesh);
         mesh_prims_[mi].push_back(int(scene_.meshes.size()));
@@ -540,6 +542,35 @@ class Loader {
         }
       mesh.emission_mean[t] = sum / 16.f;
     }
+  }
+
+  // A normal map's tangent frames, per corner: the file's TANGENT (glTF: unit
+  // xyz, w = +-1), else MikkTSpace's from the map's texture coordinates as
+  // the map reads them (its KHR_texture_transform applied), as glTF asks.
+  void load_tangents(const AccessorReader& acc, const tinygltf::Primitive& p, const std::string& w,
+                     Mesh& mesh) {
+    const Material& m = scene_.materials[size_t(mesh.material)];
+    const std::vector<V2f>& set = m.normal.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
+    if (!m.normal.valid() || set.empty()) return;
+    auto a = p.attributes.find("TANGENT");
+    if (a != p.attributes.end()) {
+      std::string where = w + "/attributes/TANGENT";
+      std::vector<float> t = acc.floats(a->second, 4, where);
+      if (t.size() != 4 * mesh.positions.size()) fail(where, "count differs from POSITION's");
+      mesh.tangents.reserve(mesh.indices.size());
+      for (uint32_t i : mesh.indices) {
+        V3f v(t[4 * i], t[4 * i + 1], t[4 * i + 2]);
+        float s = t[4 * i + 3];
+        if (!is_finite(v) || !std::isfinite(s))
+          fail(where, "tangent " + str(size_t(i)) + " is not finite");
+        v = normalize_or(v, V3f(0));  // a zero tangent: the triangle's own dp/du at the hit
+        mesh.tangents.emplace_back(v.x, v.y, v.z, s < 0.f ? -1.f : 1.f);
+      }
+      return;
+    }
+    std::vector<V2f> uv(set.size());
+    for (size_t i = 0; i < set.size(); ++i) uv[i] = m.normal.apply(set[i]);
+    mesh.tangents = mikktspace_tangents(mesh.positions, mesh.normals, uv, mesh.indices);
   }
 
   // A TEXCOORD_n attribute, when the primitive has it: one per position.

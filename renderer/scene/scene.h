@@ -28,6 +28,10 @@ struct Mesh {  // one glTF primitive, triangles only
   std::vector<Color> colors;      // COLOR_0 (linear RGB): empty, or one per position
   std::vector<float> alphas;      // COLOR_0's alpha where it has one: empty, or one per position
   std::vector<uint32_t> indices;  // three per triangle, degenerate ones removed
+  // A normal map's tangent frame per corner (three per triangle, object
+  // space): xyz the tangent, w the bitangent sign (glTF: b = w n x t). The
+  // file's TANGENT, else MikkTSpace's; empty without a normal map.
+  std::vector<V4f> tangents;
   // Per triangle, the mean of its material's emissive texture over it (empty
   // without one): what light sampling picks emitters by.
   std::vector<Color> emission_mean;

@@ -44,7 +44,7 @@ def embedded(doc, binary):
 
 def as_glb(doc, binary, version=2):
     g = json.loads(json.dumps(doc))
-    del g["buffers"][0]["uri"]
+    g["buffers"][0].pop("uri", None)
     return glb(g, binary, version)
 
 
@@ -80,6 +80,90 @@ class Cache:
         return b + struct.pack("<Q", fnv1a(b))
 
 
+def png(rgba, w, h):
+    """An 8-bit RGBA PNG of w x h texels (rows of bytes), standard library only."""
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    rows = b"".join(b"\0" + bytes(rgba[y * w * 4 : (y + 1) * w * 4]) for y in range(h))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+
+
+def features():
+    """A file with what real ones carry (issue 15), so the fuzzer starts inside
+    that code: no camera and no light, an embedded PNG as base color, normal
+    (with TANGENT on one primitive, MikkTSpace on the other), metallic-
+    roughness and emissive maps, KHR_texture_transform, TEXCOORD_1, COLOR_0,
+    alphaMode MASK, a two-joint skin, a morph target, and their animation."""
+    binary = bytearray()
+    views, accessors = [], []
+
+    def add(fmt, values, kind, count, ctype=5126):
+        views.append({"buffer": 0, "byteOffset": len(binary), "byteLength": struct.calcsize("<" + fmt * len(values))})
+        binary.extend(struct.pack("<" + fmt * len(values), *values))
+        binary.extend(b"\0" * (-len(binary) % 4))
+        accessors.append({"bufferView": len(views) - 1, "componentType": ctype, "count": count, "type": kind})
+        if kind == "VEC3" and ctype == 5126:
+            accessors[-1]["min"] = [min(values[i::3]) for i in range(3)]
+            accessors[-1]["max"] = [max(values[i::3]) for i in range(3)]
+        return len(accessors) - 1
+
+    quad = add("f", [-1, 0, -1, -1, 0, 1, 1, 0, 1, 1, 0, -1], "VEC3", 4)
+    normal = add("f", [0, 1, 0] * 4, "VEC3", 4)
+    tangent = add("f", [1, 0, 0, 1] * 4, "VEC4", 4)
+    uv = add("f", [0, 0, 0, 1, 1, 1, 1, 0], "VEC2", 4)
+    color = add("f", [1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 1, 0.5], "VEC4", 4)
+    index = add("I", [0, 1, 2, 0, 2, 3], "SCALAR", 6, 5125)
+    bar = add("f", [0, 1, -0.1, 0, 1, 0.1, 1, 1, -0.1, 1, 1, 0.1, 2, 1, -0.1, 2, 1, 0.1], "VEC3", 6)
+    bar_uv = add("f", [0, 0, 0, 1, 0.5, 0, 0.5, 1, 1, 0, 1, 1], "VEC2", 6)
+    joints = add("H", [0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0], "VEC4", 6, 5123)
+    weights = add("f", [1, 0, 0, 0, 1, 0, 0, 0, 0.5, 0.5, 0, 0, 0.5, 0.5, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0], "VEC4", 6)
+    morph = add("f", [0, 0.2, 0] * 6, "VEC3", 6)
+    bar_index = add("I", [0, 1, 3, 0, 3, 2, 2, 3, 5, 2, 5, 4], "SCALAR", 12, 5125)
+    ibm = add("f", [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, 0, 0, 1], "MAT4", 2)
+    times = add("f", [0, 1], "SCALAR", 2)
+    rotation = add("f", [0, 0, 0, 1, 0, 0, 0.7071068, 0.7071068], "VEC4", 2)
+    weight_keys = add("f", [0, 1], "SCALAR", 2)
+    image = png([255, 128, 0, 255, 0, 255, 128, 0, 128, 128, 255, 255, 255, 0, 255, 255], 2, 2)
+    views.append({"buffer": 0, "byteOffset": len(binary), "byteLength": len(image)})
+    binary.extend(image)
+    binary.extend(b"\0" * (-len(binary) % 4))
+    tex = {"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.1, 0], "rotation": 0.3, "scale": [2, 2]}}}
+    doc = {
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_texture_transform"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 3]}],
+        "nodes": [{"mesh": 0, "scale": [-1, 1, 1]}, {"mesh": 1, "skin": 0}, {"translation": [1, 0, 0]},
+                  {"children": [2]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": quad, "NORMAL": normal, "TANGENT": tangent,
+                                                   "TEXCOORD_0": uv, "TEXCOORD_1": uv, "COLOR_0": color},
+                                    "indices": index, "material": 0}]},
+                   {"primitives": [{"attributes": {"POSITION": bar, "TEXCOORD_0": bar_uv, "JOINTS_0": joints,
+                                                   "WEIGHTS_0": weights},
+                                    "targets": [{"POSITION": morph}], "indices": bar_index, "material": 1}],
+                    "weights": [0.5]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": tex, "metallicRoughnessTexture": {"index": 0, "texCoord": 1}},
+                       "normalTexture": {"index": 0, "scale": 0.8}, "emissiveTexture": {"index": 0},
+                       "emissiveFactor": [1, 1, 1], "alphaMode": "MASK", "alphaCutoff": 0.4},
+                      {"normalTexture": {"index": 0}, "pbrMetallicRoughness": {"roughnessFactor": 0.0}}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "wrapS": 10497, "wrapT": 33648}],
+        "images": [{"bufferView": len(views) - 1, "mimeType": "image/png"}],
+        "skins": [{"joints": [3, 2], "inverseBindMatrices": ibm}],
+        "animations": [{"name": "bend", "samplers": [{"input": times, "output": rotation}, {"input": times, "output": weight_keys}],
+                        "channels": [{"sampler": 0, "target": {"node": 2, "path": "rotation"}},
+                                     {"sampler": 1, "target": {"node": 1, "path": "weights"}}]}],
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{"byteLength": len(binary)}],
+    }
+    return doc, bytes(binary)
+
+
 def main():
     trc = sys.argv[1]
     # Everything this script writes is made again; inputs the fuzzers found
@@ -94,6 +178,9 @@ def main():
         doc, binary = scene(name)
         out("corpus", "gltf", name + ".glb", as_glb(doc, binary))
         out("corpus", "gltf", name + ".gltf", json.dumps(embedded(doc, binary)))
+    fdoc, fbinary = features()
+    out("corpus", "gltf", "features.glb", as_glb(fdoc, fbinary))
+    out("corpus", "gltf", "features.gltf", json.dumps(embedded(fdoc, fbinary)))
     doc, binary = scene("cube_in_a_box")
     e = embedded(doc, binary)
 

@@ -1,0 +1,138 @@
+// MikkTSpace tangents (renderer/scene/tangents.h) against hand values: the
+// angle-weighted average at a shared vertex, the sign convention glTF uses,
+// the split at a mirrored seam, welding, degenerate mappings.
+#include <gtest/gtest.h>
+
+#include "renderer/scene/tangents.h"
+
+namespace trc {
+namespace {
+
+V3f xyz(const V4f& t) {
+  return V3f(t.x, t.y, t.z);
+}
+
+// In the plane z = 0, normal +z: T1 = (V, A, B) with a right angle at V, T2
+// = (V, B, C) with 135 degrees at V; they share the edge V-B. With these uvs
+// T1's dp/du is +x and T2's is (1, 1, 0) / sqrt 2.
+struct Fan {
+  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, -1, 0}};  // V A B C
+  std::vector<V3f> n = std::vector<V3f>(4, V3f(0, 0, 1));
+  std::vector<V2f> uv = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}};
+  std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3};
+};
+
+TEST(MikkTSpace, SharedVertexAveragesTheTrianglesByTheirAngles) {
+  Fan f;
+  std::vector<V4f> t = mikktspace_tangents(f.p, f.n, f.uv, f.idx);
+  ASSERT_EQ(t.size(), 6u);
+  const V3f t1(1, 0, 0), t2 = V3f(1, 1, 0).normalized();
+  V3f at_v = (0.5f * kPi * t1 + 0.75f * kPi * t2).normalized();
+  // At B: 45 degrees in T1 (between B->V and B->A), atan(1/2) in T2.
+  V3f at_b = (0.25f * kPi * t1 + std::atan(0.5f) * t2).normalized();
+  for (int c : {0, 3}) EXPECT_LT((xyz(t[size_t(c)]) - at_v).length(), 1e-5f) << c;
+  for (int c : {2, 4}) EXPECT_LT((xyz(t[size_t(c)]) - at_b).length(), 1e-5f) << c;
+  EXPECT_LT((xyz(t[1]) - t1).length(), 1e-6f);  // A: T1 alone
+  EXPECT_LT((xyz(t[5]) - t2).length(), 1e-6f);  // C: T2 alone
+  // v runs with +y here, so glTF's bitangent -dp/dv is -y = -(n x t): sign -1.
+  for (const V4f& x : t) EXPECT_EQ(x.w, -1.f);
+}
+
+TEST(MikkTSpace, StandardGltfMappingHasSignPlusOne) {
+  // u along +x, v along -y (down the image as y goes up): b = n x t = +y = -dp/dv.
+  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+  std::vector<V2f> uv = {{0, 1}, {1, 1}, {1, 0}};
+  std::vector<V4f> t = mikktspace_tangents(p, {}, uv, {0, 1, 2});
+  for (const V4f& x : t) {
+    EXPECT_LT((xyz(x) - V3f(1, 0, 0)).length(), 1e-6f);
+    EXPECT_EQ(x.w, 1.f);
+  }
+}
+
+TEST(MikkTSpace, UnindexedCornersWeldLikeIndexedOnes) {
+  Fan f;
+  std::vector<V3f> p, n;
+  std::vector<V2f> uv;
+  std::vector<uint32_t> idx;
+  for (uint32_t i : f.idx) {
+    p.push_back(f.p[i]);
+    n.push_back(f.n[i]);
+    uv.push_back(f.uv[i]);
+    idx.push_back(uint32_t(idx.size()));
+  }
+  std::vector<V4f> a = mikktspace_tangents(f.p, f.n, f.uv, f.idx),
+                   b = mikktspace_tangents(p, n, uv, idx);
+  for (size_t c = 0; c < 6; ++c) EXPECT_EQ(a[c], b[c]) << c;
+}
+
+TEST(MikkTSpace, MirroredNeighboursSplitAtTheSeam) {
+  // C's u mirrored: T2's texture orientation flips, so T1 and T2 no longer
+  // group: each corner keeps its own triangle's tangent and sign.
+  Fan f;
+  f.uv[3] = V2f(1, 0);  // T2: dp/du = -(1, 1, 0) / sqrt 2
+  std::vector<V4f> t = mikktspace_tangents(f.p, f.n, f.uv, f.idx);
+  V3f t2 = -V3f(1, 1, 0).normalized();
+  for (int c : {0, 1, 2}) {
+    EXPECT_LT((xyz(t[size_t(c)]) - V3f(1, 0, 0)).length(), 1e-6f) << c;
+    EXPECT_EQ(t[size_t(c)].w, -1.f);
+  }
+  for (int c : {3, 4, 5}) {
+    EXPECT_LT((xyz(t[size_t(c)]) - t2).length(), 1e-6f) << c;
+    EXPECT_EQ(t[size_t(c)].w, 1.f);
+  }
+}
+
+TEST(MikkTSpace, DegenerateMappingTakesItsNeighboursTangent) {
+  // T2's uvs collapse onto a line (C at B's uv): it contributes nothing and
+  // its corners at V and B take T1's group; C, reached by no group, gets the
+  // reference's default (1, 0, 0), sign +1.
+  Fan f;
+  f.p.push_back(f.p[3]);
+  f.n.push_back(f.n[3]);
+  f.uv.push_back(V2f(0, 2));  // C's own uv: colinear with V and B's
+  f.idx = {0, 1, 2, 0, 2, 4};
+  std::vector<V4f> t = mikktspace_tangents(f.p, f.n, f.uv, f.idx);
+  for (int c : {0, 1, 2, 3, 4}) EXPECT_EQ(t[size_t(c)], V4f(1, 0, 0, -1)) << c;
+  EXPECT_EQ(t[5], V4f(1, 0, 0, 1));
+  for (const V4f& x : t) EXPECT_TRUE(std::isfinite(x.x + x.y + x.z + x.w));
+}
+
+TEST(MikkTSpace, VertexNormalPlaneAndFlatFolds) {
+  // A fold of 90 degrees about x with no vertex normals: each face keeps its
+  // own dp/du (the face normals differ, so no corner welds across the fold).
+  // With a shared tilted vertex normal, the tangent lies in its plane.
+  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 0}, {0, 0, 1}};
+  std::vector<V2f> uv = {{0, 0}, {1, 0}, {0, 1}, {1, 0}, {0, 0}, {0, 1}};
+  std::vector<uint32_t> idx = {0, 1, 2, 3, 4, 5};
+  std::vector<V4f> t = mikktspace_tangents(p, {}, uv, idx);
+  for (const V4f& x : t) EXPECT_LT((xyz(x) - V3f(1, 0, 0)).length(), 1e-6f);
+  Fan f;
+  f.n = std::vector<V3f>(4, V3f(1, 0, 1).normalized());
+  for (const V4f& x : mikktspace_tangents(f.p, f.n, f.uv, f.idx)) {
+    EXPECT_NEAR(xyz(x).dot(f.n[0]), 0.f, 1e-6f);
+    EXPECT_NEAR(xyz(x).length(), 1.f, 1e-6f);
+  }
+}
+
+TEST(MikkTSpace, ManyTrianglesOnOneEdgeStayLinear) {
+  // 20000 triangles on one edge, wound alternately (a fuzzer's file): paired
+  // in one pass, not 20000^2 comparisons. Each gets a finite unit tangent.
+  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}};
+  std::vector<V2f> uv = {{0, 0}, {1, 0}};
+  std::vector<uint32_t> idx;
+  for (int i = 0; i < 20000; ++i) {
+    float a = 2.f * kPi * float(i) / 20000.f;
+    p.push_back(V3f(0.5f, std::cos(a), std::sin(a)));
+    uv.push_back(V2f(0.5f, 1.f + float(i)));
+    uint32_t k = uint32_t(p.size() - 1);
+    if (i % 2)
+      idx.insert(idx.end(), {1, 0, k});
+    else
+      idx.insert(idx.end(), {0, 1, k});
+  }
+  std::vector<V4f> t = mikktspace_tangents(p, {}, uv, idx);
+  for (const V4f& x : t) EXPECT_NEAR(xyz(x).length(), 1.f, 1e-4f);
+}
+
+}  // namespace
+}  // namespace trc
