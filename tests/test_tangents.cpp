@@ -1,7 +1,12 @@
-// MikkTSpace tangents (renderer/scene/tangents.h) against hand values: the
-// angle-weighted average at a shared vertex, the sign convention glTF uses,
-// the split at a mirrored seam, welding, degenerate mappings.
+// MikkTSpace tangents (renderer/scene/tangents.h) against the reference
+// implementation's output on a mesh with mirrored seams, poles and a
+// degenerate mapping, and against hand values: the angle-weighted average at
+// a shared vertex, the sign convention glTF uses, the split at a mirrored
+// seam, welding, degenerate mappings.
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "renderer/scene/tangents.h"
 
@@ -21,6 +26,42 @@ struct Fan {
   std::vector<V2f> uv = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}};
   std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3};
 };
+
+TEST(MikkTSpace, MatchesTheReferenceImplementation) {
+  // tests/mikktspace/reference.json: the reference's tangents (its sign
+  // turned for glTF) for an unindexed mesh; make_reference.js says which
+  // reference and what the mesh holds.
+  std::ifstream in(std::string(TRC_SOURCE_DIR) + "/tests/mikktspace/reference.json");
+  ASSERT_TRUE(in.good());
+  nlohmann::json j = nlohmann::json::parse(in);
+  auto floats = [&](const char* k) { return j[k].get<std::vector<float>>(); };
+  std::vector<float> p = floats("positions"), n = floats("normals"), uv = floats("uvs"),
+                     ref = floats("tangents");
+  const size_t nc = p.size() / 3;
+  ASSERT_EQ(ref.size(), 4 * nc);
+  std::vector<V3f> pv, nv;
+  std::vector<V2f> tv;
+  std::vector<uint32_t> idx;
+  for (size_t c = 0; c < nc; ++c) {
+    pv.emplace_back(p[3 * c], p[3 * c + 1], p[3 * c + 2]);
+    nv.emplace_back(n[3 * c], n[3 * c + 1], n[3 * c + 2]);
+    tv.emplace_back(uv[2 * c], uv[2 * c + 1]);
+    idx.push_back(uint32_t(c));
+  }
+  std::vector<V4f> t = mikktspace_tangents(pv, nv, tv, idx);
+  float worst = 0;
+  int flipped = 0, mirrored = 0;
+  for (size_t c = 0; c < nc; ++c) {
+    V3f r(ref[4 * c], ref[4 * c + 1], ref[4 * c + 2]);
+    worst = std::max(worst, (xyz(t[c]) - r).length());
+    flipped += t[c].w != ref[4 * c + 3];
+    mirrored += ref[4 * c + 3] < 0.f;
+  }
+  EXPECT_LT(worst, 1e-5f);
+  EXPECT_EQ(flipped, 0);
+  EXPECT_GT(mirrored, int(nc) / 4);  // the fixture does hold both orientations
+  EXPECT_LT(mirrored, int(nc) * 3 / 4);
+}
 
 TEST(MikkTSpace, SharedVertexAveragesTheTrianglesByTheirAngles) {
   Fan f;
