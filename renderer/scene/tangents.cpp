@@ -68,18 +68,29 @@ std::vector<V4f> mikktspace_tangents(const std::vector<V3f>& positions,
                                   V3f(0, 0, 1)));
   auto normal = [&](size_t c) { return normals.empty() ? flat[c / 3] : normals[indices[c]]; };
 
-  // 1. Weld.
+  // 1. Weld. With vertex normals a vertex's corners all share its key, so
+  // the map holds vertices, not corners (a third or less of the memory).
   std::vector<uint32_t> vert(nc);
+  size_t vertex_count;
   {
     std::unordered_map<Key, uint32_t, KeyHash> ids;
-    ids.reserve(nc);
-    for (size_t c = 0; c < nc; ++c) {
-      V3f p = pos(c), n = normal(c);
-      V2f t = uv(c);
+    auto id = [&](const V3f& p, const V3f& n, const V2f& t) {
       Key k{
           {bits(p.x), bits(p.y), bits(p.z), bits(n.x), bits(n.y), bits(n.z), bits(t.x), bits(t.y)}};
-      vert[c] = ids.emplace(k, uint32_t(ids.size())).first->second;
+      return ids.emplace(k, uint32_t(ids.size())).first->second;
+    };
+    if (normals.empty()) {
+      ids.reserve(nc);
+      for (size_t c = 0; c < nc; ++c) vert[c] = id(pos(c), normal(c), uv(c));
+    } else {
+      const size_t nv = positions.size();
+      ids.reserve(nv);
+      std::vector<uint32_t> of(nv);
+      for (size_t i = 0; i < nv; ++i)
+        of[i] = id(positions[i], normals[i], V2f(uvs[i].x, -uvs[i].y));
+      for (size_t c = 0; c < nc; ++c) vert[c] = of[indices[c]];
     }
+    vertex_count = ids.size();
   }
 
   // 2. Each triangle's tangent and orientation.
@@ -190,7 +201,7 @@ std::vector<V4f> mikktspace_tangents(const std::vector<V3f>& positions,
 
   // 5. Per corner; a broken triangle's corner copies the first good corner of its vertex.
   std::vector<V4f> out(nc, V4f(1, 0, 0, 1));
-  std::vector<int> first(nc, -1);  // by vertex id (< nc)
+  std::vector<int> first(vertex_count, -1);  // by vertex id
   for (size_t c = 0; c < nc; ++c) {
     int g = faces[c / 3].group[c % 3];
     if (g < 0) continue;
