@@ -348,6 +348,37 @@ TEST(Environment, SettingsErrorsNameThePlace) {
   EXPECT_THROW(Environment::map(t, 4, 2, 1.f, 0.f, true, "x"), InputError);
 }
 
+TEST(CameraSetting, PicksACameraByIndexCameraNameOrNodeName) {
+  // Two cameras: "wide" named on the camera, the other unnamed on a node
+  // named "closeup". /camera takes an index or either name; an unknown name
+  // is an error naming /camera.
+  std::string dir = temp_dir("camera_by_name");
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(1, 0, b.lambert(0.5f))}});
+  b.camera({0, 1, 5});
+  b.doc["cameras"][0]["name"] = "wide";
+  int close = b.camera({0, 1, 2});
+  b.doc["nodes"][size_t(close)]["name"] = "closeup";
+  Scene scene = load_gltf(b.write(dir));
+  ASSERT_EQ(scene.cameras.size(), 2u);
+  Job job;
+  job.settings_file = "s.trc.json";
+  for (auto [pick, node] : {std::pair<Json, int>{1, close}, std::pair<Json, int>{"wide", 1},
+                            std::pair<Json, int>{"closeup", close}}) {
+    job.camera = pick;
+    EXPECT_EQ(select_camera(scene, job).node, node) << pick;
+  }
+  job.camera = "missing";
+  try {
+    select_camera(scene, job);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("/camera"), std::string::npos) << m;
+    EXPECT_NE(m.find("missing"), std::string::npos) << m;
+  }
+}
+
 TEST(DefaultCamera, FramesEveryVertexAtAnyAspect) {
   // A file with no camera (and no light): it loads, a default camera looks
   // down -Z at its bounds, and every vertex projects into the image, landscape or portrait.
