@@ -1,9 +1,12 @@
 // What the glTF loader builds: light units, materials, meshes, animation.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "gltf_builder.h"
 #include "integrators/path.h"
 #include "integrators/registry.h"
+#include "renderer/core/error.h"
 #include "renderer/core/log.h"
 #include "renderer/film/image_io.h"
 #include "renderer/render/session.h"
@@ -111,6 +114,68 @@ TEST(GltfLoader, TriangleStripsAndNonIndexedMeshes) {
   b.light({{"type", "point"}}, {0, 2, 0});
   Scene s = load_gltf(b.write(temp_dir("strip")));
   EXPECT_EQ(s.triangle_count(), 3u);
+}
+
+TEST(GltfLoader, QuantizedAttributes) {
+  // KHR_mesh_quantization (gltfpack's output): POSITION as plain shorts with
+  // the node's scale dequantizing, NORMAL as normalized bytes, TEXCOORD_0 as
+  // normalized unsigned shorts. Without the extension, integer positions are refused.
+  auto file = [](bool declared) {
+    GltfBuilder b;
+    int m = b.lambert(0.5f);
+    std::vector<int16_t> p = {0, 0, 0, 1000, 0, 0, 0, 0, -1000, 0};  // 3 x VEC3, padded to 4 bytes
+    std::vector<int8_t> n = {0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0};
+    std::vector<uint16_t> t = {0, 0, 65535, 0, 0, 32768};
+    auto view = [&](const void* d, size_t bytes) {
+      std::vector<uint8_t> v(bytes);
+      std::memcpy(v.data(), d, bytes);
+      return b.bytes_view(v);
+    };
+    auto accessor = [&](int v, int type, const char* kind, bool normalized, size_t stride) {
+      Json a = {{"bufferView", v},
+                {"componentType", type},
+                {"count", 3},
+                {"type", kind},
+                {"normalized", normalized}};
+      b.doc["accessors"].push_back(a);
+      if (stride) b.doc["bufferViews"][size_t(v)]["byteStride"] = stride;
+      return int(b.doc["accessors"].size()) - 1;
+    };
+    int pos = accessor(view(p.data(), 18), 5122, "VEC3", false, 0);
+    b.doc["accessors"][size_t(pos)]["min"] = {0, 0, -1000};
+    b.doc["accessors"][size_t(pos)]["max"] = {1000, 0, 0};
+    int nrm = accessor(view(n.data(), n.size()), 5120, "VEC3", true, 4);
+    int uv = accessor(view(t.data(), 12), 5123, "VEC2", true, 0);
+    b.doc["meshes"].push_back(
+        {{"primitives",
+          Json::array({{{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}, {"TEXCOORD_0", uv}}},
+                        {"material", m}}})}});
+    b.node({{"mesh", 0}, {"scale", {0.001, 0.001, 0.001}}});
+    b.camera({0, 1, 3});
+    b.light({{"type", "point"}}, {0, 2, 0});
+    if (declared) {
+      b.doc["extensionsUsed"].push_back("KHR_mesh_quantization");
+      b.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+    }
+    return b.write(temp_dir(declared ? "quantized" : "quantized_undeclared"));
+  };
+  Scene s = load_gltf(file(true));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const Mesh& mesh = s.meshes[0];
+  EXPECT_EQ(mesh.positions[1], V3f(1000, 0, 0));
+  EXPECT_EQ(mesh.positions[2], V3f(0, 0, -1000));
+  M44f world = s.at(0.f).world[size_t(s.instances[0].node)];
+  V3f w = transform_point(world, mesh.positions[1]);
+  EXPECT_NEAR(w.x, 1.f, 1e-6f);
+  EXPECT_EQ(mesh.normals[0], V3f(0, 1, 0));  // 127 / 127
+  EXPECT_NEAR(mesh.uvs[1].x, 1.f, 1e-6f);
+  EXPECT_NEAR(mesh.uvs[2].y, 32768.f / 65535.f, 1e-6f);
+  try {
+    load_gltf(file(false));
+    ADD_FAILURE() << "integer positions loaded without the extension";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("KHR_mesh_quantization"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GltfLoader, UnsupportedFeaturesWarnOnceEach) {

@@ -141,13 +141,15 @@ class Loader {
   void check_extensions() {
     static const std::set<std::string> supported = {
         "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_specular",
-        "KHR_materials_ior", "KHR_texture_transform"};
+        "KHR_materials_ior",   "KHR_texture_transform",           "KHR_mesh_quantization"};
     for (size_t i = 0; i < m_.extensionsRequired.size(); ++i)
       if (!supported.count(m_.extensionsRequired[i]))
         fail("/extensionsRequired/" + str(i),
              "required extension " + m_.extensionsRequired[i] + " is not supported");
-    for (const std::string& e : m_.extensionsUsed)
+    for (const std::string& e : m_.extensionsUsed) {
       if (!supported.count(e)) unsupported(path_, "extension " + e);
+      if (e == "KHR_mesh_quantization") quantized_ = true;
+    }
   }
 
   TextureWrap wrap(int mode) {
@@ -436,10 +438,12 @@ class Loader {
         }
         Mesh mesh;
         mesh.name = gm.name.empty() ? "mesh" + str(mi) : gm.name;
-        if (acc.component_type(pos->second, w + "/attributes/POSITION") !=
-            TINYGLTF_COMPONENT_TYPE_FLOAT)
+        // KHR_mesh_quantization allows integer positions (the accessor reader
+        // converts them, normalized or not; the node's matrix dequantizes).
+        if (!quantized_ && acc.component_type(pos->second, w + "/attributes/POSITION") !=
+                               TINYGLTF_COMPONENT_TYPE_FLOAT)
           fail("/accessors/" + str(pos->second) + "/componentType",
-               "POSITION must be float (5126)");
+               "POSITION must be float (5126) without KHR_mesh_quantization");
         std::vector<float> v = acc.floats(pos->second, 3, w + "/attributes/POSITION");
         size_t nv = v.size() / 3;
         for (size_t i = 0; i < nv; ++i)
@@ -985,6 +989,7 @@ class Loader {
   std::map<std::pair<int, bool>, int> texture_ids_;  // (texture, linear) -> TextureSet id
   EmbeddedImages embedded_;                          // image index -> bytes, for images in the file
   int default_material_ = 0;
+  bool quantized_ = false;  // KHR_mesh_quantization: integer attributes allowed
 };
 
 }  // namespace
