@@ -209,6 +209,44 @@ TEST(MetallicRoughnessTexture, VariesTheLobesPerHit) {
   EXPECT_NEAR(right.kd.z, 0.7f, 1e-5f);
 }
 
+TEST(SpecularTextures, ScaleTheDielectricF0PerHit) {
+  // KHR_materials_specular with both textures, 2 x 1 texels: specularTexture's
+  // A is 0 on the left (no F0: a pure diffuse kd = baseColor) and 1 on the
+  // right; specularColorTexture is red on the right. So the right texel's
+  // F0 is (0.04, 0, 0) x specularColorFactor (1, 1, 1). Roughness 0.5.
+  std::string dir = temp_dir("specular_textures");
+  {  // RGBA: the specular map is read for its alpha alone
+    std::string b = encode_png(dir + "/alpha.png", {1, 1, 1, 0, 1, 1, 1, 1}, 2, 1, 4);
+    std::ofstream(dir + "/alpha.png", std::ios::binary).write(b.data(), std::streamsize(b.size()));
+  }
+  png(dir + "/color.png", {1, 1, 1, 1, 0, 0}, 2, 1);
+  GltfBuilder b;
+  int color = add_texture(b, "color.png");
+  b.doc["images"].push_back({{"uri", "alpha.png"}});
+  b.doc["textures"].push_back({{"source", b.doc["images"].size() - 1}, {"sampler", 0}});
+  int alpha = int(b.doc["textures"].size()) - 1;
+  int m = b.material({{"pbrMetallicRoughness",
+                       {{"baseColorFactor", {0.5, 0.6, 0.7, 1}},
+                        {"metallicFactor", 0.0},
+                        {"roughnessFactor", 0.5}}},
+                      {"extensions",
+                       {{"KHR_materials_specular",
+                         {{"specularTexture", {{"index", alpha}}},
+                          {"specularColorTexture", {{"index", color}}}}}}}});
+  uv_quad(b, m);
+  b.camera({0, 1, 3});
+  Scene scene = load_gltf(b.write(dir));
+  Accel accel(scene);
+  SurfacePoint left = surface_at(scene, accel, -0.5f, 0), right = surface_at(scene, accel, 0.5f, 0);
+  EXPECT_EQ(left.ks, Color(0));
+  EXPECT_NEAR(left.kd.y, 0.6f, 1e-5f);
+  EXPECT_NEAR(right.ks.x, 0.04f, 1e-4f);
+  EXPECT_NEAR(right.ks.y, 0.f, 1e-6f);
+  EXPECT_NEAR(right.kd.x, 0.96f * 0.5f, 1e-4f);
+  EXPECT_NEAR(right.kd.y, 0.6f, 1e-5f);  // (1 - F0) per channel: green has no F0
+  EXPECT_NEAR(right.exponent, 2.f / 0.0625f - 2.f, 1e-3f);
+}
+
 TEST(VertexColors, MultiplyTheBaseColor) {
   std::string dir = temp_dir("color_0");
   GltfBuilder b;

@@ -100,8 +100,8 @@ void write_exr(const std::string& path, const Film& film, const ImageMetadata& m
 }
 
 std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width,
-                       int height) {
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+                       int height, int channels) {
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
   return encode("png", path, spec, rgb.data());
 }
 

@@ -24,16 +24,19 @@ struct ImageMetadata {
 // Throws RenderError when a value is not finite or the file cannot be written.
 void write_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half);
 // The file's bytes, in memory (`path` names it in errors); RenderError on a non-finite value.
-std::string encode_exr(const std::string& path, const Film& film, const ImageMetadata& meta, bool half);
+std::string encode_exr(const std::string& path, const Film& film, const ImageMetadata& meta,
+                       bool half);
 
 // 8-bit sRGB-encoded RGB (already display-transformed), row-major, top row first.
 void write_png(const std::string& path, const std::vector<float>& rgb, int width, int height);
-std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width, int height);
+// 8-bit PNG bytes of `channels` (3: RGB, 4: RGBA) values per pixel in [0, 1].
+std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width,
+                       int height, int channels = 3);
 
 struct ImageData {
   int width = 0, height = 0;
   std::vector<std::string> channels;
-  std::vector<float> pixels;  // interleaved, channels.size() per pixel
+  std::vector<float> pixels;                      // interleaved, channels.size() per pixel
   std::map<std::string, std::string> attributes;  // string and numeric metadata as text
   int channel(const std::string& name) const;     // -1 when absent
   float at(int x, int y, int c) const {
@@ -50,6 +53,5 @@ std::string pattern_path(const std::string& pattern, int frame);
 // A text file (JSON, HTML, scripts) written to a temporary name and renamed,
 // its folder created when needed; RenderError when it cannot be written.
 void write_text_file(const std::string& path, const std::string& text);
-
 
 }  // namespace trc

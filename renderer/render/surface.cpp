@@ -93,12 +93,31 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
     if (!mesh.colors.empty())
       tint = mul(tint, b0 * mesh.colors[i0] + hit.u * mesh.colors[i1] + hit.v * mesh.colors[i2]);
   }
-  if (m.metallic_roughness.valid() && m.pbr) {
-    // Roughness and metallic vary over the surface: the lobes at this hit.
-    V2f q = at(m.metallic_roughness);
-    Color mr = scene.textures.lookup(m.metallic_roughness.id, q.x, q.y);
-    Lobes l = pbr_lobes(mul(m.base_factor, tint), std::clamp(m.metallic * mr.z, 0.f, 1.f),
-                        std::clamp(m.roughness * mr.y, 0.f, 1.f), m.dielectric_f0);
+  if (lobes_per_hit(m)) {
+    // Roughness, metallic or the dielectric F0 vary over the surface: the lobes at this hit.
+    float metallic = m.metallic, roughness = m.roughness;
+    if (m.metallic_roughness.valid()) {
+      V2f q = at(m.metallic_roughness);
+      Color mr = scene.textures.lookup(m.metallic_roughness.id, q.x, q.y);
+      metallic *= mr.z;
+      roughness *= mr.y;
+    }
+    Color dielectric = m.dielectric_f0;
+    if (m.specular.valid() || m.specular_color.valid()) {
+      Color color = m.specular_color_factor;
+      float factor = m.specular_factor;
+      if (m.specular_color.valid()) {
+        V2f q = at(m.specular_color);
+        color = mul(color, scene.textures.lookup(m.specular_color.id, q.x, q.y));
+      }
+      if (m.specular.valid()) {
+        V2f q = at(m.specular);
+        factor *= scene.textures.alpha(m.specular.id, q.x, q.y);
+      }
+      dielectric = specular_f0(m.ior_f0, color, factor);
+    }
+    Lobes l = pbr_lobes(mul(m.base_factor, tint), std::clamp(metallic, 0.f, 1.f),
+                        std::clamp(roughness, 0.f, 1.f), dielectric);
     s.kd = l.kd;
     s.ks = l.ks;
     s.exponent = l.exponent;

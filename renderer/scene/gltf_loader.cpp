@@ -282,30 +282,53 @@ class Loader {
   }
 
   // The dielectric F0 of glTF's metallic-roughness: ((ior - 1) / (ior + 1))^2
-  // (0.04 at ior 1.5) times KHR_materials_specular's color, clamped to 1, times its factor.
-  Color dielectric_f0(const tinygltf::Material& g, const std::string& w) {
+  // (0.04 at ior 1.5) times KHR_materials_specular's color, clamped to 1,
+  // times its factor; its two textures scale the color and the factor per hit.
+  void dielectric_f0(const tinygltf::Material& g, const std::string& w, Material& mat) {
     double ior = ext_number(g, "KHR_materials_ior", "ior", 1.5, 1.0, 10.0, w);
     float f = float((ior - 1) / (ior + 1));
-    f *= f;
-    double factor = ext_number(g, "KHR_materials_specular", "specularFactor", 1, 0, 1, w);
-    Color color(1);
+    mat.ior_f0 = f * f;
+    mat.specular_factor =
+        float(ext_number(g, "KHR_materials_specular", "specularFactor", 1, 0, 1, w));
     auto e = g.extensions.find("KHR_materials_specular");
     if (e != g.extensions.end()) {
+      std::string ew = w + "/extensions/KHR_materials_specular";
       if (e->second.Has("specularColorFactor")) {
         const Value& c = e->second.Get("specularColorFactor");
         double x[3];
         if (!c.IsArray() || c.ArrayLen() != 3 || !number(c.Get(0), x[0]) ||
             !number(c.Get(1), x[1]) || !number(c.Get(2), x[2]) || !(x[0] >= 0 && x[0] <= 1e3) ||
             !(x[1] >= 0 && x[1] <= 1e3) || !(x[2] >= 0 && x[2] <= 1e3))
-          fail(w + "/extensions/KHR_materials_specular/specularColorFactor",
-               "expected 3 numbers in [0, 1000]");
-        color = Color(float(x[0]), float(x[1]), float(x[2]));
+          fail(ew + "/specularColorFactor", "expected 3 numbers in [0, 1000]");
+        mat.specular_color_factor = Color(float(x[0]), float(x[1]), float(x[2]));
       }
-      if (e->second.Has("specularTexture") || e->second.Has("specularColorTexture"))
-        unsupported(path_, "KHR_materials_specular textures");
+      if (e->second.Has("specularTexture"))
+        mat.specular =
+            extension_texture(e->second.Get("specularTexture"), true, ew + "/specularTexture");
+      if (e->second.Has("specularColorTexture"))
+        mat.specular_color = extension_texture(e->second.Get("specularColorTexture"), false,
+                                               ew + "/specularColorTexture");
     }
-    Color c = color * f;
-    return Color(std::min(c.x, 1.f), std::min(c.y, 1.f), std::min(c.z, 1.f)) * float(factor);
+    mat.dielectric_f0 = specular_f0(mat.ior_f0, mat.specular_color_factor, mat.specular_factor);
+  }
+
+  // A textureInfo inside an extension, which tinygltf leaves as plain JSON:
+  // {index, texCoord, extensions}.
+  TextureRef extension_texture(const Value& info, bool linear, const std::string& where) {
+    double index, tc = 0;
+    if (!info.IsObject() || !info.Has("index") || !number(info.Get("index"), index) ||
+        !(index >= 0 && index <= 1e9) || index != std::floor(index))
+      fail(where + "/index", "expected a texture index");
+    if (info.Has("texCoord") &&
+        (!number(info.Get("texCoord"), tc) || !(tc >= 0 && tc <= 64) || tc != std::floor(tc)))
+      fail(where + "/texCoord", "expected a texture coordinate set index");
+    tinygltf::ExtensionMap ext;
+    if (info.Has("extensions")) {
+      const Value& e = info.Get("extensions");
+      if (!e.IsObject()) fail(where + "/extensions", "expected an object");
+      for (const std::string& k : e.Keys()) ext[k] = e.Get(k);
+    }
+    return texture_ref(int(index), int(tc), ext, linear, where);
   }
 
   void load_materials() {
@@ -329,15 +352,14 @@ class Loader {
       Color base = rgb(pbr.baseColorFactor, Color(1, 1, 1));
       float metallic = float(std::clamp(pbr.metallicFactor, 0.0, 1.0));
       float roughness = float(std::clamp(pbr.roughnessFactor, 0.0, 1.0));
-      Color dielectric = dielectric_f0(g, w);
-      Lobes lobes = pbr_lobes(base, metallic, roughness, dielectric);
+      dielectric_f0(g, w, mat);
+      Lobes lobes = pbr_lobes(base, metallic, roughness, mat.dielectric_f0);
       mat.kd = lobes.kd;
       mat.ks = lobes.ks;
       mat.exponent = lobes.exponent;
       mat.base_factor = base;
       mat.metallic = metallic;
       mat.roughness = roughness;
-      mat.dielectric_f0 = dielectric;
       std::string pw = w + "/pbrMetallicRoughness";
       if (pbr.baseColorTexture.index >= 0)
         mat.base_color =

@@ -46,6 +46,13 @@ struct Material {
   Color base_factor{1, 1, 1};
   float metallic = 1, roughness = 1;
   Color dielectric_f0{0.04f, 0.04f, 0.04f};
+  // Its parts (KHR_materials_ior and _specular), for an F0 per hit where the
+  // specular textures vary it: ((ior - 1) / (ior + 1))^2, the color and the factor.
+  float ior_f0 = 0.04f;
+  Color specular_color_factor{1, 1, 1};
+  float specular_factor = 1;
+  TextureRef specular;        // linear: A scales specular_factor
+  TextureRef specular_color;  // sRGB: RGB scales specular_color_factor
   // alphaMode MASK: a cut-out where base alpha (factor x texture x COLOR_0) < cutoff.
   bool mask = false;
   float alpha = 1, alpha_cutoff = 0.5f;
@@ -70,6 +77,17 @@ struct Lobes {
   Color kd, ks;
   float exponent;
 };
+// The dielectric F0 (KHR_materials_specular): min(ior_f0 x color, 1) x factor.
+inline Color specular_f0(float ior_f0, const Color& color, float factor) {
+  Color c = color * ior_f0;
+  return Color(std::min(c.x, 1.f), std::min(c.y, 1.f), std::min(c.z, 1.f)) * factor;
+}
+
+// Whether the lobes vary over the surface (evaluated per hit).
+inline bool lobes_per_hit(const Material& m) {
+  return m.pbr && (m.metallic_roughness.valid() || m.specular.valid() || m.specular_color.valid());
+}
+
 inline Lobes pbr_lobes(const Color& base, float metallic, float roughness,
                        const Color& dielectric) {
   Color f0 = dielectric * (1 - metallic) + base * metallic;
