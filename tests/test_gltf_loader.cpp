@@ -123,7 +123,8 @@ TEST(GltfLoader, QuantizedAttributes) {
   auto file = [](bool declared) {
     GltfBuilder b;
     int m = b.lambert(0.5f);
-    std::vector<int16_t> p = {0, 0, 0, 1000, 0, 0, 0, 0, -1000, 0};  // 3 x VEC3, padded to 4 bytes
+    // 3 x VEC3 shorts, each element padded to 8 bytes (glTF aligns vertex attributes to 4).
+    std::vector<int16_t> p = {0, 0, 0, 0, 1000, 0, 0, 0, 0, 0, -1000, 0};
     std::vector<int8_t> n = {0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0};
     std::vector<uint16_t> t = {0, 0, 65535, 0, 0, 32768};
     auto view = [&](const void* d, size_t bytes) {
@@ -141,7 +142,7 @@ TEST(GltfLoader, QuantizedAttributes) {
       if (stride) b.doc["bufferViews"][size_t(v)]["byteStride"] = stride;
       return int(b.doc["accessors"].size()) - 1;
     };
-    int pos = accessor(view(p.data(), 18), 5122, "VEC3", false, 0);
+    int pos = accessor(view(p.data(), 24), 5122, "VEC3", false, 8);
     b.doc["accessors"][size_t(pos)]["min"] = {0, 0, -1000};
     b.doc["accessors"][size_t(pos)]["max"] = {1000, 0, 0};
     int nrm = accessor(view(n.data(), n.size()), 5120, "VEC3", true, 4);

@@ -247,6 +247,35 @@ TEST(SpecularTextures, ScaleTheDielectricF0PerHit) {
   EXPECT_NEAR(right.exponent, 2.f / 0.0625f - 2.f, 1e-3f);
 }
 
+TEST(TextureAlpha, IsNotPremultipliedIntoTheColor) {
+  // One RGBA texel, red with alpha 0.5, packed as KHR_materials_specular
+  // allows: the color map's RGB and the factor map's A from the same image.
+  // F0 = 0.04 x red x 0.5, once. (Read premultiplied, the red would be 0.5
+  // before its sRGB decode, and the factor applied twice.) As a base color,
+  // the same texel gives kd's red at full strength.
+  std::string dir = temp_dir("texture_alpha");
+  std::string bytes = encode_png(dir + "/packed.png", {1, 0, 0, 0.5f}, 1, 1, 4);
+  std::ofstream(dir + "/packed.png", std::ios::binary)
+      .write(bytes.data(), std::streamsize(bytes.size()));
+  float a = 128.f / 255.f;  // the 8-bit alpha
+  GltfBuilder b;
+  int t = add_texture(b, "packed.png");
+  int m = b.material(
+      {{"pbrMetallicRoughness",
+        {{"baseColorTexture", {{"index", t}}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}},
+       {"extensions",
+        {{"KHR_materials_specular",
+          {{"specularTexture", {{"index", t}}}, {"specularColorTexture", {{"index", t}}}}}}}});
+  uv_quad(b, m);
+  b.camera({0, 1, 3});
+  Scene scene = load_gltf(b.write(dir));
+  Accel accel(scene);
+  SurfacePoint sp = surface_at(scene, accel, 0.2f, 0.1f);
+  EXPECT_NEAR(sp.ks.x, 0.04f * a, 1e-4f);
+  EXPECT_NEAR(sp.ks.y, 0.f, 1e-6f);
+  EXPECT_NEAR(sp.kd.x, 1.f - 0.04f * a, 1e-3f);  // (1 - F0) x red 1
+}
+
 TEST(VertexColors, MultiplyTheBaseColor) {
   std::string dir = temp_dir("color_0");
   GltfBuilder b;

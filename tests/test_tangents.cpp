@@ -155,24 +155,76 @@ TEST(MikkTSpace, VertexNormalPlaneAndFlatFolds) {
   }
 }
 
-TEST(MikkTSpace, ManyTrianglesOnOneEdgeStayLinear) {
-  // 20000 triangles on one edge, wound alternately (a fuzzer's file): paired
-  // in one pass, not 20000^2 comparisons. Each gets a finite unit tangent.
-  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}};
+TEST(MikkTSpace, EdgesPairWithTheFirstLaterOppositelyWoundCopy) {
+  // Five triangles on the edge (0, 1), wound F F B F B in face order, each
+  // with its own third vertex, all of the same texture orientation and with
+  // shared vertex normals, so 0 and 1 weld across them. The reference pairs
+  // an edge with the first later unpaired copy wound the other way: 0 with
+  // 2, 1 with 4; 3 stays alone. Paired triangles form one group at vertex 0
+  // (one tangent, their blend); the lone one keeps its own.
+  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}}, n(2, V3f(0, 0, 1));
+  std::vector<V2f> uv = {{0, 0}, {1, 0.5f}};
+  std::vector<uint32_t> idx;
+  const bool backward[5] = {false, false, true, false, true};
+  for (int f = 0; f < 5; ++f) {
+    float a = 0.3f + 0.9f * float(f);
+    p.push_back(V3f(0.4f, std::cos(a), std::sin(a)));
+    n.push_back(V3f(0, 0, 1));
+    // The third vertex's v on the side that keeps the orientation when the winding turns.
+    uv.push_back(V2f(0.2f * float(f), backward[f] ? -1.f : 1.f));
+    uint32_t k = uint32_t(p.size() - 1);
+    if (backward[f])
+      idx.insert(idx.end(), {1, 0, k});
+    else
+      idx.insert(idx.end(), {0, 1, k});
+  }
+  std::vector<V4f> t = mikktspace_tangents(p, n, uv, idx);
+  // Each triangle alone: its own tangent at vertex 0.
+  auto own = [&](int f) {
+    std::vector<uint32_t> one(idx.begin() + 3 * f, idx.begin() + 3 * f + 3);
+    std::vector<V4f> x = mikktspace_tangents(p, n, uv, one);
+    return xyz(x[backward[f] ? 1 : 0]);
+  };
+  auto at0 = [&](int f) { return xyz(t[size_t(3 * f + (backward[f] ? 1 : 0))]); };
+  for (const V4f& x : t) EXPECT_EQ(x.w, t[0].w);  // one orientation throughout
+  EXPECT_LT((at0(0) - at0(2)).length(), 1e-6f);
+  EXPECT_LT((at0(1) - at0(4)).length(), 1e-6f);
+  EXPECT_GT((at0(0) - own(0)).length(), 1e-3f);  // a blend, not its own
+  EXPECT_GT((at0(0) - at0(1)).length(), 1e-3f);  // two groups, not one
+  EXPECT_LT((at0(3) - own(3)).length(), 1e-6f);  // alone
+}
+
+TEST(MikkTSpace, ManyTrianglesOnOneEdgeGetFiniteUnitTangents) {
+  // 20000 triangles on one welded edge, nearly all wound the same way (a
+  // fuzzer's file; the pairing stays linear on it). Every corner's tangent
+  // is finite and in its normal's plane: a unit vector, or zero where every
+  // triangle of its group has a zero angle in that plane (as the reference
+  // gives; the shading then falls back to the triangle's own dp/du).
+  std::vector<V3f> p = {{0, 0, 0}, {1, 0, 0}}, n(2, V3f(0, 0, 1));
   std::vector<V2f> uv = {{0, 0}, {1, 0}};
   std::vector<uint32_t> idx;
   for (int i = 0; i < 20000; ++i) {
     float a = 2.f * kPi * float(i) / 20000.f;
     p.push_back(V3f(0.5f, std::cos(a), std::sin(a)));
+    n.push_back(V3f(0, 0, 1));
     uv.push_back(V2f(0.5f, 1.f + float(i)));
     uint32_t k = uint32_t(p.size() - 1);
-    if (i % 2)
+    if (i % 97 == 0)
       idx.insert(idx.end(), {1, 0, k});
     else
       idx.insert(idx.end(), {0, 1, k});
   }
-  std::vector<V4f> t = mikktspace_tangents(p, {}, uv, idx);
-  for (const V4f& x : t) EXPECT_NEAR(xyz(x).length(), 1.f, 1e-4f);
+  std::vector<V4f> t = mikktspace_tangents(p, n, uv, idx);
+  ASSERT_EQ(t.size(), idx.size());
+  int unit = 0;
+  for (const V4f& x : t) {
+    ASSERT_TRUE(std::isfinite(x.x + x.y + x.z + x.w));
+    float l = xyz(x).length();
+    EXPECT_TRUE(l == 0.f || std::abs(l - 1.f) < 1e-4f) << l;
+    unit += l > 0.f;
+    EXPECT_NEAR(x.z, 0.f, 1e-4f);  // in the plane of n = +z
+  }
+  EXPECT_GT(unit, int(t.size()) * 9 / 10);
 }
 
 }  // namespace

@@ -101,6 +101,11 @@ void write_exr(const std::string& path, const Film& film, const ImageMetadata& m
 
 std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width,
                        int height, int channels) {
+  if (width < 1 || height < 1 || channels < 1 ||
+      rgb.size() < size_t(width) * size_t(height) * size_t(channels))
+    throw RenderError(path + ": " + std::to_string(rgb.size()) + " values for a " +
+                      std::to_string(width) + "x" + std::to_string(height) + "x" +
+                      std::to_string(channels) + " PNG");
   OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
   return encode("png", path, spec, rgb.data());
 }

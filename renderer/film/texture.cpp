@@ -18,6 +18,11 @@ struct TextureSet::Impl {
   Impl() {
     ts = OIIO::TextureSystem::create(/*shared=*/true);
     ts->attribute("automip", 1);  // textures need not be pre-converted with maketx
+    // glTF's color and alpha are separate values (a PNG's alpha is not
+    // premultiplied): OIIO would otherwise multiply RGB by A on reading, and
+    // darken a base color where its alpha (a cut-out's, a packed specular
+    // map's) is below 1.
+    ts->attribute("unassociatedalpha", 1);
   }
 };
 

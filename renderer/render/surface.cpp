@@ -66,8 +66,8 @@ SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray
     V3f tangent = V3f(ti.x, ti.y, ti.z) - ns_front * ns_front.dot(V3f(ti.x, ti.y, ti.z));
     float sign = ti.w < 0.f ? -1.f : 1.f;
     bool usable = tangent.length2() > 1e-12f;
-    if (!usable) {
-      const std::vector<V2f>& uv = m.normal.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
+    const std::vector<V2f>& uv = m.normal.texcoord == 1 ? mesh.uvs1 : mesh.uvs;
+    if (!usable && !uv.empty()) {
       V3f p[3] = {wv[i0], wv[i1], wv[i2]};
       V2f t[3] = {m.normal.apply(uv[i0]), m.normal.apply(uv[i1]), m.normal.apply(uv[i2])};
       usable = triangle_tangent(ns_front, p, t, tangent, sign);

@@ -460,12 +460,18 @@ class Loader {
         }
         Mesh mesh;
         mesh.name = gm.name.empty() ? "mesh" + str(mi) : gm.name;
-        // KHR_mesh_quantization allows integer positions (the accessor reader
-        // converts them, normalized or not; the node's matrix dequantizes).
-        if (!quantized_ && acc.component_type(pos->second, w + "/attributes/POSITION") !=
-                               TINYGLTF_COMPONENT_TYPE_FLOAT)
+        // KHR_mesh_quantization allows 8- and 16-bit integer positions (the
+        // accessor reader converts them, normalized or not; the node's matrix dequantizes).
+        int ptype = acc.component_type(pos->second, w + "/attributes/POSITION");
+        bool small_int = ptype == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                         ptype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                         ptype == TINYGLTF_COMPONENT_TYPE_SHORT ||
+                         ptype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+        if (ptype != TINYGLTF_COMPONENT_TYPE_FLOAT && !(quantized_ && small_int))
           fail("/accessors/" + str(pos->second) + "/componentType",
-               "POSITION must be float (5126) without KHR_mesh_quantization");
+               quantized_ ? "POSITION must be float or an 8- or 16-bit integer "
+                            "(KHR_mesh_quantization)"
+                          : "POSITION must be float (5126) without KHR_mesh_quantization");
         std::vector<float> v = acc.floats(pos->second, 3, w + "/attributes/POSITION");
         size_t nv = v.size() / 3;
         for (size_t i = 0; i < nv; ++i)

@@ -96,8 +96,9 @@ def features():
     """A file with what real ones carry (issue 15), so the fuzzer starts inside
     that code: no camera and no light, an embedded PNG as base color, normal
     (with TANGENT on one primitive, MikkTSpace on the other), metallic-
-    roughness and emissive maps, KHR_texture_transform, TEXCOORD_1, COLOR_0,
-    alphaMode MASK, a two-joint skin, a morph target, and their animation."""
+    roughness, emissive and specular maps, KHR_texture_transform, TEXCOORD_1,
+    COLOR_0, alphaMode MASK, a mirrored node, a two-joint skin, a morph
+    target, and their animation."""
     binary = bytearray()
     views, accessors = [], []
 
@@ -134,7 +135,7 @@ def features():
     tex = {"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.1, 0], "rotation": 0.3, "scale": [2, 2]}}}
     doc = {
         "asset": {"version": "2.0"},
-        "extensionsUsed": ["KHR_texture_transform"],
+        "extensionsUsed": ["KHR_texture_transform", "KHR_materials_specular"],
         "scene": 0,
         "scenes": [{"nodes": [0, 1, 3]}],
         "nodes": [{"mesh": 0, "scale": [-1, 1, 1]}, {"mesh": 1, "skin": 0}, {"translation": [1, 0, 0]},
@@ -148,7 +149,9 @@ def features():
                     "weights": [0.5]}],
         "materials": [{"pbrMetallicRoughness": {"baseColorTexture": tex, "metallicRoughnessTexture": {"index": 0, "texCoord": 1}},
                        "normalTexture": {"index": 0, "scale": 0.8}, "emissiveTexture": {"index": 0},
-                       "emissiveFactor": [1, 1, 1], "alphaMode": "MASK", "alphaCutoff": 0.4},
+                       "emissiveFactor": [1, 1, 1], "alphaMode": "MASK", "alphaCutoff": 0.4,
+                       "extensions": {"KHR_materials_specular": {"specularTexture": {"index": 0},
+                                                                 "specularColorTexture": {"index": 0, "texCoord": 1}}}},
                       {"normalTexture": {"index": 0}, "pbrMetallicRoughness": {"roughnessFactor": 0.0}}],
         "textures": [{"source": 0, "sampler": 0}],
         "samplers": [{"magFilter": 9729, "wrapS": 10497, "wrapT": 33648}],
