@@ -61,6 +61,12 @@ void mask_filter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+// glTF: a mirroring node matrix makes clockwise winding the front; a skinned
+// mesh's own matrix is not applied, so it keeps +1.
+float winding_of(const Instance& inst, const M44f& m) {
+  return inst.skin >= 0 ? 1.f : handedness(m);
+}
+
 }  // namespace
 
 Accel::Accel(const Scene& scene) : scene_(scene) {
@@ -85,7 +91,7 @@ Accel::Accel(const Scene& scene) : scene_(scene) {
     g.xform = rest.world[size_t(inst.node)];
     g.inverse = g.xform.inverse();
     g.deform = needs_deform(scene, i);
-    g.winding = inst.skin >= 0 ? 1.f : handedness(g.xform);
+    g.winding = winding_of(inst, g.xform);
     if (g.deform)
       deform_instance(scene, rest, i, g.world, g.normals, &g.tangents);
     else
@@ -128,13 +134,13 @@ void Accel::update(const SceneState& state) {
       // the shared buffer stays valid; assign() keeps the capacity).
       g.xform = m;
       g.inverse = m.inverse();
-      g.winding = scene_.instances[i].skin >= 0 ? 1.f : handedness(m);
+      g.winding = winding_of(scene_.instances[i], m);
       deform_instance(scene_, state, i, g.world, g.normals, &g.tangents);
     } else {
       if (m == g.xform) continue;
       g.xform = m;
       g.inverse = m.inverse();
-      g.winding = handedness(m);
+      g.winding = winding_of(scene_.instances[i], m);
       const Mesh& mesh = scene_.meshes[size_t(scene_.instances[i].mesh)];
       transform_mesh(mesh, m, g.inverse, g.world, g.normals,
                      g.tangents);  // same size: the buffer stays valid

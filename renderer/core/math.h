@@ -75,11 +75,9 @@ inline V3f transform_dir(const M44f& m, const V3f& d) {
 }
 // The sign of the determinant of m's linear part: negative for a mirroring
 // transform, which turns a tangent frame's handedness around.
+// (Node matrices are affine: the 4x4 determinant is the linear part's.)
 inline float handedness(const M44f& m) {
-  float d = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-            m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-  return d < 0.f ? -1.f : 1.f;
+  return m.determinant() < 0.f ? -1.f : 1.f;
 }
 // Normals transform with the inverse transpose; for row vectors that is n * (M^-1)^T.
 inline V3f transform_normal(const M44f& inverse, const V3f& n) {

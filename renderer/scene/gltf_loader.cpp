@@ -591,10 +591,8 @@ class Loader {
       if (t.size() != 4 * mesh.positions.size()) fail(where, "count differs from POSITION's");
       mesh.tangents.reserve(mesh.indices.size());
       for (uint32_t i : mesh.indices) {
-        V3f v(t[4 * i], t[4 * i + 1], t[4 * i + 2]);
+        V3f v(t[4 * i], t[4 * i + 1], t[4 * i + 2]);  // finite: the accessor reader checks
         float s = t[4 * i + 3];
-        if (!is_finite(v) || !std::isfinite(s))
-          fail(where, "tangent " + str(size_t(i)) + " is not finite");
         v = normalize_or(v, V3f(0));  // a zero tangent: the triangle's own dp/du at the hit
         mesh.tangents.emplace_back(v.x, v.y, v.z, s < 0.f ? -1.f : 1.f);
       }
