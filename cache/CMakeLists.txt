@@ -11,5 +11,6 @@ add_library(trc_cache STATIC
   phong_hsh.cpp
   octree.cpp
   splat.cpp
+  gl_splat.cpp
 )
-target_link_libraries(trc_cache PUBLIC trc_renderer)
+target_link_libraries(trc_cache PUBLIC trc_renderer PRIVATE trc_gpu OpenGL::OpenGL)

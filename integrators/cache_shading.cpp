@@ -231,6 +231,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     return std::sqrt(var / kept) / std::sqrt(std::max(mean, 1e-3));
   };
 
+  // The GPU splat holds each kind's records for the whole frame.
+  if (gpu_) {
+    gpu_->load(*store_, ctx.camera);
+    if (p_.radiance) gpu_->load(*rstore_, ctx.camera);
+  }
   GBuffer sb;
   std::vector<SampleShade> shade;
   std::vector<float> F;  // BRDF coefficients of each glossy sample's view (K per sample)
@@ -258,7 +263,14 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     std::vector<Color> E(sb.size(), Color(0)), G;
     std::vector<float> weight(sb.size(), 0.f);
     std::vector<uint32_t> strongest(sb.size(), 0);
-    if (p_.splat) {
+    if (gpu_) {
+      GlSplat::Options o;
+      o.shade = true, o.strongest = true;
+      SplatResult s = gpu_->run(sb, sb.diffuse, o);
+      E = std::move(s.value);
+      weight = std::move(s.weight);
+      strongest = std::move(s.strongest);
+    } else if (p_.splat) {
       auto contrib = [&](const IrradianceRecord& r, size_t i) {
         return extrapolate(r, sb.p[i], sb.n[i]);
       };
@@ -284,7 +296,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       auto contrib = [&](const RadianceRecord& r, size_t i) {
         return glossy_contribution(r, sb.p[i], Frame(sb.n[i]), &F[i * size_t(K)]);
       };
-      if (p_.splat) {
+      if (gpu_) {
+        GlSplat::Options o;
+        o.radiance = true, o.shade = true, o.F = F.data();
+        G = gpu_->run(sb, sb.glossy, o).value;
+      } else if (p_.splat) {
         G = splat(*rstore_, ctx.camera, sb, sb.glossy, &contrib, nullptr).value;
       } else {
         G.assign(sb.size(), Color(0));
@@ -361,8 +377,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   // occlusion query) on the pixel centres, as placement and the temporal
   // record pass count it: the temporal cache's deletion reads it.
   auto c0 = std::chrono::steady_clock::now();
-  count_coverage_by_weight(*store_, gb_, gb_.diffuse);
-  if (p_.radiance) count_coverage_by_weight(*rstore_, gb_, gb_.glossy);
+  count_record_coverage(ctx, *store_, gb_.diffuse);
+  if (p_.radiance) count_record_coverage(ctx, *rstore_, gb_.glossy);
   gather_seconds += since(c0);
 
   if (p_.debug_records) {

@@ -22,10 +22,12 @@ void add_ic_settings(SettingsRegistry& reg) {
   reg.add({"/ic/gather",
            T::String,
            "octree",
-           "irradiance cache: how pixels gather records (same image either way)",
+           "irradiance cache: how pixels gather records: octree or splat (the CPU's, the same "
+           "bits either way), or gpu (the splat in OpenGL 4.5 through EGL: the same image within "
+           "float rounding; fails where no EGL context can be made, see `trc info`)",
            -INFINITY,
            INFINITY,
-           {"octree", "splat"}});
+           {"octree", "splat", "gpu"}});
   reg.add(
       {"/ic/light_samples", T::Int, 1,
        "cache integrators: direct-light samples at each camera sample's hit (its indirect light is "
@@ -78,6 +80,7 @@ IcParams ic_params(const Settings& s, bool radiance) {
   p.rc_order = s.get_int("/rc/bands");
   p.a = float(s.get_number("/ic/a"));
   p.splat = s.get_string("/ic/gather") == "splat";
+  p.gpu = s.get_string("/ic/gather") == "gpu";
   p.light_samples = s.get_int("/ic/light_samples");
   p.adaptive_threshold = float(s.get_number("/ic/adaptive_threshold"));
   p.adaptive_factor = s.get_int("/ic/adaptive_factor");
@@ -110,7 +113,14 @@ constexpr uint64_t kRecordStream = 0x7265636f7264ull;  // "record"
 }  // namespace
 
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const IcParams& p)
-    : p_(p), full_(p.path), direct_(direct_only(p.path)) {}
+    : p_(p), full_(p.path), direct_(direct_only(p.path)) {
+  if (!p_.gpu) return;
+  try {
+    gpu_ = std::make_unique<GlSplat>();
+  } catch (const std::exception& e) {
+    throw RenderError(std::string("/ic/gather = \"gpu\": ") + e.what());
+  }
+}
 
 uint64_t IrradianceCacheIntegrator::record_key(const FrameContext& ctx, size_t pixel) const {
   return hash_key(hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0), pixel);
@@ -263,9 +273,8 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     rays += local;
     return true;
   };
-  P::Coverage coverage = p_.splat ? splat_coverage<RecordStore>(ctx.camera, gb_, gb_.diffuse)
-                                  : P::octree_coverage(gb_);
-  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage);
+  placement_ =
+      P::place(*store_, gb_, gb_.diffuse, make, coverage_fn<RecordStore>(ctx, gb_.diffuse));
   record_seconds_ = since(t0);
 
   rstore_.reset();
@@ -281,9 +290,8 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
       rays += local;
       return true;
     };
-    Q::Coverage rcov = p_.splat ? splat_coverage<RadianceStore>(ctx.camera, gb_, gb_.glossy)
-                                : Q::octree_coverage(gb_);
-    rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, rmake, rcov);
+    rplacement_ =
+        Q::place(*rstore_, gb_, gb_.glossy, rmake, coverage_fn<RadianceStore>(ctx, gb_.glossy));
     rrecord_seconds_ = since(t0);
   }
   record_rays_ = rays;

@@ -19,18 +19,22 @@
 #include <memory>
 
 #include "cache/gbuffer.h"
+#include "cache/gl_splat.h"
 #include "cache/hemisphere_gather.h"
+#include "cache/interpolation.h"
 #include "cache/phong_hsh.h"
 #include "cache/placement.h"
 #include "cache/radiance_record.h"
 #include "cache/record_store.h"
+#include "cache/splat.h"
 #include "integrators/path.h"
 
 namespace trc {
 
 struct IcParams {
-  float a = 0.2f;  // spatial accuracy
-  bool splat = false;
+  float a = 0.2f;                   // spatial accuracy
+  bool splat = false;               // /ic/gather = "splat": the CPU splat
+  bool gpu = false;                 // /ic/gather = "gpu": the GPU splat (cache/gl_splat.h)
   int light_samples = 1;            // direct-light samples per camera sample
   float adaptive_threshold = 0.1f;  // a pixel noisier than this is shaded again...
   int adaptive_factor = 8;          // ...with this many times its samples
@@ -42,8 +46,6 @@ struct IcParams {
   int rc_order = 4;       // HSH bands n: n^2 coefficients per channel
   PathParams path;        // the transport: bounces, roulette, seed
 };
-
-using RadianceStore = BasicRecordStore<RadianceRecord>;
 
 void add_ic_settings(SettingsRegistry& reg);
 void add_rc_settings(SettingsRegistry& reg);
@@ -99,6 +101,24 @@ class IrradianceCacheIntegrator : public Integrator {
   double gbuffer_seconds_ = 0, record_seconds_ = 0;
   uint64_t record_rays_ = 0;
   std::vector<uint32_t> strongest_;  // per pixel, the heaviest irradiance record (debug views)
+  std::unique_ptr<GlSplat> gpu_;     // with /ic/gather = "gpu"
+  // Placement's coverage function of a store kind, by the chosen gather.
+  template <class Store>
+  std::function<std::vector<char>(const Store&, const std::vector<size_t>&)> coverage_fn(
+      const FrameContext& ctx, const std::vector<uint8_t>& mask) {
+    if (gpu_) return gl_splat_coverage<Store>(*gpu_, ctx.camera, gb_, mask);
+    if (p_.splat) return splat_coverage<Store>(ctx.camera, gb_, mask);
+    return Placement<Store>::octree_coverage(gb_);
+  }
+  // Each record's coverage on the pixel-centre G-buffer, by the chosen gather.
+  template <class Store>
+  void count_record_coverage(const FrameContext& ctx, Store& store,
+                             const std::vector<uint8_t>& mask) {
+    if (gpu_)
+      gl_count_coverage(*gpu_, store, ctx.camera, gb_, mask);
+    else
+      count_coverage_by_weight(store, gb_, mask);
+  }
 };
 
 }  // namespace trc

@@ -453,8 +453,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       versions_.push_back(v);
     }
   };
-  P::Coverage coverage = p_.splat ? splat_coverage<RecordStore>(ctx.camera, gb_, gb_.diffuse)
-                                  : P::octree_coverage(gb_);
+  P::Coverage coverage = coverage_fn<RecordStore>(ctx, gb_.diffuse);
   // Neighbour clamping shrinks records already placed, as in ic (delta_max = 1
   // is ic's policy exactly). Measured: keeping each radius for life instead
   // placed 18 % fewer records and made the indirect RMSE 6 % worse than ic's
@@ -547,10 +546,10 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
   frame_stats_.recheck_seconds = since(t0);
 }
 
-void TemporalCacheIntegrator::count_coverage() {
+void TemporalCacheIntegrator::count_coverage(const FrameContext& ctx) {
   // The record pass does not shade: coverage (for deletion) from the weights alone.
-  count_coverage_by_weight(*store_, gb_, gb_.diffuse);
-  if (p_.radiance) count_coverage_by_weight(*rstore_, gb_, gb_.glossy);
+  count_record_coverage(ctx, *store_, gb_.diffuse);
+  if (p_.radiance) count_record_coverage(ctx, *rstore_, gb_.glossy);
 }
 
 nlohmann::json TemporalCacheIntegrator::header(const FrameContext& any) const {
@@ -589,7 +588,7 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
     if (f == first && !t_.cache_out.empty() && ctx.job)
       check_output_path(t_.cache_out, kCacheMagic, ctx.job->settings_file, "/trc/cache_file");
     advance(ctx);
-    count_coverage();
+    count_coverage(ctx);
   }
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
   for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);

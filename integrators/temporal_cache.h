@@ -157,7 +157,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   void advance_radiance(const FrameContext& ctx, const FrameChange& change);
   void close_radiance_version(uint32_t id, int end);
   void load_radiance_versions(const FrameContext& ctx);
-  void count_coverage();
+  void count_coverage(const FrameContext& ctx);
   // The world placement of instance `inst` in ctx's accel.
   static RecordPlacement placement_of(const FrameContext& ctx, int inst);
 

@@ -160,8 +160,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
       rversions_.push_back(std::move(v));
     }
   };
-  Q::Coverage coverage = p_.splat ? splat_coverage<RadianceStore>(ctx.camera, gb_, gb_.glossy)
-                                  : Q::octree_coverage(gb_);
+  Q::Coverage coverage = coverage_fn<RadianceStore>(ctx, gb_.glossy);
   rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, make, coverage, inserted, t_.delta_max == 1);
   rstats_.created = rplacement_.created;
 

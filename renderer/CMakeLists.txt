@@ -42,6 +42,12 @@ target_link_libraries(trc_renderer
   PUBLIC Imath::Imath nlohmann_json::nlohmann_json
   PRIVATE embree OpenImageIO::OpenImageIO PkgConfig::OCIO TBB::tbb TinyGLTF::TinyGLTF)
 
+# The OpenGL wrapper: a headless EGL context, shaders, buffers (the GPU splat's).
+# GL 4.5 entry points from libglvnd's libOpenGL; the driver (Mesa's llvmpipe,
+# or NVIDIA's) is found by EGL at run time.
+add_library(trc_gpu STATIC gpu/gl_context.cpp gpu/gl.cpp)
+target_link_libraries(trc_gpu PUBLIC trc_renderer PRIVATE OpenGL::OpenGL OpenGL::EGL)
+
 # The farm: job plans and scripts (pure) and the Slurm wrapper.
 add_library(trc_farm STATIC farm/farm_job.cpp farm/slurm.cpp)
 target_link_libraries(trc_farm PUBLIC trc_renderer)
@@ -52,4 +58,4 @@ add_library(trc_bench STATIC bench/bench.cpp bench/estimate_error.cpp bench/repo
 target_link_libraries(trc_bench PUBLIC trc_integrators trc_renderer)
 
 add_executable(trc cli/main.cpp cli/cli.cpp cli/args.cpp cli/farm_cli.cpp cli/bench_cli.cpp)
-target_link_libraries(trc PRIVATE trc_bench trc_integrators trc_farm trc_renderer)
+target_link_libraries(trc PRIVATE trc_bench trc_integrators trc_farm trc_gpu trc_renderer)

@@ -34,8 +34,9 @@ add_executable(trc_tests
   test_deform.cpp
   test_materials.cpp
   test_tangents.cpp
+  test_gl_splat.cpp
 )
-target_link_libraries(trc_tests PRIVATE trc_fuzz_targets trc_integrators trc_farm trc_renderer GTest::gtest_main)
+target_link_libraries(trc_tests PRIVATE trc_fuzz_targets trc_integrators trc_farm trc_gpu trc_renderer GTest::gtest_main OpenGL::OpenGL OpenGL::EGL)
 target_compile_definitions(trc_tests PRIVATE
   TRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TRC_BINARY="$<TARGET_FILE:trc>")

@@ -17,6 +17,7 @@
 #include "renderer/core/log.h"
 #include "renderer/core/parallel.h"
 #include "renderer/film/compare.h"
+#include "renderer/gpu/gl_context.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
@@ -29,7 +30,8 @@ usage:
   trc render SCENE [flags]     render a frame range to OpenEXR (+ PNG previews)
   trc records SCENE [flags]    temporal cache: the record pass alone, writing its cache file
                                (/trc/cache_file); render shades from one with --cache FILE
-  trc info SCENE               what the scene holds
+  trc info [SCENE]             what the scene holds, and whether a GPU context (for --gather gpu)
+                               can be made here, with which renderer
   trc compare RESULT REFERENCE [--frames A-B] [--out DIR]
                                error and flicker of a sequence (or frame) against a reference;
                                heat maps, side-by-side images and DIR/summary.json
@@ -49,7 +51,7 @@ render flags (each overrides the settings file):
   --frames A-B | A          frame range (/frames/start, /frames/end)
   --integrator NAME         /integrator
   --spp N                   /spp
-  --gather octree|splat     /ic/gather (how the irradiance cache gathers records)
+  --gather octree|splat|gpu /ic/gather (how the cache gathers records; gpu: OpenGL through EGL)
   --resolution WxH          /resolution
   --output PATTERN          /output/path ('#' run = frame number)
   --threads N               /threads (0 = all cores)
@@ -133,7 +135,13 @@ int cmd_compare(const std::vector<std::string>& a) {
 }
 
 int cmd_info(const std::vector<std::string>& a) {
-  if (a.size() != 2) throw InputError("command line", "", "usage: trc info SCENE");
+  if (a.size() > 2) throw InputError("command line", "", "usage: trc info [SCENE]");
+  // The GPU splat's context: made and released, so this says what a render would get.
+  std::string gpu = gpu::describe();
+  if (a.size() == 1) {
+    std::printf("gpu         %s\n", gpu.c_str());
+    return 0;
+  }
   RenderArgs args;
   args.scene = a[1];
   Settings settings = make_settings(args);
@@ -174,6 +182,7 @@ int cmd_info(const std::vector<std::string>& a) {
     std::printf("animation   none\n");
   std::printf("job         frames %d-%d, %dx%d, integrator %s\n", job.frame_start, job.frame_end,
               job.width, job.height, job.integrator.c_str());
+  std::printf("gpu         %s\n", gpu.c_str());
   return 0;
 }
 
