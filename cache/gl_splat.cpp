@@ -165,7 +165,7 @@ struct GlSplat::Impl {
   };
   std::unique_ptr<gpu::Context> ctx;
   std::unique_ptr<gpu::Program> programs[2];  // per record kind
-  gpu::Limits limits;
+  gpu::Limits limits, driver;
   Set sets[2];
   std::unique_ptr<gpu::Buffer> points, mask, F, coverage, strongest;
   GLuint vao = 0;
@@ -219,7 +219,7 @@ GlSplat::GlSplat() : impl_(std::make_unique<Impl>()) {
     impl_->programs[kind] = std::make_unique<gpu::Program>(
         kind ? "the GPU splat (radiance)" : "the GPU splat (irradiance)", kVertex,
         "#version 450 core\n#define KIND " + std::to_string(kind) + "\n" + kFragment);
-  impl_->limits = gpu::limits();
+  impl_->limits = impl_->driver = gpu::limits();
   impl_->points = std::make_unique<gpu::Buffer>();
   impl_->mask = std::make_unique<gpu::Buffer>();
   impl_->F = std::make_unique<gpu::Buffer>();
@@ -245,6 +245,11 @@ GlSplat::~GlSplat() {
 
 const std::string& GlSplat::renderer() const {
   return impl_->ctx->renderer();
+}
+
+void GlSplat::limit_storage(size_t bytes) {
+  impl_->limits.max_storage_block =
+      bytes ? std::min(bytes, impl_->driver.max_storage_block) : impl_->driver.max_storage_block;
 }
 
 void GlSplat::load(const RecordStore& store, const Camera& cam) {
@@ -284,70 +289,41 @@ SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, co
   const size_t N = gb.size();
   const int W = gb.width, H = gb.height, spp = gb.spp, K = hsh::count(set.order);
   const bool radiance_shade = o.shade && set.kind == 1;
+  const bool strongest = o.strongest && o.shade;
   TRC_CHECK(mask.size() == N, "a mask per G-buffer point");
   TRC_CHECK(!radiance_shade || o.F, "radiance shading needs the BRDF coefficients");
-  // Samples side by side: as many as the viewport and a texture allow.
-  int wide = std::min(m.limits.max_viewport[0], m.limits.max_texture);
-  int S = std::min(spp, wide / std::max(1, W));
-  if (S < 1 || H > std::min(m.limits.max_viewport[1], m.limits.max_texture))
-    throw gpu::GlError("the GPU splat: a " + std::to_string(W) + "x" + std::to_string(H) +
-                       " G-buffer is larger than the driver's viewport (" + std::to_string(wide) +
-                       ")");
-  if (size_t(W) * size_t(S) * size_t(H) * 16 > size_t(INT32_MAX))
-    throw gpu::GlError("the GPU splat: a " + std::to_string(W) + "x" + std::to_string(H) +
-                       " G-buffer of " + std::to_string(S) + " samples is too large to read back");
-  size_t F_bytes = radiance_shade ? N * size_t(K) * 4 : 0;
-  if (N * 24 > m.limits.max_storage_block || F_bytes > m.limits.max_storage_block)
-    throw gpu::GlError("the GPU splat: a G-buffer of " + std::to_string(N) +
-                       " points is larger than the driver's storage block (" +
-                       std::to_string(m.limits.max_storage_block) + " bytes)");
-
-  // The G-buffer points, mask and (radiance) BRDF coefficients.
-  std::vector<float> pn(N * 6);
-  std::vector<uint32_t> mk(N);
-  for (size_t i = 0; i < N; ++i) {
-    const V3f &p = gb.p[i], &n = gb.n[i];
-    float* f = &pn[i * 6];
-    f[0] = p.x, f[1] = p.y, f[2] = p.z, f[3] = n.x, f[4] = n.y, f[5] = n.z;
-    mk[i] = mask[i];
-  }
-  m.points->upload(pn);
-  m.mask->upload(mk);
-  if (radiance_shade)
-    m.F->upload(o.F, F_bytes);
-  else
-    m.F->upload(nullptr, 0);
-  m.points->bind_storage(0);
-  m.mask->bind_storage(1);
-  m.F->bind_storage(2);
-  std::vector<uint32_t> zero(std::max<uint32_t>(1, set.id_bound), 0u);
-  if (o.coverage)
-    m.coverage->upload(zero);
-  else
-    m.coverage->upload(nullptr, 0);
-  m.coverage->bind_storage(6);
-  const bool strongest = o.strongest && o.shade;
-  if (strongest)
-    m.strongest->upload(std::vector<uint32_t>(N, 0xffffffffu));
-  else
-    m.strongest->upload(nullptr, 0);
-  m.strongest->bind_storage(7);
+  // Samples side by side: as many as the viewport and a texture allow; rows
+  // in chunks whose points (and BRDF coefficients) fit one storage block
+  // and whose sums one read-back.
+  const int wide = std::min(m.limits.max_viewport[0], m.limits.max_texture);
+  const int tall = std::min(m.limits.max_viewport[1], m.limits.max_texture);
+  const int S = std::min(spp, wide / std::max(1, W));
+  const size_t row_points = size_t(W) * size_t(spp);
+  size_t row_bytes = std::max(row_points * 24, radiance_shade ? row_points * size_t(K) * 4 : 0);
+  size_t rows =
+      std::min({m.limits.max_storage_block / std::max<size_t>(1, row_bytes),
+                size_t(INT32_MAX) / (size_t(W) * size_t(std::max(S, 1)) * 16), size_t(tall)});
+  if (S < 1 || rows < 1)
+    throw gpu::GlError("the GPU splat: a G-buffer " + std::to_string(W) + " wide with " +
+                       std::to_string(spp) + " samples per pixel exceeds the driver's limits (" +
+                       std::to_string(wide) + " pixels, " +
+                       std::to_string(m.limits.max_storage_block) + "-byte storage blocks)");
 
   const gpu::Program& program = *m.programs[set.kind];
-  GLuint prog = program.id();
-  glUseProgram(prog);
+  glUseProgram(program.id());
   glBindVertexArray(m.vao);
-  glUniform1i(program.uniform("u_y0"), gb.y0);
-  glUniform1i(program.uniform("u_h"), H);
   glUniform1i(program.uniform("u_W"), W);
   glUniform1i(program.uniform("u_spp"), spp);
   glUniform1i(program.uniform("u_shade"), o.shade ? 1 : 0);
-  glUniform1i(program.uniform("u_count"), o.coverage ? 1 : 0);
   glUniform1i(program.uniform("u_order"), set.order);
   glUniform1i(program.uniform("u_stride"), set.stride);
   glUniform1f(program.uniform("u_a"), set.a);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
+  // Coverage sums over every chunk.
+  m.coverage->upload(
+      std::vector<uint32_t>(o.coverage ? std::max<uint32_t>(1, set.id_bound) : 1, 0u));
+  m.coverage->bind_storage(6);
 
   SplatResult out;
   out.weight.assign(N, 0.f);
@@ -360,57 +336,86 @@ SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, co
       glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, b->count);
     }
   };
-  std::vector<float> sums;
-  for (int s0 = 0; s0 < spp; s0 += S) {
-    const int group = std::min(S, spp - s0), fbw = W * group;
-    gpu::Texture sum(GL_RGBA32F, fbw, H), heaviest(GL_R32F, fbw, H);
-    gpu::Framebuffer fb;
-    fb.attach({&sum, &heaviest}, fbw, H);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb.id());
-    glViewport(0, 0, fbw, H);
-    const float clear[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(fb.id(), GL_COLOR, 0, clear);
-    glClearNamedFramebufferfv(fb.id(), GL_COLOR, 1, clear);
-    glEnablei(GL_BLEND, 0);
-    glBlendEquationi(0, GL_FUNC_ADD);
-    glBlendFunci(0, GL_ONE, GL_ONE);
-    glEnablei(GL_BLEND, 1);
-    glBlendEquationi(1, GL_MAX);
-    glBlendFunci(1, GL_ONE, GL_ONE);
-    glUniform1i(program.uniform("u_S"), group);
-    glUniform1i(program.uniform("u_s0"), s0);
-    glUniform1f(program.uniform("u_fbw"), float(fbw));
-    glUniform1i(program.uniform("u_pass"), 0);
-    draw();
-    if (strongest) {  // the id whose weight equals the largest: the lowest, as the CPU's
-      gpu::Framebuffer none;
-      none.attach({}, fbw, H);
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, none.id());
-      glBindTextureUnit(0, heaviest.id());
-      glUniform1i(program.uniform("u_pass"), 1);
-      glUniform1i(program.uniform("u_count"), 0);
-      draw();
-      glUniform1i(program.uniform("u_count"), o.coverage ? 1 : 0);
-      glBindTextureUnit(0, 0);
+  std::vector<float> pn, sums;
+  std::vector<uint32_t> mk, heavy;
+  for (int r0 = 0; r0 < H; r0 += int(rows)) {
+    const int h = std::min(int(rows), H - r0);
+    const size_t first = size_t(r0) * row_points, count = size_t(h) * row_points;
+    // The chunk's points, mask and (radiance) BRDF coefficients.
+    pn.resize(count * 6);
+    mk.resize(count);
+    for (size_t k = 0; k < count; ++k) {
+      const V3f &p = gb.p[first + k], &n = gb.n[first + k];
+      float* f = &pn[k * 6];
+      f[0] = p.x, f[1] = p.y, f[2] = p.z, f[3] = n.x, f[4] = n.y, f[5] = n.z;
+      mk[k] = mask[first + k];
     }
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    sums.resize(size_t(fbw) * size_t(H) * 4);
-    glGetTextureImage(sum.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(sums.size() * 4), sums.data());
-    gpu::check("the GPU splat");
-    for (int y = 0; y < H; ++y)
-      for (int fx = 0; fx < fbw; ++fx) {
-        const float* v = &sums[(size_t(y) * size_t(fbw) + size_t(fx)) * 4];
-        size_t i = gb.index(fx / group, gb.y0 + y, s0 + fx % group);
-        out.weight[i] = v[3];
-        if (o.shade && v[3] > 0) out.value[i] = Color(v[0], v[1], v[2]) / v[3];
+    m.points->upload(pn);
+    m.mask->upload(mk);
+    if (radiance_shade)
+      m.F->upload(o.F + first * size_t(K), count * size_t(K) * 4);
+    else
+      m.F->upload(nullptr, 0);
+    m.strongest->upload(std::vector<uint32_t>(strongest ? count : 1, 0xffffffffu));
+    m.points->bind_storage(0);
+    m.mask->bind_storage(1);
+    m.F->bind_storage(2);
+    m.strongest->bind_storage(7);
+    glUniform1i(program.uniform("u_y0"), gb.y0 + r0);
+    glUniform1i(program.uniform("u_h"), h);
+    for (int s0 = 0; s0 < spp; s0 += S) {
+      const int group = std::min(S, spp - s0), fbw = W * group;
+      gpu::Texture sum(GL_RGBA32F, fbw, h), heaviest(GL_R32F, fbw, h);
+      gpu::Framebuffer fb;
+      fb.attach({&sum, &heaviest}, fbw, h);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb.id());
+      glViewport(0, 0, fbw, h);
+      const float clear[4] = {0, 0, 0, 0};
+      glClearNamedFramebufferfv(fb.id(), GL_COLOR, 0, clear);
+      glClearNamedFramebufferfv(fb.id(), GL_COLOR, 1, clear);
+      glEnablei(GL_BLEND, 0);
+      glBlendEquationi(0, GL_FUNC_ADD);
+      glBlendFunci(0, GL_ONE, GL_ONE);
+      glEnablei(GL_BLEND, 1);
+      glBlendEquationi(1, GL_MAX);
+      glBlendFunci(1, GL_ONE, GL_ONE);
+      glUniform1i(program.uniform("u_S"), group);
+      glUniform1i(program.uniform("u_s0"), s0);
+      glUniform1f(program.uniform("u_fbw"), float(fbw));
+      glUniform1i(program.uniform("u_pass"), 0);
+      glUniform1i(program.uniform("u_count"), o.coverage ? 1 : 0);
+      draw();
+      if (strongest) {  // the id whose weight equals the largest: the lowest, as the CPU's
+        gpu::Framebuffer none;
+        none.attach({}, fbw, h);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, none.id());
+        glBindTextureUnit(0, heaviest.id());
+        glUniform1i(program.uniform("u_pass"), 1);
+        glUniform1i(program.uniform("u_count"), 0);
+        draw();
+        glBindTextureUnit(0, 0);
       }
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+      sums.resize(size_t(fbw) * size_t(h) * 4);
+      glGetTextureImage(sum.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(sums.size() * 4), sums.data());
+      gpu::check("the GPU splat");
+      for (int y = 0; y < h; ++y)
+        for (int fx = 0; fx < fbw; ++fx) {
+          const float* v = &sums[(size_t(y) * size_t(fbw) + size_t(fx)) * 4];
+          size_t i = gb.index(fx / group, gb.y0 + r0 + y, s0 + fx % group);
+          out.weight[i] = v[3];
+          if (o.shade && v[3] > 0) out.value[i] = Color(v[0], v[1], v[2]) / v[3];
+        }
+    }
+    if (strongest) {
+      glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+      heavy.resize(count);
+      m.strongest->download(heavy.data(), count * 4);
+      for (size_t k = 0; k < count; ++k)
+        out.strongest[first + k] = heavy[k] == 0xffffffffu ? 0 : heavy[k];
+    }
   }
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  if (strongest) {
-    m.strongest->download(out.strongest.data(), N * 4);
-    for (uint32_t& id : out.strongest)
-      if (id == 0xffffffffu) id = 0;
-  }
   if (o.coverage) {
     o.coverage->assign(set.id_bound, 0);
     if (set.id_bound) m.coverage->download(o.coverage->data(), size_t(set.id_bound) * 4);

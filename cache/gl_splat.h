@@ -59,6 +59,12 @@ class GlSplat {
   // Splats the loaded records over the points of gb where mask is set.
   SplatResult run(const GBuffer& gb, const std::vector<uint8_t>& mask, const Options& o);
 
+  // Caps the storage block size the splat assumes (0: the driver's), so
+  // that tests can make it split records into batches and G-buffers into
+  // row chunks, as a large frame on a small driver does. Applies from the
+  // next load.
+  void limit_storage(size_t bytes);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -196,6 +196,41 @@ TEST(GlSplat, IrradianceMatchesTheCpuSplat) {
   EXPECT_TRUE(g.value.empty());
 }
 
+// A driver with small storage blocks: records in many batches, the G-buffer
+// in row chunks; the same bits as in one piece (blending order is unchanged).
+TEST(GlSplat, BatchesAndRowChunksGiveTheSameBits) {
+  GPU_OR_SKIP(gpu);
+  Camera cam = test_camera();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1, 1);
+  RecordStore store(Imath::Box3f(V3f(-50), V3f(50)), 0.4f);
+  make_records(store, rng, [&](IrradianceRecord& r) {
+    r.E = Color(1 + u(rng) * 0.5f);
+    for (int c = 0; c < 3; ++c)
+      r.grad_r[c] = V3f(0), r.grad_p[c] = V3f(u(rng), u(rng), u(rng)) * 0.3f;
+  });
+  GBuffer gb;
+  std::vector<uint8_t> mask;
+  make_gbuffer(cam, 2, 0, kH, gb, mask, rng);
+  GlSplat::Options o;
+  o.shade = true, o.strongest = true;
+  std::vector<uint32_t> cov_whole, cov_split;
+  o.coverage = &cov_whole;
+  gpu->load(store, cam);
+  SplatResult whole = gpu->run(gb, mask, o);
+  // 15,360 bytes: 137 records of 28 floats per batch (3 batches); rows of
+  // 64 x 2 points of 24 bytes: 5 rows per chunk (10 chunks).
+  gpu->limit_storage(5 * 64 * 2 * 24);
+  gpu->load(store, cam);
+  o.coverage = &cov_split;
+  SplatResult split = gpu->run(gb, mask, o);
+  gpu->limit_storage(0);
+  EXPECT_EQ(whole.weight, split.weight);
+  EXPECT_EQ(whole.strongest, split.strongest);
+  EXPECT_EQ(cov_whole, cov_split);
+  for (size_t i = 0; i < gb.size(); ++i) ASSERT_EQ(whole.value[i], split.value[i]) << i;
+}
+
 TEST(GlSplat, RadianceMatchesTheCpuSplat) {
   GPU_OR_SKIP(gpu);
   Camera cam = test_camera();
