@@ -11,23 +11,25 @@ namespace trc {
 
 namespace {
 
-// Instanced quads: item = (record slot in its batch, record id, x0, y0, x1, y1),
-// the rectangle in screen pixels, clipped here to the strip.
+// Instanced quads: per instance (record slot in its batch, record id) and
+// its rectangle (x0, y0, x1, y1) in screen pixels, clipped here to the rows
+// drawn. Vertex attributes, not a storage buffer: GL 4.5 guarantees none in
+// the vertex stage.
 const char* kVertex = R"(#version 450 core
-layout(std430, binding = 5) readonly buffer Items { int items[]; };
-uniform int u_y0;     // first screen row of the G-buffer strip
-uniform int u_h;      // its rows (the framebuffer's height)
+layout(location = 0) in ivec2 a_item;
+layout(location = 1) in ivec4 a_rect;
+uniform int u_y0;     // first screen row of the G-buffer rows drawn
+uniform int u_h;      // their count (the framebuffer's height)
 uniform int u_S;      // samples side by side per pixel (framebuffer width = W * S)
 uniform float u_fbw;  // framebuffer width
 flat out int v_slot;
 flat out int v_id;
 void main() {
-  int b = gl_InstanceID * 6;
-  v_slot = items[b];
-  v_id = items[b + 1];
-  int x0 = items[b + 2] * u_S, x1 = items[b + 4] * u_S;
-  int y0 = max(items[b + 3], u_y0) - u_y0, y1 = min(items[b + 5], u_y0 + u_h) - u_y0;
-  if (y1 <= y0) {  // not in this strip: a quad of no area
+  v_slot = a_item.x;
+  v_id = a_item.y;
+  int x0 = a_rect.x * u_S, x1 = a_rect.z * u_S;
+  int y0 = max(a_rect.y, u_y0) - u_y0, y1 = min(a_rect.w, u_y0 + u_h) - u_y0;
+  if (y1 <= y0) {  // not in these rows: a quad of no area
     gl_Position = vec4(-2.0, -2.0, 0.0, 1.0);
     return;
   }
@@ -123,7 +125,10 @@ void main() {
   int r = v_slot * u_stride;
   vec3 rp = at(r), rn = at(r + 3);
   float R = rec[r + 6];
-  // weighting.h: record_weight(), unfused as the CPU computes it.
+  // weighting.h: record_weight(), unfused as the CPU computes it. With IEEE
+  // division and square root (llvmpipe) the weights are the CPU's bits; a
+  // driver that approximates them (within ~2 ulp) may flip a point whose
+  // error is within that of a, and so a record's coverage by one.
   precise vec3 d = p - rp;
   precise float cosn = min(1.0, dot3(n, rn));
   precise float e = sqrt(dot3(d, d)) / R + sqrt(max(0.0, 1.0 - cosn));
@@ -180,8 +185,10 @@ struct GlSplat::Impl {
     set.a = store.accuracy();
     set.id_bound = store.id_bound();
     set.batches.clear();
-    size_t per_batch = std::max<size_t>(1, limits.max_storage_block / (size_t(stride) * 4));
-    per_batch = std::min(per_batch, limits.max_storage_block / (6 * 4));
+    // Records of a batch fit one storage block, and their floats an int index.
+    size_t per_batch = std::min<size_t>(limits.max_storage_block / (size_t(stride) * 4),
+                                        size_t(INT32_MAX) / size_t(stride));
+    per_batch = std::max<size_t>(1, per_batch);
     std::vector<float> recs;
     std::vector<int32_t> items;
     auto flush = [&] {
@@ -213,19 +220,36 @@ struct GlSplat::Impl {
 };
 
 GlSplat::GlSplat() : impl_(std::make_unique<Impl>()) {
-  impl_->ctx = gpu::Context::create();
-  gpu::Context::Scope scope(*impl_->ctx);
-  for (int kind = 0; kind < 2; ++kind)
-    impl_->programs[kind] = std::make_unique<gpu::Program>(
-        kind ? "the GPU splat (radiance)" : "the GPU splat (irradiance)", kVertex,
-        "#version 450 core\n#define KIND " + std::to_string(kind) + "\n" + kFragment);
-  impl_->limits = impl_->driver = gpu::limits();
-  impl_->points = std::make_unique<gpu::Buffer>();
-  impl_->mask = std::make_unique<gpu::Buffer>();
-  impl_->F = std::make_unique<gpu::Buffer>();
-  impl_->coverage = std::make_unique<gpu::Buffer>();
-  impl_->strongest = std::make_unique<gpu::Buffer>();
-  glCreateVertexArrays(1, &impl_->vao);
+  Impl& m = *impl_;
+  // Made in each candidate context until one links the programs.
+  auto setup = [&m] {
+    try {
+      for (int kind = 0; kind < 2; ++kind)
+        m.programs[kind] = std::make_unique<gpu::Program>(
+            kind ? "the GPU splat (radiance)" : "the GPU splat (irradiance)", kVertex,
+            "#version 450 core\n#define KIND " + std::to_string(kind) + "\n" + kFragment);
+    } catch (...) {
+      m.programs[0].reset(), m.programs[1].reset();
+      throw;
+    }
+  };
+  m.ctx = gpu::Context::create(setup);
+  gpu::Context::Scope scope(*m.ctx);
+  m.limits = m.driver = gpu::limits();
+  m.points = std::make_unique<gpu::Buffer>();
+  m.mask = std::make_unique<gpu::Buffer>();
+  m.F = std::make_unique<gpu::Buffer>();
+  m.coverage = std::make_unique<gpu::Buffer>();
+  m.strongest = std::make_unique<gpu::Buffer>();
+  // Per instance: (slot, id) at 0, the rectangle at 8 bytes; 24 bytes an item.
+  glCreateVertexArrays(1, &m.vao);
+  glEnableVertexArrayAttrib(m.vao, 0);
+  glVertexArrayAttribIFormat(m.vao, 0, 2, GL_INT, 0);
+  glVertexArrayAttribBinding(m.vao, 0, 0);
+  glEnableVertexArrayAttrib(m.vao, 1);
+  glVertexArrayAttribIFormat(m.vao, 1, 4, GL_INT, 8);
+  glVertexArrayAttribBinding(m.vao, 1, 0);
+  glVertexArrayBindingDivisor(m.vao, 0, 1);
   gpu::check("GlSplat setup");
 }
 
@@ -247,9 +271,16 @@ const std::string& GlSplat::renderer() const {
   return impl_->ctx->renderer();
 }
 
-void GlSplat::limit_storage(size_t bytes) {
-  impl_->limits.max_storage_block =
-      bytes ? std::min(bytes, impl_->driver.max_storage_block) : impl_->driver.max_storage_block;
+bool GlSplat::software() const {
+  return impl_->ctx->software();
+}
+
+void GlSplat::limit(size_t storage_bytes, int width) {
+  Impl& m = *impl_;
+  m.limits = m.driver;
+  if (storage_bytes)
+    m.limits.max_storage_block = std::min(storage_bytes, m.driver.max_storage_block);
+  if (width) m.limits.max_width = std::min(width, m.driver.max_width);
 }
 
 void GlSplat::load(const RecordStore& store, const Camera& cam) {
@@ -285,6 +316,7 @@ void GlSplat::load(const RadianceStore& store, const Camera& cam) {
 SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, const Options& o) {
   Impl& m = *impl_;
   const Impl::Set& set = m.sets[o.radiance ? 1 : 0];
+  ++runs_;
   gpu::Context::Scope scope(*m.ctx);
   const size_t N = gb.size();
   const int W = gb.width, H = gb.height, spp = gb.spp, K = hsh::count(set.order);
@@ -295,14 +327,14 @@ SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, co
   // Samples side by side: as many as the viewport and a texture allow; rows
   // in chunks whose points (and BRDF coefficients) fit one storage block
   // and whose sums one read-back.
-  const int wide = std::min(m.limits.max_viewport[0], m.limits.max_texture);
-  const int tall = std::min(m.limits.max_viewport[1], m.limits.max_texture);
+  const int wide = m.limits.max_width, tall = m.limits.max_height;
   const int S = std::min(spp, wide / std::max(1, W));
   const size_t row_points = size_t(W) * size_t(spp);
   size_t row_bytes = std::max(row_points * 24, radiance_shade ? row_points * size_t(K) * 4 : 0);
-  size_t rows =
-      std::min({m.limits.max_storage_block / std::max<size_t>(1, row_bytes),
-                size_t(INT32_MAX) / (size_t(W) * size_t(std::max(S, 1)) * 16), size_t(tall)});
+  // (the shader's indices, 6 i and K i + k, stay ints)
+  size_t rows = std::min({m.limits.max_storage_block / std::max<size_t>(1, row_bytes),
+                          size_t(INT32_MAX) / (size_t(W) * size_t(std::max(S, 1)) * 16),
+                          size_t(INT32_MAX) / (row_points * size_t(std::max(6, K))), size_t(tall)});
   if (S < 1 || rows < 1)
     throw gpu::GlError("the GPU splat: a G-buffer " + std::to_string(W) + " wide with " +
                        std::to_string(spp) + " samples per pixel exceeds the driver's limits (" +
@@ -320,6 +352,10 @@ SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, co
   glUniform1f(program.uniform("u_a"), set.a);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
+  if (o.coverage && size_t(set.id_bound) * 4 > m.limits.max_storage_block)
+    throw gpu::GlError("the GPU splat: coverage for " + std::to_string(set.id_bound) +
+                       " records exceeds the driver's storage block (" +
+                       std::to_string(m.limits.max_storage_block) + " bytes)");
   // Coverage sums over every chunk.
   m.coverage->upload(
       std::vector<uint32_t>(o.coverage ? std::max<uint32_t>(1, set.id_bound) : 1, 0u));
@@ -332,7 +368,7 @@ SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, co
   auto draw = [&] {
     for (const auto& b : set.batches) {
       b->records.bind_storage(3);
-      b->items.bind_storage(5);
+      glVertexArrayVertexBuffer(m.vao, 0, b->items.id(), 0, 6 * sizeof(int32_t));
       glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, b->count);
     }
   };

@@ -20,6 +20,7 @@
 #include <memory>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "cache/gbuffer.h"
@@ -59,15 +60,23 @@ class GlSplat {
   // Splats the loaded records over the points of gb where mask is set.
   SplatResult run(const GBuffer& gb, const std::vector<uint8_t>& mask, const Options& o);
 
-  // Caps the storage block size the splat assumes (0: the driver's), so
-  // that tests can make it split records into batches and G-buffers into
-  // row chunks, as a large frame on a small driver does. Applies from the
-  // next load.
-  void limit_storage(size_t bytes);
+  // Splat runs since the last call (a frame's statistics).
+  uint64_t take_runs() { return std::exchange(runs_, 0); }
+
+  // True on a software renderer (llvmpipe), whose division and square root
+  // are IEEE's: there the weights are the CPU's bit for bit.
+  bool software() const;
+
+  // Caps the storage block size and the framebuffer width the splat assumes
+  // (0: the driver's), so that tests can make it split records into batches,
+  // G-buffers into row chunks and samples into groups, as a large frame on
+  // a small driver does. The storage cap applies from the next load.
+  void limit(size_t storage_bytes, int width = 0);
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  uint64_t runs_ = 0;
 };
 
 // Placement's coverage function through the GPU (as splat_coverage).

@@ -411,6 +411,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("uncovered_samples", double(uncovered));
   stats.add("adaptive_pixels", double(adaptive));
   stats.add("record_rays", double(record_rays_));
+  if (gpu_) stats.add("gpu_splats", double(gpu_->take_runs()));
   if (p_.radiance) {
     stats.add("radiance_records_created", rplacement_.created);
     stats.add("radiance_records_alive", double(rstore_->size()));

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <thread>
 
 #include "cache/gl_splat.h"
 #include "cache/hsh.h"
@@ -166,6 +167,11 @@ TEST(GlSplat, IrradianceMatchesTheCpuSplat) {
     // Float tolerance: the shader sums the same terms in the same order (blending
     // is in primitive order), so differences are the rounding of sqrt, divide and
     // dot products (a few ulp each, ~1e-7) carried through ~10 terms.
+    // On llvmpipe (IEEE division and square root) the weights are the same
+    // bits: the same terms summed in the same order.
+    if (gpu->software()) {
+      EXPECT_EQ(cpu.weight, g.weight);
+    }
     size_t covered = 0;
     for (size_t i = 0; i < gb.size(); ++i) {
       ASSERT_LE(rel(cpu.weight[i], g.weight[i], 1e-20f), 1e-5f) << "point " << i;
@@ -196,9 +202,11 @@ TEST(GlSplat, IrradianceMatchesTheCpuSplat) {
   EXPECT_TRUE(g.value.empty());
 }
 
-// A driver with small storage blocks: records in many batches, the G-buffer
-// in row chunks; the same bits as in one piece (blending order is unchanged).
-TEST(GlSplat, BatchesAndRowChunksGiveTheSameBits) {
+// A driver with small storage blocks and a narrow framebuffer: records in
+// several batches, the G-buffer in row chunks, samples in groups; the same
+// bits as in one piece (blending order is unchanged), on the whole screen
+// and on a strip, for both record kinds.
+TEST(GlSplat, BatchesRowChunksAndSampleGroupsGiveTheSameBits) {
   GPU_OR_SKIP(gpu);
   Camera cam = test_camera();
   std::mt19937 rng(3);
@@ -209,26 +217,99 @@ TEST(GlSplat, BatchesAndRowChunksGiveTheSameBits) {
     for (int c = 0; c < 3; ++c)
       r.grad_r[c] = V3f(0), r.grad_p[c] = V3f(u(rng), u(rng), u(rng)) * 0.3f;
   });
+  const int order = 3, K = hsh::count(order);
+  RadianceStore rstore(Imath::Box3f(V3f(-50), V3f(50)), 0.5f);
+  make_records(rstore, rng, [&](RadianceRecord& r) {
+    r.t = Frame(r.n).t;
+    r.order = order;
+    r.lambda.assign(size_t(K), Color(0.5f));
+    r.grad.resize(size_t(K) * 3);
+    for (V3f& g : r.grad) g = V3f(u(rng), u(rng), u(rng)) * 0.1f;
+  });
+  struct Case {
+    int spp, y0, rows;
+  } cases[] = {{2, 0, kH}, {3, 16, 24}};
+  for (const Case& cs : cases) {
+    SCOPED_TRACE("spp " + std::to_string(cs.spp) + " rows from " + std::to_string(cs.y0));
+    GBuffer gb;
+    std::vector<uint8_t> mask;
+    make_gbuffer(cam, cs.spp, cs.y0, cs.rows, gb, mask, rng);
+    std::vector<float> F(gb.size() * size_t(K));
+    for (float& f : F) f = u(rng);
+    for (bool radiance : {false, true}) {
+      GlSplat::Options o;
+      o.radiance = radiance, o.shade = true, o.strongest = !radiance;
+      o.F = radiance ? F.data() : nullptr;
+      auto run = [&](size_t storage, int width, std::vector<uint32_t>& cov) {
+        gpu->limit(storage, width);
+        if (radiance)
+          gpu->load(rstore, cam);
+        else
+          gpu->load(store, cam);
+        o.coverage = &cov;
+        SplatResult r = gpu->run(gb, mask, o);
+        gpu->limit(0);
+        return r;
+      };
+      std::vector<uint32_t> cov_whole, cov_split;
+      SplatResult whole = run(0, 0, cov_whole);
+      // 5 rows of 64 x spp points of 24 bytes (radiance: K floats) per chunk,
+      // records in batches of tens, 2 samples per pass (spp 3: groups of 2 and 1).
+      size_t row_bytes = size_t(64 * cs.spp) * (radiance ? size_t(K) * 4 : 24);
+      SplatResult split = run(5 * row_bytes, 2 * kW, cov_split);
+      EXPECT_EQ(whole.weight, split.weight);
+      EXPECT_EQ(whole.strongest, split.strongest);
+      EXPECT_EQ(cov_whole, cov_split);
+      for (size_t i = 0; i < gb.size(); ++i) ASSERT_EQ(whole.value[i], split.value[i]) << i;
+      // And against the CPU splat, as the other tests do.
+      std::vector<uint32_t> cov_cpu;
+      SplatResult cpu;
+      if (radiance) {
+        auto contrib = [&](const RadianceRecord& r, size_t i) {
+          return glossy_contribution(r, gb.p[i], Frame(gb.n[i]), &F[i * size_t(K)]);
+        };
+        cpu = splat(rstore, cam, gb, mask, &contrib, &cov_cpu);
+      } else {
+        auto contrib = [&](const IrradianceRecord& r, size_t i) {
+          return extrapolate(r, gb.p[i], gb.n[i]);
+        };
+        cpu = splat(store, cam, gb, mask, &contrib, &cov_cpu);
+        EXPECT_EQ(cpu.strongest, split.strongest);
+      }
+      EXPECT_EQ(cov_cpu, cov_split);
+      for (size_t i = 0; i < gb.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+          ASSERT_LE(rel(cpu.value[i][c], split.value[i][c], 1.f), 1e-5f) << "point " << i;
+    }
+  }
+}
+
+// The context is current only inside each call: a second thread (a farm
+// worker, a TBB thread) can use the splat after the first, with the same bits.
+TEST(GlSplat, UsableFromAnotherThread) {
+  GPU_OR_SKIP(gpu);
+  Camera cam = test_camera();
+  std::mt19937 rng(5);
+  RecordStore store(Imath::Box3f(V3f(-50), V3f(50)), 0.4f);
+  make_records(store, rng, [&](IrradianceRecord& r) {
+    r.E = Color(1);
+    for (int c = 0; c < 3; ++c) r.grad_r[c] = r.grad_p[c] = V3f(0);
+  });
   GBuffer gb;
   std::vector<uint8_t> mask;
-  make_gbuffer(cam, 2, 0, kH, gb, mask, rng);
+  make_gbuffer(cam, 1, 0, kH, gb, mask, rng);
   GlSplat::Options o;
-  o.shade = true, o.strongest = true;
-  std::vector<uint32_t> cov_whole, cov_split;
-  o.coverage = &cov_whole;
+  o.shade = true;
   gpu->load(store, cam);
-  SplatResult whole = gpu->run(gb, mask, o);
-  // 15,360 bytes: 137 records of 28 floats per batch (3 batches); rows of
-  // 64 x 2 points of 24 bytes: 5 rows per chunk (10 chunks).
-  gpu->limit_storage(5 * 64 * 2 * 24);
-  gpu->load(store, cam);
-  o.coverage = &cov_split;
-  SplatResult split = gpu->run(gb, mask, o);
-  gpu->limit_storage(0);
-  EXPECT_EQ(whole.weight, split.weight);
-  EXPECT_EQ(whole.strongest, split.strongest);
-  EXPECT_EQ(cov_whole, cov_split);
-  for (size_t i = 0; i < gb.size(); ++i) ASSERT_EQ(whole.value[i], split.value[i]) << i;
+  SplatResult here = gpu->run(gb, mask, o), there;
+  std::thread t([&] {
+    gpu->load(store, cam);
+    there = gpu->run(gb, mask, o);
+  });
+  t.join();
+  EXPECT_EQ(here.weight, there.weight);
+  SplatResult back = gpu->run(gb, mask, o);  // and back on this one
+  EXPECT_EQ(here.weight, back.weight);
 }
 
 TEST(GlSplat, RadianceMatchesTheCpuSplat) {
@@ -264,6 +345,9 @@ TEST(GlSplat, RadianceMatchesTheCpuSplat) {
     GlSplat::Options o;
     o.radiance = true, o.shade = true, o.F = F.data(), o.coverage = &cov_gpu;
     SplatResult g = gpu->run(gb, mask, o);
+    if (gpu->software()) {
+      EXPECT_EQ(cpu.weight, g.weight);
+    }
     // The glossy value is a signed sum of K = 16 products per record, with
     // cos/sin of the rotation angle (llvmpipe's and the CPU's differ by ~1e-7):
     // the tolerance is relative to the size of the terms (~1), not of a sum
@@ -294,6 +378,9 @@ void expect_gpu_matches_cpu(const std::string& file, Sets sets) {
   test::TestJob cpu(file, sets);
   sets.back().second = "gpu";
   test::TestJob gpu(file, sets);
+  FrameStats st;
+  gpu.render(&st);
+  EXPECT_GT(test::stat(st, "gpu_splats"), 0);  // the GPU gathered (not a CPU fallback)
   auto a = create_integrator(cpu.settings), b = create_integrator(gpu.settings);
   std::vector<Film> fa = cpu.render_all(*a), fb = gpu.render_all(*b);
   ASSERT_EQ(fa.size(), fb.size());

@@ -125,8 +125,13 @@ void Framebuffer::attach(const std::vector<const Texture*>& color, int w, int h)
 
 Limits limits() {
   Limits l;
-  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, l.max_viewport);
-  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &l.max_texture);
+  GLint viewport[2] = {0, 0}, texture = 0, fb_w = 0, fb_h = 0;
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &texture);
+  glGetIntegerv(GL_MAX_FRAMEBUFFER_WIDTH, &fb_w);
+  glGetIntegerv(GL_MAX_FRAMEBUFFER_HEIGHT, &fb_h);
+  l.max_width = std::min({viewport[0], texture, fb_w});
+  l.max_height = std::min({viewport[1], texture, fb_h});
   GLint64 block = 0;
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &block);
   l.max_storage_block = size_t(block);

@@ -43,6 +43,7 @@ class Buffer {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, id_);
   }
   size_t bytes() const { return bytes_; }
+  GLuint id() const { return id_; }
 
  private:
   GLuint id_ = 0;
@@ -91,8 +92,7 @@ class Program {
 
 // Limits the splat sizes its passes by.
 struct Limits {
-  int max_viewport[2] = {0, 0};
-  int max_texture = 0;
+  int max_width = 0, max_height = 0;  // of a framebuffer: viewport, texture and framebuffer limits
   size_t max_storage_block = 0;
 };
 Limits limits();

@@ -153,7 +153,7 @@ EGLContext make_context(EGLDisplay d, std::string& why) {
 
 }  // namespace
 
-std::unique_ptr<Context> Context::create() {
+std::unique_ptr<Context> Context::create(const std::function<void()>& accept) {
   std::string why;
   for (const Candidate& cand : candidates(why)) {
     std::string failed;
@@ -165,11 +165,15 @@ std::unique_ptr<Context> Context::create() {
     std::unique_ptr<Context> out(new Context());
     out->display_ = cand.display;
     out->context_ = c;
-    {
+    try {
       Scope scope(*out);
       const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
       const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
       out->renderer_ = std::string(r ? r : "?") + ", OpenGL " + (v ? v : "?");
+      if (accept) accept();
+    } catch (const GlError& e) {  // this device cannot: the next one may
+      why += cand.name + " (" + out->renderer_ + "): " + e.what() + "; ";
+      continue;
     }
     out->software_ = cand.software || out->renderer_.find("llvmpipe") != std::string::npos;
     log::info("GPU: " + out->renderer_ + " (" + cand.name + ")");
@@ -185,21 +189,36 @@ Context::~Context() {
   if (display_) release_display(display_);
 }
 
+// eglBindAPI is per thread (OpenGL ES by default): bound here, so that any
+// thread may use the context; whatever was current before is restored after.
 Context::Scope::Scope(const Context& c) : c_(c) {
-  if (!eglMakeCurrent(c.display_, EGL_NO_SURFACE, EGL_NO_SURFACE, c.context_))
-    throw GlError("eglMakeCurrent: " + egl_error_name(eglGetError()) +
+  api_ = eglQueryAPI();
+  display_ = eglGetCurrentDisplay();
+  context_ = eglGetCurrentContext();
+  draw_ = eglGetCurrentSurface(EGL_DRAW);
+  read_ = eglGetCurrentSurface(EGL_READ);
+  eglBindAPI(EGL_OPENGL_API);
+  if (!eglMakeCurrent(c.display_, EGL_NO_SURFACE, EGL_NO_SURFACE, c.context_)) {
+    EGLint e = eglGetError();
+    eglBindAPI(EGLenum(api_));
+    throw GlError("eglMakeCurrent: " + egl_error_name(e) +
                   " (is the GPU context current on another thread?)");
+  }
 }
 
 Context::Scope::~Scope() {
-  eglMakeCurrent(c_.display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  if (context_ != EGL_NO_CONTEXT && display_ != EGL_NO_DISPLAY)
+    eglMakeCurrent(display_, draw_, read_, context_);
+  else
+    eglMakeCurrent(c_.display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  eglBindAPI(EGLenum(api_));
 }
 
 std::string describe() {
   try {
     std::unique_ptr<Context> c = Context::create();
     return "yes: " + c->renderer();
-  } catch (const Unavailable& e) {
+  } catch (const std::exception& e) {
     return std::string("no: ") + e.what();
   }
 }

@@ -5,6 +5,7 @@
 // type: code outside renderer/gpu and cache/gl_splat never sees a GL call.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -26,8 +27,10 @@ class GlError : public std::runtime_error {
 
 class Context {
  public:
-  // Throws Unavailable. Logs the renderer it picked.
-  static std::unique_ptr<Context> create();
+  // Throws Unavailable. Logs the renderer it picked. `accept` (may be empty)
+  // runs with each candidate's context current; where it throws GlError (a
+  // program the driver cannot link), the next candidate is tried.
+  static std::unique_ptr<Context> create(const std::function<void()>& accept = {});
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -47,6 +50,8 @@ class Context {
 
    private:
     const Context& c_;
+    unsigned api_ = 0;  // what was bound and current before (EGL handles)
+    void *display_ = nullptr, *context_ = nullptr, *draw_ = nullptr, *read_ = nullptr;
   };
 
  private:
