@@ -164,7 +164,7 @@ struct GlSplat::Impl {
   // can splat both kinds over each strip without uploading them again.
   struct Set {
     std::vector<std::unique_ptr<Batch>> batches;
-    int kind = 0, order = 0, stride = 0;
+    int order = 0, stride = 0;
     float a = 0;
     uint32_t id_bound = 0;
   };
@@ -181,7 +181,7 @@ struct GlSplat::Impl {
             const Write& write) {
     gpu::Context::Scope scope(*ctx);
     Set& set = sets[kind];
-    set.kind = kind, set.order = order, set.stride = stride;
+    set.order = order, set.stride = stride;
     set.a = store.accuracy();
     set.id_bound = store.id_bound();
     set.batches.clear();
@@ -315,12 +315,13 @@ void GlSplat::load(const RadianceStore& store, const Camera& cam) {
 
 SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, const Options& o) {
   Impl& m = *impl_;
-  const Impl::Set& set = m.sets[o.radiance ? 1 : 0];
+  const int kind = o.radiance ? 1 : 0;
+  const Impl::Set& set = m.sets[kind];
   ++runs_;
   gpu::Context::Scope scope(*m.ctx);
   const size_t N = gb.size();
   const int W = gb.width, H = gb.height, spp = gb.spp, K = hsh::count(set.order);
-  const bool radiance_shade = o.shade && set.kind == 1;
+  const bool radiance_shade = o.shade && o.radiance;
   const bool strongest = o.strongest && o.shade;
   TRC_CHECK(mask.size() == N, "a mask per G-buffer point");
   TRC_CHECK(!radiance_shade || o.F, "radiance shading needs the BRDF coefficients");
@@ -341,7 +342,7 @@ SplatResult GlSplat::run(const GBuffer& gb, const std::vector<uint8_t>& mask, co
                        std::to_string(wide) + " pixels, " +
                        std::to_string(m.limits.max_storage_block) + "-byte storage blocks)");
 
-  const gpu::Program& program = *m.programs[set.kind];
+  const gpu::Program& program = *m.programs[kind];
   glUseProgram(program.id());
   glBindVertexArray(m.vao);
   glUniform1i(program.uniform("u_W"), W);

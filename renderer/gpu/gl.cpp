@@ -88,7 +88,6 @@ void Buffer::upload(const void* data, size_t bytes) {
   if (bytes == 0) data = &zero, bytes = sizeof(zero);
   glNamedBufferData(id_, GLsizeiptr(bytes), data, GL_DYNAMIC_DRAW);
   check("glNamedBufferData");
-  bytes_ = bytes;
 }
 
 void Buffer::download(void* data, size_t bytes) const {

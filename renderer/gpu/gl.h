@@ -42,12 +42,10 @@ class Buffer {
   void bind_storage(GLuint binding) const {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, id_);
   }
-  size_t bytes() const { return bytes_; }
   GLuint id() const { return id_; }
 
  private:
   GLuint id_ = 0;
-  size_t bytes_ = 0;
 };
 
 class Texture {
