@@ -127,6 +127,41 @@ TEST(EmbeddedImages, UndecodableBytesNameTheImage) {
   EXPECT_NE(msg.find("bad.glb"), std::string::npos) << msg;
 }
 
+// A PNG cut short, or with a byte of its pixel data changed, is an error at
+// load that names the image, embedded or on disk: never a texture that reads
+// as OIIO's fill (white) in the middle of a render. (A truncated PNG once
+// leaked inside OIIO's reader; the ASan build checks that it no longer does.)
+TEST(EmbeddedImages, TruncatedOrCorruptPngsAreErrorsAtLoad) {
+  std::string dir = temp_dir("embedded_truncated");
+  std::string png = checker_png(dir);
+  size_t idat = png.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  std::string cut = png.substr(0, idat + 8);  // the pixel data starts, then ends
+  std::string corrupt = png;
+  corrupt[idat + 6] = char(corrupt[idat + 6] ^ 0x5a);  // inside the compressed pixels
+  struct Case {
+    std::string name, bytes, says;
+  };
+  for (const Case& c : {Case{"cut", cut, "truncated"}, Case{"corrupt", corrupt, "cannot decode"}}) {
+    GltfBuilder glb = textured_floor();
+    int view = glb.bytes_view(std::vector<uint8_t>(c.bytes.begin(), c.bytes.end()));
+    glb.doc["images"] = Json::array({{{"bufferView", view}, {"mimeType", "image/png"}}});
+    std::string msg = test::load_error(glb.write_glb(dir, c.name));
+    EXPECT_NE(msg.find(c.name + ".glb"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("/images/0"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.says), std::string::npos) << msg;
+
+    std::ofstream(dir + "/" + c.name + ".png", std::ios::binary)
+        .write(c.bytes.data(), std::streamsize(c.bytes.size()));
+    GltfBuilder ext = textured_floor();
+    ext.doc["images"] = Json::array({{{"uri", c.name + ".png"}}});
+    msg = test::load_error(ext.write(dir, c.name + "_external"));
+    EXPECT_NE(msg.find(c.name + ".png"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("/images/0/uri"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.says), std::string::npos) << msg;
+  }
+}
+
 // A lamp of two squares side by side (u < 1/2 and u > 1/2), facing down at
 // y = 1.5, over a floor; with `textured`, one emissive material over both
 // with a texture black on the left half; else only the right square emits.

@@ -5,8 +5,11 @@
 #include <OpenImageIO/texture.h>
 
 #include <atomic>
+#include <cstring>
+#include <fstream>
 
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 
 namespace trc {
 
@@ -26,9 +29,51 @@ struct TextureSet::Impl {
   }
 };
 
+namespace {
+
+// An in-memory image whose reads past its end return zeros. OIIO 2.4's PNG
+// reader answers a short read with png_error(geterror().c_str()), whose longjmp
+// skips the temporary string's destructor: a leak per truncated PNG (found by
+// the fuzz campaign). Zeros make libpng itself fail on the next chunk instead,
+// and `overrun` says that the image was truncated.
+class ZeroPaddedReader final : public OIIO::Filesystem::IOMemReader {
+ public:
+  using IOMemReader::IOMemReader;
+  size_t read(void* buf, size_t size) override {
+    size_t n = pread(buf, size, m_pos);
+    m_pos += int64_t(n);
+    return n;
+  }
+  size_t pread(void* buf, size_t size, int64_t offset) override {
+    size_t n = IOMemReader::pread(buf, size, offset);
+    if (n < size) {
+      std::memset(static_cast<char*>(buf) + n, 0, size - n);
+      overrun = true;
+    }
+    return size;
+  }
+  std::atomic<bool> overrun{false};
+};
+
+bool starts_with(const std::vector<unsigned char>& b, std::initializer_list<unsigned char> sig) {
+  return b.size() >= sig.size() && std::equal(sig.begin(), sig.end(), b.begin());
+}
+bool png_signature(const std::vector<unsigned char>& b) {
+  return starts_with(b, {0x89, 'P', 'N', 'G'});
+}
+bool jpeg_signature(const std::vector<unsigned char>& b) {
+  return starts_with(b, {0xff, 0xd8, 0xff});
+}
+
+// The largest image decoded whole at load: 16384 x 16384 texels, 65536 a side.
+constexpr int64_t kMaxDecodedTexels = int64_t(1) << 28;
+constexpr int kMaxImageSide = 1 << 16;
+
+}  // namespace
+
 struct TextureSet::Embedded {
   std::vector<unsigned char> bytes;
-  std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
+  std::unique_ptr<ZeroPaddedReader> proxy;
 };
 
 TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {}
@@ -48,62 +93,104 @@ TextureSet& TextureSet::operator=(TextureSet&& o) noexcept {
 void TextureSet::release() {
   // The shared cache must let go of an in-memory image before its bytes go.
   for (const Entry& e : entries_)
-    if (e.embedded && impl_) impl_->ts->invalidate(OIIO::ustring(e.path), true);
+    if (e.embedded && impl_) impl_->ts->invalidate(OIIO::ustring(e.name), true);
   entries_.clear();
 }
 
 int TextureSet::add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
                     const std::string& gltf_file, const std::string& origin, bool linear) {
-  return register_entry(path, wrap_s, wrap_t, nearest, gltf_file, origin, nullptr, linear);
+  // glTF's own image types (PNG, JPEG) are read into memory and decoded whole
+  // now, as embedded ones are; others (EXR, HDR, tiled .tx) stay lazy: the
+  // cache reads only the tiles and levels a render touches.
+  std::vector<unsigned char> head(4);
+  {
+    std::ifstream f(path, std::ios::binary);
+    f.read(reinterpret_cast<char*>(head.data()), std::streamsize(head.size()));
+    head.resize(size_t(f.gcount()));
+  }
+  std::string label = "texture '" + path + "'";
+  if (png_signature(head) || jpeg_signature(head)) {
+    std::string b = read_input_file(path, kMaxBinaryFileBytes, "texture");
+    return add_bytes(std::vector<unsigned char>(b.begin(), b.end()), png_signature(head), path,
+                     label, wrap_s, wrap_t, nearest, gltf_file, origin, linear);
+  }
+  return register_entry(path, path, label, wrap_s, wrap_t, nearest, gltf_file, origin, nullptr,
+                        linear);
 }
 
 int TextureSet::add_memory(std::vector<unsigned char> bytes, const std::string& mime,
                            TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
                            const std::string& gltf_file, const std::string& origin, bool linear) {
-  // OIIO picks the decoder by the name's extension.
-  auto starts = [&](std::initializer_list<unsigned char> sig) {
-    return bytes.size() >= sig.size() && std::equal(sig.begin(), sig.end(), bytes.begin());
-  };
-  std::string ext = mime == "image/png"             ? ".png"
-                    : mime == "image/jpeg"          ? ".jpg"
-                    : starts({0x89, 'P', 'N', 'G'}) ? ".png"
-                    : starts({0xff, 0xd8, 0xff})    ? ".jpg"
-                                                    : "";
-  if (ext.empty())
+  bool png = mime == "image/png" || (mime != "image/jpeg" && png_signature(bytes));
+  bool jpeg = !png && (mime == "image/jpeg" || jpeg_signature(bytes));
+  if (!png && !jpeg)
     throw InputError(gltf_file, origin,
                      "embedded image of type '" + mime + "' (only PNG and JPEG are glTF images)");
+  return add_bytes(std::move(bytes), png, "embedded:" + origin, "embedded image", wrap_s, wrap_t,
+                   nearest, gltf_file, origin, linear);
+}
+
+int TextureSet::add_bytes(std::vector<unsigned char> bytes, bool png, const std::string& path,
+                          const std::string& label, TextureWrap wrap_s, TextureWrap wrap_t,
+                          bool nearest, const std::string& gltf_file, const std::string& origin,
+                          bool linear) {
   // A name no other lookup can reach: one per registration in this process.
+  // OIIO picks the decoder by the name's extension.
   static std::atomic<uint64_t> counter{0};
-  std::string name = "embedded:" + std::to_string(counter++) + ":" + gltf_file + ":" + origin + ext;
+  std::string name = "embedded:" + std::to_string(counter++) + ":" + gltf_file + ":" + origin +
+                     (png ? ".png" : ".jpg");
   auto em = std::make_shared<Embedded>();
   em->bytes = std::move(bytes);
-  em->proxy = std::make_unique<OIIO::Filesystem::IOMemReader>(em->bytes.data(), em->bytes.size());
+  em->proxy = std::make_unique<ZeroPaddedReader>(em->bytes.data(), em->bytes.size());
   OIIO::ImageSpec config;
   void* ptr = em->proxy.get();
   config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &ptr);
   impl_->ts->imagecache()->add_file(OIIO::ustring(name), nullptr, &config);
-  return register_entry(name, wrap_s, wrap_t, nearest, gltf_file, origin, std::move(em), linear);
+  return register_entry(name, path, label, wrap_s, wrap_t, nearest, gltf_file, origin,
+                        std::move(em), linear);
 }
 
-int TextureSet::register_entry(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t,
+int TextureSet::register_entry(const std::string& name, const std::string& path,
+                               const std::string& label, TextureWrap wrap_s, TextureWrap wrap_t,
                                bool nearest, const std::string& gltf_file,
                                const std::string& origin, std::shared_ptr<Embedded> embedded,
                                bool linear) {
-  OIIO::ustring name(path);
-  const OIIO::ImageSpec* spec = impl_->ts->imagespec(name);
-  if (!spec) {
-    std::string err = impl_->ts->geterror();
-    if (embedded) impl_->ts->invalidate(name, true);
-    throw InputError(gltf_file, origin,
-                     (embedded ? std::string("cannot decode embedded image")
-                               : "cannot read texture '" + path + "'") +
-                         (err.empty() ? "" : " (" + err + ")"));
+  OIIO::ustring uname(name);
+  auto fail = [&](const std::string& what, std::string err) {
+    if (embedded) impl_->ts->invalidate(uname, true);
+    throw InputError(gltf_file, origin, what + (err.empty() ? "" : " (" + err + ")"));
+  };
+  const OIIO::ImageSpec* spec = impl_->ts->imagespec(uname);
+  if (!spec)
+    fail(embedded && label == "embedded image" ? "cannot decode embedded image"
+                                               : "cannot read " + label,
+         impl_->ts->geterror());
+  if (embedded) {
+    // Decoded whole now, so that a corrupt or truncated image is this error,
+    // not a texture that reads as white (OIIO's fill) in the middle of a render.
+    int w = spec->width, h = spec->height, nch = std::min(spec->nchannels, 4);
+    if (w <= 0 || h <= 0 || nch <= 0 || w > kMaxImageSide || h > kMaxImageSide ||
+        int64_t(w) * h > kMaxDecodedTexels)
+      fail(label + " of " + std::to_string(w) + " x " + std::to_string(h) +
+               " texels: trc decodes at most 16384 x 16384 (65536 a side)",
+           "");
+    int rows = std::max(1, (1 << 20) / (w * nch));
+    std::vector<float> band(size_t(w) * size_t(rows) * size_t(nch));
+    OIIO::ImageCache* ic = impl_->ts->imagecache();
+    for (int y = spec->y; y < spec->y + h; y += rows) {
+      int y1 = std::min(y + rows, spec->y + h);
+      bool ok = ic->get_pixels(uname, 0, 0, spec->x, spec->x + w, y, y1, spec->z, spec->z + 1, 0,
+                               nch, OIIO::TypeDesc::FLOAT, band.data());
+      std::string err = ic->geterror();
+      if (embedded->proxy->overrun) fail(label + " is truncated", "");
+      if (!ok || !err.empty()) fail("cannot decode " + label, err);
+    }
   }
   // 8-bit images in glTF are sRGB-encoded; float images (EXR, HDR) are linear.
   bool srgb = !linear && (spec->format.basetype == OIIO::TypeDesc::UINT8 ||
                           spec->format.basetype == OIIO::TypeDesc::UINT16);
-  entries_.push_back({path, wrap_s, wrap_t, nearest, impl_->ts->get_texture_handle(name), srgb,
-                      std::move(embedded)});
+  entries_.push_back({name, path, wrap_s, wrap_t, nearest, impl_->ts->get_texture_handle(uname),
+                      srgb, std::move(embedded)});
   return int(entries_.size()) - 1;
 }
 

@@ -19,7 +19,8 @@ class TextureSet {
   TextureSet(TextureSet&&) noexcept;
   TextureSet& operator=(TextureSet&&) noexcept;
 
-  // Registers an image file; throws InputError (naming `origin`) when it cannot be opened.
+  // Registers an image file; throws InputError (naming `origin`) when it cannot be opened,
+  // or, for a PNG or JPEG (decoded whole here), when it cannot be decoded.
   // `nearest`: glTF's NEAREST magnification filter (no interpolation between texels).
   // `linear`: the values are data (metallic-roughness, normals), never sRGB-decoded.
   int add(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
@@ -41,7 +42,8 @@ class TextureSet {
  private:
   struct Embedded;  // an in-memory image's bytes and its IOProxy
   struct Entry {
-    std::string path;
+    std::string name;  // the TextureSystem's
+    std::string path;  // the user's: the file, or "embedded:" and the image's place
     TextureWrap wrap_s, wrap_t;
     bool nearest;
     void* handle;
@@ -49,7 +51,12 @@ class TextureSet {
     std::shared_ptr<Embedded> embedded;
   };
   void release();
-  int register_entry(const std::string& path, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
+  // `png`: else JPEG. `label` names the image in errors.
+  int add_bytes(std::vector<unsigned char> bytes, bool png, const std::string& path,
+                const std::string& label, TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
+                const std::string& gltf_file, const std::string& origin, bool linear);
+  int register_entry(const std::string& name, const std::string& path, const std::string& label,
+                     TextureWrap wrap_s, TextureWrap wrap_t, bool nearest,
                      const std::string& gltf_file, const std::string& origin,
                      std::shared_ptr<Embedded> embedded, bool linear);
   struct Impl;
