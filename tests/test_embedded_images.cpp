@@ -162,6 +162,39 @@ TEST(EmbeddedImages, TruncatedOrCorruptPngsAreErrorsAtLoad) {
   }
 }
 
+// A JPEG cut inside its pixel data decodes without an error in libjpeg (the
+// rest of the image grey): the loader refuses it by its missing end marker,
+// and still takes the whole file, embedded and on disk.
+TEST(EmbeddedImages, ACutJpegIsAnErrorAndAWholeOneLoads) {
+  std::string dir = temp_dir("embedded_jpeg");
+  std::vector<float> rgb;
+  for (int i = 0; i < 32 * 32; ++i) rgb.insert(rgb.end(), {(i % 7) / 7.f, (i % 5) / 5.f, 0.5f});
+  std::string jpg = encode_jpeg(dir + "/tex.jpg", rgb, 32, 32);
+  size_t sos = jpg.rfind("\xff\xda");
+  ASSERT_NE(sos, std::string::npos);
+  std::string cut = jpg.substr(0, sos + (jpg.size() - sos) / 2);  // half its pixel data
+  for (const auto& [name, bytes] : {std::pair{std::string("whole"), jpg}, {"cut", cut}}) {
+    GltfBuilder glb = textured_floor();
+    int view = glb.bytes_view(std::vector<uint8_t>(bytes.begin(), bytes.end()));
+    glb.doc["images"] = Json::array({{{"bufferView", view}, {"mimeType", "image/jpeg"}}});
+    std::string glb_path = glb.write_glb(dir, name);
+    std::ofstream(dir + "/" + name + ".jpg", std::ios::binary)
+        .write(bytes.data(), std::streamsize(bytes.size()));
+    GltfBuilder ext = textured_floor();
+    ext.doc["images"] = Json::array({{{"uri", name + ".jpg"}}});
+    std::string ext_path = ext.write(dir, name + "_external");
+    if (name == "whole") {
+      EXPECT_NO_THROW(load_gltf(glb_path));
+      EXPECT_NO_THROW(load_gltf(ext_path));
+    } else {
+      std::string embedded = test::load_error(glb_path), external = test::load_error(ext_path);
+      EXPECT_NE(embedded.find("/images/0: embedded image is truncated"), std::string::npos)
+          << embedded;
+      EXPECT_NE(external.find("cut.jpg' is truncated"), std::string::npos) << external;
+    }
+  }
+}
+
 // A lamp of two squares side by side (u < 1/2 and u > 1/2), facing down at
 // y = 1.5, over a floor; with `textured`, one emissive material over both
 // with a texture black on the left half; else only the right square emits.

@@ -12,7 +12,9 @@ namespace OCIO = OCIO_NAMESPACE;
 
 namespace trc {
 
-const char* builtin_ocio_config() { return kTrcOcioConfig; }
+const char* builtin_ocio_config() {
+  return kTrcOcioConfig;
+}
 
 struct DisplayTransform::Impl {
   OCIO::ConstCPUProcessorRcPtr cpu;

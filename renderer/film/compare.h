@@ -23,5 +23,4 @@ struct CompareJob {
 // Runs the comparison; returns the summary (also written to out/summary.json).
 nlohmann::json compare_sequences(const CompareJob& job);
 
-
 }  // namespace trc

@@ -4,7 +4,9 @@
 
 namespace trc {
 namespace {
-bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
+bool finite(const Color& c) {
+  return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
+}
 }  // namespace
 
 std::string Film::find_non_finite() const {

@@ -110,6 +110,15 @@ std::string encode_png(const std::string& path, const std::vector<float>& rgb, i
   return encode("png", path, spec, rgb.data());
 }
 
+std::string encode_jpeg(const std::string& path, const std::vector<float>& rgb, int width,
+                        int height) {
+  if (width < 1 || height < 1 || rgb.size() < size_t(width) * size_t(height) * 3)
+    throw RenderError(path + ": " + std::to_string(rgb.size()) + " values for a " +
+                      std::to_string(width) + "x" + std::to_string(height) + " RGB JPEG");
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  return encode("jpeg", path, spec, rgb.data());
+}
+
 void write_png(const std::string& path, const std::vector<float>& rgb, int width, int height) {
   write_file_atomically(path, encode_png(path, rgb, width, height));
 }

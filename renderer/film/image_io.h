@@ -32,6 +32,9 @@ void write_png(const std::string& path, const std::vector<float>& rgb, int width
 // 8-bit PNG bytes of `channels` (3: RGB, 4: RGBA) values per pixel in [0, 1].
 std::string encode_png(const std::string& path, const std::vector<float>& rgb, int width,
                        int height, int channels = 3);
+// 8-bit baseline JPEG bytes of RGB values in [0, 1] (textures in tests).
+std::string encode_jpeg(const std::string& path, const std::vector<float>& rgb, int width,
+                        int height);
 
 struct ImageData {
   int width = 0, height = 0;

@@ -65,6 +65,21 @@ bool jpeg_signature(const std::vector<unsigned char>& b) {
   return starts_with(b, {0xff, 0xd8, 0xff});
 }
 
+// libjpeg reads a JPEG cut inside its pixel data as complete (the rest grey,
+// with a warning OIIO drops), so the cut is found here: an end-of-image marker
+// must follow the last start-of-scan one. Neither can occur inside the
+// entropy-coded data (a 0xff there is followed by 0x00 or a restart marker),
+// and an EXIF thumbnail's own pair comes before the image's.
+bool jpeg_complete(const std::vector<unsigned char>& b) {
+  size_t sos = std::string::npos;
+  for (size_t i = 0; i + 1 < b.size(); ++i)
+    if (b[i] == 0xff && b[i + 1] == 0xda) sos = i;
+  if (sos == std::string::npos) return false;
+  for (size_t i = sos + 2; i + 1 < b.size(); ++i)
+    if (b[i] == 0xff && b[i + 1] == 0xd9) return true;
+  return false;
+}
+
 // The largest image decoded whole at load: 16384 x 16384 texels, 65536 a side.
 constexpr int64_t kMaxDecodedTexels = int64_t(1) << 28;
 constexpr int kMaxImageSide = 1 << 16;
@@ -134,6 +149,8 @@ int TextureSet::add_bytes(std::vector<unsigned char> bytes, bool png, const std:
                           const std::string& label, TextureWrap wrap_s, TextureWrap wrap_t,
                           bool nearest, const std::string& gltf_file, const std::string& origin,
                           bool linear) {
+  if (!png && !jpeg_complete(bytes))
+    throw InputError(gltf_file, origin, label + " is truncated (a JPEG without its end)");
   // A name no other lookup can reach: one per registration in this process.
   // OIIO picks the decoder by the name's extension.
   static std::atomic<uint64_t> counter{0};
