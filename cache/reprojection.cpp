@@ -15,8 +15,9 @@ V2f grid_coords(const V3f& local, int M, int N) {
   return V2f(s2 * float(M), phi / (2 * kPi) * float(N));
 }
 
-// Hit i of a record that moved, written into every cell of the new grid whose
-// centre lies in its old cell's footprint seen from p (nearest first).
+// Hit i, written into every cell of the new grid whose centre lies in its old
+// cell's footprint seen from p (nearest first) when it came nearer; else into
+// the cell of its new direction.
 void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, size_t i,
                      const MovedHit& m, HemisphereSamples& out, std::vector<char>& filled) {
   const int M = s.M, N = s.N;
@@ -47,36 +48,54 @@ void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, 
   Frame from(s.normal);
   int j = int(i / size_t(N)), k = int(i % size_t(N));
   V3f shift = m.x - s.hit_point[i];
+  V2f g[4];  // the corners in order around the cell: (0,0), (1,0), (1,1), (0,1)
+  const int ca[4] = {0, 1, 1, 0}, cb[4] = {0, 0, 1, 1};
   float u0 = c.x, u1 = c.x, v0 = c.y, v1 = c.y;
-  for (int a = 0; a <= 1; ++a)
-    for (int b = 0; b <= 1; ++b) {
-      V3f corner =
-          s.origin + from.to_world(hemisphere_direction(j, k, M, N, float(a), float(b))) * r;
-      V3f q = corner + shift - p;
-      float len = q.length();
-      if (!(len > 0.f)) continue;
-      V2f g = grid_coords(to.to_local(q / len), M, N);
-      if (g.y - c.y > 0.5f * float(N)) g.y -= float(N);  // azimuth unwrapped around the centre
-      if (c.y - g.y > 0.5f * float(N)) g.y += float(N);
-      u0 = std::min(u0, g.x), u1 = std::max(u1, g.x);
-      v0 = std::min(v0, g.y), v1 = std::max(v1, g.y);
+  for (int q = 0; q < 4; ++q) {
+    V3f corner =
+        s.origin + from.to_world(hemisphere_direction(j, k, M, N, float(ca[q]), float(cb[q]))) * r;
+    V3f d = corner + shift - p;
+    float len = d.length();
+    if (!(len > 0.f)) {
+      put(jc, kc, centre);
+      return;
     }
+    g[q] = grid_coords(to.to_local(d / len), M, N);
+    if (g[q].y - c.y > 0.5f * float(N)) g[q].y -= float(N);  // azimuth unwrapped around the centre
+    if (c.y - g[q].y > 0.5f * float(N)) g[q].y += float(N);
+    u0 = std::min(u0, g[q].x), u1 = std::max(u1, g[q].x);
+    v0 = std::min(v0, g[q].y), v1 = std::max(v1, g[q].y);
+  }
+  // Inside the footprint's quadrilateral (two triangles, either winding), not
+  // its box: footprints of one surface then tile the grid without overlapping,
+  // so the nearer ones do not take their neighbours' cells.
+  auto side = [](const V2f& a, const V2f& b, const V2f& x) {
+    return (b.x - a.x) * (x.y - a.y) - (b.y - a.y) * (x.x - a.x);
+  };
+  auto in_triangle = [&](const V2f& a, const V2f& b, const V2f& t, const V2f& x) {
+    float s0 = side(a, b, x), s1 = side(b, t, x), s2 = side(t, a, x);
+    return (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
+  };
   // Cells whose centres are inside; the centre's own cell always. Near the
   // pole a footprint can wrap the azimuth: there only the centre's cell.
   int ja = std::max(0, int(std::ceil(u0 - 0.5f))), jb = std::min(M - 1, int(std::floor(u1 - 0.5f)));
   int ka = int(std::ceil(v0 - 0.5f)), kb = int(std::floor(v1 - 0.5f));
   if (kb - ka >= N / 2) ka = kb = kc;
   for (int jj = ja; jj <= jb; ++jj)
-    for (int kk = ka; kk <= kb; ++kk)
-      if (jj != jc || ((kk % N) + N) % N != kc)
+    for (int kk = ka; kk <= kb; ++kk) {
+      V2f x(float(jj) + 0.5f, float(kk) + 0.5f);
+      if ((jj != jc || ((kk % N) + N) % N != kc) &&
+          (in_triangle(g[0], g[1], g[2], x) || in_triangle(g[0], g[2], g[3], x)))
         put(jj, kk, hemisphere_direction(jj, ((kk % N) + N) % N, M, N, 0.5f, 0.5f));
+    }
   put(jc, kc, centre);
 }
 
 }  // namespace
 
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& s,
-                            const NextHit& next, bool record_moved, const Sky& sky) {
+                            const NextHit& next, bool record_moved, const Sky& sky,
+                            bool grow_nearer) {
   const int M = s.M, N = s.N;
   HemisphereSamples out;
   out.resize(M, N);
@@ -95,22 +114,17 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     if (s.hit_instance[i] < 0) continue;
     MovedHit m = next(i);
     if (!m.valid) continue;
-    if (record_moved) {
+    // A hit that moved (or any, seen by a record that moved) covers its
+    // footprint: an object coming nearer fills the solid angle it takes, as
+    // a new gather would see it, not one cell per old hit with the holes
+    // between filled from the background behind it.
+    if (record_moved || (grow_nearer && !(m.x == s.hit_point[i]))) {
       splat_footprint(p, frame, s, i, m, out, filled);
       continue;
     }
     size_t c = i;
     V3f local = s.dir[i];
     float dist = s.dist[i];
-    if (!(m.x == s.hit_point[i])) {  // it moved: the cell of its new direction
-      V3f d = m.x - p;
-      dist = d.length();
-      if (!(dist > 0.f)) continue;
-      local = frame.to_local(d / dist);
-      if (local.z <= 0.f) continue;  // moved below the record's horizon
-      V2f g = grid_coords(local, M, N);
-      c = out.cell(std::min(M - 1, int(g.x)), std::min(N - 1, int(g.y)));
-    }
     if (filled[c] && out.dist[c] <= dist) continue;  // nearest wins
     out.L[c] = with_direct(s.L[i], s.direct[i], m.direct);
     out.dist[c] = dist;

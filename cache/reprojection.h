@@ -10,6 +10,15 @@
 // repeatedly until none is left next to a filled one.
 // Integrating the grid gives E(t_K + 1) and its gradients. Escaped rays keep
 // the environment's radiance, behind everything.
+// With `grow_nearer`, a hit on a mover that came nearer covers its
+// footprint (below) even when the record stayed: an object approaching a
+// record takes the solid angle a new gather would see. With one cell per old
+// hit it kept the solid angle it had at t_K, the holes around it took the
+// background, and E(t_K + 1) missed all of the change: records beside a
+// cube that slid up to them lived on, 13 % too bright where it stopped and
+// turned back (issue 16, item 4). A footprint is the cells whose centres lie
+// inside the quadrilateral of its old cell's corners, so that the footprints
+// of one surface tile the grid.
 // A record that rides with a moving object (issue 16) is at another (p, n)
 // next frame: with `record_moved`, every hit, moved or not, is seen from the
 // record's new place, and as it comes nearer its cell grows: each hit covers
@@ -51,6 +60,6 @@ using Sky = std::function<Color(const V3f& world_dir)>;
 // direction from the record's new frame (a map turns with a turning record).
 HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples& at_tk,
                             const NextHit& next, bool record_moved = false,
-                            const Sky& sky = nullptr);
+                            const Sky& sky = nullptr, bool grow_nearer = true);
 
 }  // namespace trc

@@ -50,7 +50,7 @@ bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_
 
 HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
                                  const HemisphereSamples& hits, uint64_t key,
-                                 const FrameChange* change, bool record_moved) {
+                                 const FrameChange* change, bool record_moved, bool grow_nearer) {
   NextHit moved = [&](size_t cell) {
     // A glossy hit's direct part (the pair estimator: its emitter point is not
     // noted) leaves toward the record, which moved.
@@ -68,7 +68,7 @@ HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V
   const Environment* env = next.lights.environment();
   Sky sky;
   if (env && !env->is_uniform()) sky = [env](const V3f& d) { return env->radiance(d); };
-  return reproject(p, n, hits, moved, record_moved, sky);
+  return reproject(p, n, hits, moved, record_moved, sky, grow_nearer);
 }
 
 }  // namespace trc

@@ -21,7 +21,11 @@ namespace trc {
 std::vector<Color> TemporalCacheIntegrator::estimate_next_radiance(
     const FrameContext& next, const RadianceRecord& r, const HemisphereSamples& hits, uint64_t key,
     const FrameChange* change) const {
-  return project_hsh(reproject_hits(next, r.p, r.n, hits, key, change), r.order).lambda;
+  // Each hit in one cell, however near it came: footprints that grow made the
+  // coefficients' prediction no better than constant light on glossy_box
+  // (2.64 % against 2.55 %; one cell per hit: 2.54 %), where irradiance gains.
+  return project_hsh(reproject_hits(next, r.p, r.n, hits, key, change, false, false), r.order)
+      .lambda;
 }
 
 void TemporalCacheIntegrator::close_radiance_version(uint32_t id, int end) {

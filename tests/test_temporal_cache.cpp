@@ -50,6 +50,24 @@ std::string mirror_scene(const std::string& name) {
   return write_settings(dir, {{"scene", "scene.gltf"}, {"resolution", {8, 6}}});
 }
 
+// A scene at 2 fps (8x6 pixels) and a trc integrator with 64 x 64 gathers:
+// E(t+1) estimates of a record set by hand, against fresh gathers.
+struct EstimateRig {
+  Seq seq;
+  TemporalCacheIntegrator tc;
+  static std::vector<std::pair<std::string, Json>> fine() {
+    auto t = small("trc");
+    t.push_back({"/ic/hemisphere_m", 64});
+    t.push_back({"/ic/hemisphere_n", 64});
+    return t;
+  }
+  EstimateRig(GltfBuilder& b, const std::string& dir)
+      : seq((b.write(dir),
+             write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 2}, {"resolution", {8, 6}}})),
+            fine()),
+        tc(ic_params(seq.settings), trc_params(seq.settings, seq.job)) {}
+};
+
 }  // namespace
 
 TEST(TemporalCache, DeltaMaxOneIsPerFrameCaching) {
@@ -411,6 +429,59 @@ TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
   EXPECT_LE(tc.lives().size(), alive_max * 2);
 }
 
+TEST(TemporalCache, ReprojectionSeesAnApproachingObjectGrow) {
+  // A lit panel slides up to a record on the floor (its light rides with it,
+  // so each of its points keeps its radiance): E(t+1) grows with the solid
+  // angle the panel takes. Reprojected with one cell per old hit, the panel
+  // kept its old solid angle and the estimate missed most of the change (the
+  // cause of issue 16's bias where a cube stopped beside records and turned).
+  std::string dir = temp_dir("trc_approach");
+  GltfBuilder b;
+  int m = b.lambert(0.8f);
+  b.node({{"mesh", b.quad_y(0.1f, 0, m)}});  // the record's patch
+  // A 0.4 x 0.4 panel in the plane x = 0 of its node, facing -x, from y = 0 up.
+  int panel_mesh =
+      b.mesh({0, 0, -0.2f, 0, 0.4f, -0.2f, 0, 0.4f, 0.2f, 0, 0, 0.2f}, {0, 1, 2, 0, 2, 3}, m);
+  int light = int(b.doc["nodes"].size()) + 1;
+  int panel = b.node({{"mesh", panel_mesh}, {"translation", {0.9, 0, 0}}, {"children", {light}}});
+  b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  b.doc["extensions"]["KHR_lights_punctual"]["lights"] =
+      Json::array({{{"type", "point"}, {"intensity", 300.0}}});
+  b.node(
+      {{"translation", {-0.3, 0.2, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}},
+      false);
+  b.camera({0, 0.5f, 3});
+  b.animate_translation(panel, {0, 10}, {0.9f, 0, 0, 0.2f, 0, 0});  // 7 cm a second
+  EstimateRig rig(b, dir);
+  Seq& seq = rig.seq;
+  TemporalCacheIntegrator& tc = rig.tc;
+  double missed_sum = 0, missed_abs = 0, least_change = 1;
+  for (int f : {4, 10, 14, 18}) {  // 3.5 cm a frame; the panel 0.76 to 0.27 from the record
+    FrameContext c0 = seq.session->frame(f);
+    V3f p(0, 0, 0), n(0, 1, 0);
+    HemisphereSamples hits = tc.gather_kept(c0, p, n, n, 7);
+    IrradianceRecord r;
+    r.p = p;
+    r.n = n;
+    FrameContext c1 = seq.session->frame(f + 1);
+    Color est = tc.estimate_next(c1, r, n, hits, 7).E;
+    Color truth = integrate_hemisphere(tc.gather_kept(c1, p, n, n, 7)).E;
+    Color before = integrate_hemisphere(hits).E;
+    double change = luminance(truth) - luminance(before);
+    double missed = (luminance(truth) - luminance(est)) / change;
+    std::printf("panel at frame %d: E %+.2f %% next frame, of which the estimate misses %.0f %%\n",
+                f, 100 * change / luminance(before), 100 * missed);
+    missed_sum += missed / 4;
+    missed_abs += std::abs(missed) / 4;
+    least_change = std::min(least_change, change / luminance(before));
+  }
+  // Measured: misses -31, -4, 29 and -25 % (one cell per old hit: 100 % each
+  // frame, the estimate E(t) itself, so that lives ran on).
+  EXPECT_GT(least_change, 0.05);          // the approach matters every frame...
+  EXPECT_LT(std::abs(missed_sum), 0.15);  // ...the estimate is not short of it on the whole...
+  EXPECT_LT(missed_abs, 0.3);             // ...and follows most of it each frame
+}
+
 TEST(TemporalCache, ReprojectedMovingPlaneMatchesDirectComputation) {
   // A large plate translating above a record, lit by a light that rides with
   // it: every point of the plate keeps its radiance, so reprojection should
@@ -434,13 +505,9 @@ TEST(TemporalCache, ReprojectedMovingPlaneMatchesDirectComputation) {
   b.doc["animations"] = Json::array(
       {{{"samplers", {{{"input", times}, {"output", values}}}},
         {"channels", {{{"sampler", 0}, {"target", {{"node", plate}, {"path", "translation"}}}}}}}});
-  b.write(dir);
-  std::string s =
-      write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 2}, {"resolution", {8, 6}}});
-  Seq seq(s, small("trc"));
-  seq.settings.set("/ic/hemisphere_m", 64, "t");
-  seq.settings.set("/ic/hemisphere_n", 64, "t");
-  TemporalCacheIntegrator tc(ic_params(seq.settings), trc_params(seq.settings, seq.job));
+  EstimateRig rig(b, dir);
+  Seq& seq = rig.seq;
+  TemporalCacheIntegrator& tc = rig.tc;
   double worst = 0, change = 0;
   for (int f : {2, 6, 10, 30}) {  // 5 cm of motion a frame; none after 10 s
     FrameContext c0 = seq.session->frame(f);

@@ -16,6 +16,7 @@ pkgs=(
   libgtest-dev libbenchmark-dev
   libegl-dev libopengl-dev libgl-dev  # the GPU splat: EGL, OpenGL 4.5 (libglvnd) and its headers
   libegl-mesa0 libgl1-mesa-dri        # Mesa's EGL and llvmpipe: a GL 4.5 context with no GPU (tests)
+  python3-numpy python3-openimageio  # tools/reversal_check.py reads the EXRs it renders
   clang libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes (a Recommends) for tools/fuzz.sh
 )
 missing=()
