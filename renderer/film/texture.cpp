@@ -2,6 +2,7 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagecache.h>
+#include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
 
 #include <atomic>
@@ -191,15 +192,21 @@ int TextureSet::register_entry(const std::string& name, const std::string& path,
       fail(label + " of " + std::to_string(w) + " x " + std::to_string(h) +
                " texels: trc decodes at most 16384 x 16384 (65536 a side)",
            "");
+    // Streamed by an ImageInput of its own (its own reader, so the cache's
+    // keeps its position) in bands of 4 MB: decoded once, whatever the
+    // cache's size, with the memory of one band.
+    ZeroPaddedReader reader(embedded->bytes.data(), embedded->bytes.size());
+    auto in = OIIO::ImageInput::open(name, nullptr, &reader);
+    if (!in) fail("cannot decode " + label, OIIO::geterror());
+    const OIIO::ImageSpec& is = in->spec();
+    if (is.width != w || is.height != h) fail("cannot decode " + label, "its size changed");
     int rows = std::max(1, (1 << 20) / (w * nch));
     std::vector<float> band(size_t(w) * size_t(rows) * size_t(nch));
-    OIIO::ImageCache* ic = impl_->ts->imagecache();
-    for (int y = spec->y; y < spec->y + h; y += rows) {
-      int y1 = std::min(y + rows, spec->y + h);
-      bool ok = ic->get_pixels(uname, 0, 0, spec->x, spec->x + w, y, y1, spec->z, spec->z + 1, 0,
-                               nch, OIIO::TypeDesc::FLOAT, band.data());
-      std::string err = ic->geterror();
-      if (embedded->proxy->overrun) fail(label + " is truncated", "");
+    for (int y = is.y; y < is.y + h; y += rows) {
+      bool ok = in->read_scanlines(0, 0, y, std::min(y + rows, is.y + h), 0, 0, nch,
+                                   OIIO::TypeDesc::FLOAT, band.data());
+      std::string err = in->geterror();
+      if (reader.overrun) fail(label + " is truncated", "");
       if (!ok || !err.empty()) fail("cannot decode " + label, err);
     }
   }
