@@ -16,10 +16,11 @@ V2f grid_coords(const V3f& local, int M, int N) {
 }
 
 // Hit i, written into every cell of the new grid whose centre lies in its old
-// cell's footprint seen from p (nearest first) when it came nearer; else into
-// the cell of its new direction.
+// cell's footprint seen from p (nearest first) when it came nearer and may
+// `grow`; else into the cell of its new direction.
 void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, size_t i,
-                     const MovedHit& m, HemisphereSamples& out, std::vector<char>& filled) {
+                     const MovedHit& m, HemisphereSamples& out, std::vector<char>& filled,
+                     bool grow) {
   const int M = s.M, N = s.N;
   V3f d = m.x - p;
   float dist = d.length();
@@ -40,7 +41,7 @@ void splat_footprint(const V3f& p, const Frame& to, const HemisphereSamples& s, 
   // No nearer than before: its footprint is no larger than a cell (the
   // centre's cell alone, as for a record that stays), at a quarter of the cost.
   float r = (s.hit_point[i] - s.origin).length();
-  if (dist >= r) {
+  if (!grow || dist >= r) {
     put(jc, kc, centre);
     return;
   }
@@ -114,12 +115,13 @@ HemisphereSamples reproject(const V3f& p, const V3f& n, const HemisphereSamples&
     if (s.hit_instance[i] < 0) continue;
     MovedHit m = next(i);
     if (!m.valid) continue;
-    // A hit that moved (or any, seen by a record that moved) covers its
-    // footprint: an object coming nearer fills the solid angle it takes, as
-    // a new gather would see it, not one cell per old hit with the holes
-    // between filled from the background behind it.
-    if (record_moved || (grow_nearer && !(m.x == s.hit_point[i]))) {
-      splat_footprint(p, frame, s, i, m, out, filled);
+    // A hit that moved (or any, seen by a record that moved) goes to the cell
+    // of its new direction and, coming nearer with `grow_nearer`, covers its
+    // footprint: an object approaching fills the solid angle a new gather
+    // would see, not one cell per old hit with the holes between filled from
+    // the background behind it.
+    if (record_moved || !(m.x == s.hit_point[i])) {
+      splat_footprint(p, frame, s, i, m, out, filled, record_moved || grow_nearer);
       continue;
     }
     size_t c = i;
