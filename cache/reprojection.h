@@ -14,7 +14,7 @@
 // footprint (below) even when the record stayed: an object approaching a
 // record takes the solid angle a new gather would see. With one cell per old
 // hit it kept the solid angle it had at t_K, the holes around it took the
-// background, and E(t_K + 1) missed all of the change: records beside a
+// background, and E(t_K + 1) missed most of the change: records beside a
 // cube that slid up to them lived on, up to 7.7 % too bright where it
 // stopped and turned back (issue 16, item 4). A footprint is the cells whose centres lie
 // inside the quadrilateral of its old cell's corners, so that the footprints

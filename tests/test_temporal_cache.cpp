@@ -475,8 +475,8 @@ TEST(TemporalCache, ReprojectionSeesAnApproachingObjectGrow) {
     missed_abs += std::abs(missed) / 4;
     least_change = std::min(least_change, change / luminance(before));
   }
-  // Measured: misses -31, -4, 29 and -25 % (one cell per old hit: 100 % each
-  // frame, the estimate E(t) itself, so that lives ran on).
+  // Measured: misses -31, -4, 29 and -25 % (one cell per old hit: 129, 50,
+  // 45 and 34 %, always short, so that lives ran on).
   EXPECT_GT(least_change, 0.05);          // the approach matters every frame...
   EXPECT_LT(std::abs(missed_sum), 0.15);  // ...the estimate is not short of it on the whole...
   EXPECT_LT(missed_abs, 0.3);             // ...and follows most of it each frame
