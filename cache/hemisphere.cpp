@@ -82,6 +82,7 @@ HemisphereSamples coarse_grid(const HemisphereSamples& s) {
     c.hit_uv.resize(c.dir.size());
     c.direct.resize(c.dir.size());
     c.shadow_end.resize(c.dir.size(), V3f(INFINITY));
+    c.stream.resize(c.dir.size());
     c.origin = s.origin;
     c.normal = s.normal;
   }
@@ -98,6 +99,7 @@ HemisphereSamples coarse_grid(const HemisphereSamples& s) {
       c.hit_uv[to] = s.hit_uv[from];
       c.direct[to] = s.direct[from];
       if (!s.shadow_end.empty()) c.shadow_end[to] = s.shadow_end[from];
+      c.stream[to] = uint32_t(s.stream_cell(from));
     }
   return c;
 }

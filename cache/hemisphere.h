@@ -32,6 +32,10 @@ struct HemisphereSamples {
   std::vector<Color> direct;
   std::vector<V3f>
       shadow_end;  // where the direct light's emitter sample landed (NaN: none; inf: unknown)
+  // The cell of the gather whose sample stream each cell's direct light was
+  // drawn from (empty: its own). A coarse grid renumbers its cells, and an
+  // unchanged hit must be re-estimated with its own samples to give the same value.
+  std::vector<uint32_t> stream;
   V3f origin{0},
       normal{0, 0, 1};  // where the gather was made (with the hits): a riding record moves
 
@@ -44,10 +48,12 @@ struct HemisphereSamples {
     dist.assign(dir.size(), INFINITY);
   }
   size_t cell(int j, int k) const { return size_t(j) * size_t(N) + size_t(k); }
+  size_t stream_cell(size_t c) const { return stream.empty() ? c : size_t(stream[c]); }
   size_t hit_bytes() const {
     return hit_point.capacity() * sizeof(V3f) + hit_instance.capacity() * sizeof(int) +
            hit_prim.capacity() * sizeof(int) + hit_uv.capacity() * sizeof(V2f) +
-           direct.capacity() * sizeof(Color) + shadow_end.capacity() * sizeof(V3f);
+           direct.capacity() * sizeof(Color) + shadow_end.capacity() * sizeof(V3f) +
+           stream.capacity() * sizeof(uint32_t);
   }
   void free_hits() {
     hit_point = {};
@@ -56,6 +62,7 @@ struct HemisphereSamples {
     hit_uv = {};
     direct = {};
     shadow_end = {};
+    stream = {};
   }
 };
 

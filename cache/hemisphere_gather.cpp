@@ -13,6 +13,7 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     out.hit_uv.assign(out.dir.size(), V2f(0));
     out.direct.assign(out.dir.size(), Color(0));
     out.shadow_end.assign(out.dir.size(), V3f(INFINITY));
+    out.stream.clear();  // each cell's own stream
     out.origin = p;
     out.normal = n;
   }

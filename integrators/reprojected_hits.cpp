@@ -8,7 +8,8 @@ namespace trc {
 
 // Direct light leaving a gather hit (instance, triangle, barycentrics) toward
 // the record at p, with the accel at whatever frame it is: light sampling with
-// the cell's own stream, so an unchanged scene gives the same value again.
+// the stream of the cell it was gathered in (a coarse grid renumbers cells), so
+// an unchanged scene gives the same value again.
 MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSamples& hits,
                        size_t cell, uint64_t key) {
   MovedHit m;
@@ -30,7 +31,7 @@ MovedHit direct_at_hit(const FrameContext& ctx, const V3f& p, const HemisphereSa
   ray.o = p;
   ray.d = d / len;
   SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, h);
-  Sampler s(hit_direct_key(key, cell));
+  Sampler s(hit_direct_key(key, hits.stream_cell(cell)));
   RayCount count;
   m.direct =
       kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, -ray.d, s, count, &m.emitter_point);

@@ -261,6 +261,38 @@ TEST(TemporalCache, KeptGatherTakesDirectLightAsItsReestimate) {
   EXPECT_GT(glossy_hits, 100);
 }
 
+TEST(TemporalCache, ACoarseGridReEstimatesEachHitWithItsOwnSamples) {
+  // A re-check reprojects the coarse grid (every other row and column), whose
+  // cells are renumbered: a hit's direct light must be drawn again from the
+  // stream of the cell it was gathered in. In the same frame the re-estimate
+  // is then the same numbers and the reprojected E the kept one (tau = 1);
+  // drawn from the coarse cell's number instead, cube_in_a_box's area lamp
+  // gave another noisy value per hit, and japanese_interior's records ended
+  // at their first re-check (83 % of them at age 2; docs/benchmarks.md).
+  Seq seq(kCube, small("trc"));
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  FrameContext ctx = seq.session->frame(3);
+  V3f p(0.3f, 0.001f, 0.2f), n(0, 1, 0);
+  HemisphereSamples coarse = coarse_grid(tc.gather_kept(ctx, p, n, n, 7));
+  int lit = 0;
+  for (size_t c = 0; c < coarse.hit_instance.size(); ++c) {
+    if (coarse.hit_instance[c] < 0) continue;
+    MovedHit m = direct_at_hit(ctx, p, coarse, c, 7);
+    ASSERT_TRUE(m.valid);
+    ASSERT_EQ(m.direct, coarse.direct[c]) << "coarse cell " << c;
+    lit += luminance(coarse.direct[c]) > 0;
+  }
+  EXPECT_GT(lit, 12);
+  // Every hit re-estimated (no FrameChange to keep any): the same E.
+  Color kept = hemisphere_irradiance(coarse);
+  Color again = hemisphere_irradiance(reproject_hits(ctx, p, n, coarse, 7, nullptr));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(again[k], kept[k], 1e-6f * kept[k]) << k;
+  // A coarse grid of a coarse grid still points at the gather's cells.
+  HemisphereSamples coarser = coarse_grid(coarse);
+  ASSERT_EQ(coarser.stream.size(), coarser.dir.size());
+  EXPECT_EQ(coarser.stream[coarser.cell(1, 1)], uint32_t(4 * (2 * coarse.N) + 4));  // (4, 4)
+}
+
 TEST(TemporalCache, KeptGatherIsUnbiasedAgainstIcGather) {
   // The kept gather's first-hit direct light is kept_hit_direct (light
   // sampling alone on diffuse hits, the MIS pair on glossy ones) where ic's is
