@@ -140,7 +140,7 @@ TEST(Output, OcioEnvironmentOverridesTheBuiltinConfig) {
 TEST(Output, InfoDescribesTheScene) {
   std::string dir = temp_dir("info");
   int rc = std::system(
-      (std::string(TRC_BINARY) + " info " + cube() + " > " + dir + "/info.txt").c_str());
+      (std::string(TRC_BINARY) + " info " + cube() + " > " + dir + "/info.txt 2>&1").c_str());
   ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0);
   std::ifstream in(dir + "/info.txt");
   std::string text((std::istreambuf_iterator<char>(in)), {});
@@ -148,4 +148,9 @@ TEST(Output, InfoDescribesTheScene) {
                            "cameras     1", "animated    1 nodes cube", "frames 0-400 at 25 fps",
                            "job         frames 0-399, 320x240, integrator path"})
     EXPECT_NE(text.find(want), std::string::npos) << want << "\n" << text;
+  // Whether a GPU context can be made, said once (not also as the context's log line).
+  size_t gpu = text.find("\ngpu         ");
+  EXPECT_NE(gpu, std::string::npos) << text;
+  EXPECT_EQ(text.find("\ngpu         ", gpu + 1), std::string::npos) << text;
+  EXPECT_EQ(text.find("GPU: "), std::string::npos) << text;
 }

@@ -215,12 +215,18 @@ Context::Scope::~Scope() {
 }
 
 std::string describe() {
+  // The context's own "GPU: ..." line would say it twice.
+  log::Level was = log::level();
+  if (was < log::Level::Warn) log::set_level(log::Level::Warn);
+  std::string out;
   try {
     std::unique_ptr<Context> c = Context::create();
-    return "yes: " + c->renderer();
+    out = "yes: " + c->renderer();
   } catch (const std::exception& e) {
-    return std::string("no: ") + e.what();
+    out = std::string("no: ") + e.what();
   }
+  log::set_level(was);
+  return out;
 }
 
 }  // namespace trc::gpu
