@@ -22,7 +22,7 @@ bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_
 // that moved (`record_moved`: it rides with its object; (p, n) is where it is
 // at `next`) sees every hit from its new place, and a glossy hit's direct
 // light toward it is estimated again (it depends on the direction).
-// `grow_nearer`: see reproject (false for radiance records).
+// `grow_nearer`: see reproject.
 HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
                                  const HemisphereSamples& hits, uint64_t key,
                                  const FrameChange* change, bool record_moved = false,

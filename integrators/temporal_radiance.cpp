@@ -21,10 +21,13 @@ namespace trc {
 std::vector<Color> TemporalCacheIntegrator::estimate_next_radiance(
     const FrameContext& next, const RadianceRecord& r, const HemisphereSamples& hits, uint64_t key,
     const FrameChange* change) const {
-  // Each hit in one cell, however near it came: footprints that grow made the
-  // coefficients' prediction no better than constant light on glossy_box
-  // (2.64 % against 2.55 %; one cell per hit: 2.54 %), where irradiance gains.
-  return project_hsh(reproject_hits(next, r.p, r.n, hits, key, change, false, false), r.order)
+  // A hit that came nearer covers its footprint, as for irradiance: with one
+  // cell per hit, a plate sliding toward the records was predicted no better
+  // than constant light (coefficients 14.8 % off, constant 15.3 %, footprints
+  // 8.0 %: TemporalRadiance.ReprojectionFollowsAPlateMovingAcrossTheLobe); on
+  // glossy_box, whose changes are small, both are within 0.1 % of the constant
+  // and give the same image (docs/benchmarks.md).
+  return project_hsh(reproject_hits(next, r.p, r.n, hits, key, change, false, true), r.order)
       .lambda;
 }
 

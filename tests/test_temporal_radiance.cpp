@@ -132,10 +132,10 @@ TEST(TemporalRadiance, ReprojectionPredictsTheNextCoefficients) {
   // glossy_box at 2.5 fps (ten times the motion a frame): the coefficients at
   // t + 1 of each record that sees the cube, by reprojection, against a fresh
   // gather at t + 1 on the same samples, and against the coefficients at t.
-  // Measured: 2.48 % against 2.54 % (first coefficient 0.68 % against 0.71 %);
-  // at 25 fps reprojection is slightly worse (1.33 % against 1.17 %): the
-  // hole filling's error is then larger than the frame's change. A wrong
-  // reprojection (cells, directions) would be far worse than either.
+  // Measured: 2.64 % against 2.55 % (first coefficient 0.68 % against 0.67 %):
+  // the frame's change here is of the size of the hole filling's error, so
+  // reprojection may be no better than the constant, but not much worse;
+  // ReprojectionFollowsAPlateMovingAcrossTheLobe is where it must win.
   auto sets = small_trc();
   sets.push_back({"/fps", 2.5});
   sets.push_back({"/ic/hemisphere_m", 32});
@@ -191,9 +191,77 @@ TEST(TemporalRadiance, ReprojectionPredictsTheNextCoefficients) {
       "(constant), "
       "%d records; lives %d short, %d full\n",
       100 * err_rep / n, 100 * err_const / n, n, shortened, full);
-  EXPECT_LT(err_rep, err_const);
+  EXPECT_LT(err_rep, 1.1 * err_const);
   EXPECT_GT(shortened, 0);
   EXPECT_GT(full, 0);
+}
+
+TEST(TemporalRadiance, ReprojectionFollowsAPlateMovingAcrossTheLobe) {
+  // A glossy floor seen from above, and over it a large grey plate, lit from
+  // below, that slides 10 cm a frame: in each radiance record's hemisphere
+  // the plate covers tens to hundreds of cells and moves by several a frame,
+  // so the coefficients at t + 1 change by 15 %. Reprojection must predict
+  // most of that change. Measured: 8.0 % against 15.3 % for the constant;
+  // with one cell per moved hit (no footprint for the side the plate
+  // approaches from) 14.8 %, and a reprojection that mislays moved hits is no
+  // better than the constant. glossy_box's test above cannot tell them apart:
+  // its changes are a few percent, mostly hole filling.
+  std::string dir = temp_dir("trc_radiance_plate");
+  GltfBuilder b;
+  int glossy = b.material(
+      {{"extras",
+        {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.6, 0.6, 0.6}}, {"exponent", 20}}}}}});
+  int grey = b.lambert(0.8f);
+  b.node({{"mesh", b.quad_y(1.5f, 0.f, glossy)}});
+  int plate = b.node({{"mesh", b.quad_y(0.6f, 0.5f, grey, true)}, {"translation", {-0.6, 0, 0}}});
+  b.light({{"type", "point"}, {"intensity", 200.0}}, {0, 0.25f, 0});
+  b.camera({0, 2.f, 0}, 0.9f, {-0.7071068f, 0, 0, 0.7071068f});
+  b.animate_translation(plate, {0, 1.2f}, {-0.6f, 0, 0, 0.6f, 0, 0});
+  b.write(dir);
+  auto sets = small_trc();
+  sets.push_back({"/trc/delta_max", 20});
+  // The gather hits' direct light alone: their further bounces (a path each)
+  // would be drawn from other cells' streams once the plate moved, a noise
+  // floor under both estimates.
+  sets.push_back({"/path/max_bounces", 1});
+  sets.push_back({"/ic/hemisphere_m", 32});
+  sets.push_back({"/ic/hemisphere_n", 32});
+  GlossyRun run(write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}}), sets);
+  TemporalCacheIntegrator& tc = run.trc();
+  double err_rep = 0, err_const = 0;
+  int n = 0;
+  for (int f : {2, 5, 8}) {
+    FrameContext c0 = run.session->frame(f);
+    tc.prepare_frame(c0);
+    auto lives = tc.radiance_lives();
+    FrameContext c1 = run.session->frame(f + 1);
+    FrameChange change = tc.change_to(c1);
+    for (const auto& l : lives) {
+      if (l.born != f || l.hits.hit_instance.empty()) continue;
+      std::vector<Color> est = tc.estimate_next_radiance(c1, l.base, l.hits, l.key, &change);
+      std::vector<Color> truth =
+          project_hsh(tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key), l.base.order).lambda;
+      std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
+      double e_rep = 0, e_const = 0, norm = 0;
+      for (size_t k = 0; k < truth.size(); ++k) {
+        e_rep += std::pow(luminance(est[k] - truth[k]), 2);
+        e_const += std::pow(luminance(before[k] - truth[k]), 2);
+        norm += std::pow(luminance(truth[k]), 2);
+      }
+      if (!(norm > 0) || e_const < 0.01 * norm) continue;  // the plate is not (near) in view
+      err_rep += std::sqrt(e_rep / norm);
+      err_const += std::sqrt(e_const / norm);
+      ++n;
+    }
+    run.session->frame(f);
+  }
+  ASSERT_GT(n, 20);
+  std::printf(
+      "plate across the lobe: coefficient error %.1f %% (reprojection) vs %.1f %% "
+      "(constant), %d records\n",
+      100 * err_rep / n, 100 * err_const / n, n);
+  EXPECT_GT(err_const / n, 0.1);        // the change is large...
+  EXPECT_LT(err_rep, 0.7 * err_const);  // ...and reprojection predicts most of it
 }
 
 TEST(TemporalRadiance, ShadingFromTheCacheFileMatchesTheOneProcessRun) {
