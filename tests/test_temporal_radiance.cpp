@@ -54,6 +54,24 @@ struct GlossyRun {
   TemporalCacheIntegrator& trc() { return dynamic_cast<TemporalCacheIntegrator&>(*in); }
 };
 
+// Relative errors (of luminance, L2 over the coefficients) of a prediction of
+// the coefficients at t + 1 and of the constant (those at t); NaN without light.
+struct CoefficientErrors {
+  double predicted = NAN, constant = NAN;
+};
+CoefficientErrors coefficient_errors(const std::vector<Color>& predicted,
+                                     const std::vector<Color>& before,
+                                     const std::vector<Color>& truth) {
+  double e_rep = 0, e_const = 0, norm = 0;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    e_rep += std::pow(luminance(predicted[k] - truth[k]), 2);
+    e_const += std::pow(luminance(before[k] - truth[k]), 2);
+    norm += std::pow(luminance(truth[k]), 2);
+  }
+  if (!(norm > 0)) return {};
+  return {std::sqrt(e_rep / norm), std::sqrt(e_const / norm)};
+}
+
 }  // namespace
 
 TEST(TemporalRadiance, DeltaMaxOneIsPerFrameRadianceCaching) {
@@ -159,16 +177,10 @@ TEST(TemporalRadiance, ReprojectionPredictsTheNextCoefficients) {
       HemisphereSamples truth_hits = tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key);
       std::vector<Color> truth = project_hsh(truth_hits, l.base.order).lambda;
       std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
-      double e_rep = 0, e_const = 0, norm = 0;
-      for (size_t k = 0; k < truth.size(); ++k) {
-        e_rep += std::pow(luminance(est[k] - truth[k]), 2);
-        e_const += std::pow(luminance(before[k] - truth[k]), 2);
-        norm += std::pow(luminance(truth[k]), 2);
-      }
-      if (norm <= 0 || e_const <= 1e-6 * norm)
-        continue;  // the cube changed nothing here  // the cube changed little here (< 1 %)
-      err_rep += std::sqrt(e_rep / norm);
-      err_const += std::sqrt(e_const / norm);
+      CoefficientErrors e = coefficient_errors(est, before, truth);
+      if (!(e.constant > 1e-3)) continue;  // the cube changed nothing here
+      err_rep += e.predicted;
+      err_const += e.constant;
       double t0 = luminance(truth[0]);
       err0_rep += std::abs(luminance(est[0]) - t0) / t0;
       err0_const += std::abs(luminance(before[0]) - t0) / t0;
@@ -242,15 +254,10 @@ TEST(TemporalRadiance, ReprojectionFollowsAPlateMovingAcrossTheLobe) {
       std::vector<Color> truth =
           project_hsh(tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key), l.base.order).lambda;
       std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
-      double e_rep = 0, e_const = 0, norm = 0;
-      for (size_t k = 0; k < truth.size(); ++k) {
-        e_rep += std::pow(luminance(est[k] - truth[k]), 2);
-        e_const += std::pow(luminance(before[k] - truth[k]), 2);
-        norm += std::pow(luminance(truth[k]), 2);
-      }
-      if (!(norm > 0) || e_const < 0.01 * norm) continue;  // the plate is not (near) in view
-      err_rep += std::sqrt(e_rep / norm);
-      err_const += std::sqrt(e_const / norm);
+      CoefficientErrors e = coefficient_errors(est, before, truth);
+      if (!(e.constant >= 0.1)) continue;  // the plate is not (near) in view
+      err_rep += e.predicted;
+      err_const += e.constant;
       ++n;
     }
     run.session->frame(f);
