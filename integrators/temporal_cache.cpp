@@ -47,7 +47,8 @@ void add_trc_settings(SettingsRegistry& reg) {
            "records where they were born (the paper's fixed locations)"});
   reg.add(
       {"/trc/recheck", T::Bool, true,
-       "temporal cache: a record whose predicted life is long is re-estimated by reprojection "
+       "temporal cache: a record (irradiance or radiance) whose predicted life is long is "
+       "re-estimated by reprojection "
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
        "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
        "up to delta_max"});
@@ -708,6 +709,8 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
     stats.add("radiance_records_deleted", rstats_.deleted);
     stats.add("radiance_records_reused", rstats_.reused);
     stats.add("radiance_estimates", rstats_.estimated);
+    stats.add("radiance_rechecks", rstats_.rechecks);
+    stats.add("radiance_recheck_ended", rstats_.recheck_ended);
     stats.add("radiance_reprojection_hit_bytes", double(rstats_.hit_bytes_peak));
   }
   for (size_t b = 0; b < histogram.size(); ++b)

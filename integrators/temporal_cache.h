@@ -104,6 +104,10 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     V3f ng{0, 0, 1};
     float footprint = 0;
     uint64_t key = 0;
+    // Re-checks, as for irradiance lives: the age of the next one (0: none), and
+    // the coefficients at t_K on the coarse grid its hits are kept in until then.
+    int next_check = 0;
+    std::vector<Color> check_lambda0;
     HemisphereSamples hits;  // transient
   };
   const std::vector<RadianceLife>& radiance_lives() const { return rlife_; }
@@ -173,9 +177,12 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::vector<int64_t> ropen_;
   struct {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
+    int rechecks = 0, recheck_ended = 0;
     size_t hit_bytes_peak = 0;
     double seconds = 0;
   } rstats_;
+  // Re-checks of the radiance lives whose age has come (step 1b of advance_radiance).
+  void recheck_radiance(const FrameContext& ctx);
   FrameSnapshot prev_;                   // the last frame advanced, for the reprojection's shortcut
   std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).

@@ -41,6 +41,49 @@ void TemporalCacheIntegrator::close_radiance_version(uint32_t id, int end) {
   ropen_[id] = -1;
 }
 
+void TemporalCacheIntegrator::recheck_radiance(const FrameContext& ctx) {
+  std::vector<uint32_t> due;
+  for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
+    if (rstore_->alive(id) && rlife_[id].next_check > 0 &&
+        ctx.frame - rlife_[id].born == rlife_[id].next_check)
+      due.push_back(id);
+  // Every hit's direct light estimated again with its own samples (no
+  // shortcut since birth: radiance records are few): unchanged light gives
+  // the same coefficients.
+  std::vector<std::vector<Color>> now(due.size());
+  parallel_for(due.size(), [&](size_t i) {
+    const RadianceLife& l = rlife_[due[i]];
+    now[i] =
+        project_hsh(reproject_hits(ctx, l.base.p, l.base.n, l.hits, l.key, nullptr, false, true),
+                    l.base.order)
+            .lambda;
+  });
+  for (size_t i = 0; i < due.size(); ++i) {
+    RadianceLife& l = rlife_[due[i]];
+    int age = ctx.frame - l.born;
+    // As for irradiance lives: the change since birth ends the life once it
+    // reaches a_t; else its rate over the whole age predicts the rest.
+    float total = std::abs(radiance_temporal_ratio(l.check_lambda0, now[i]) - 1.f);
+    ++rstats_.rechecks;
+    if (!(total < t_.a_t)) {
+      l.lifespan = age;  // step 2 replaces it now
+      l.next_check = 0;
+      ++rstats_.recheck_ended;
+    } else {
+      l.tau = 1.f + total / float(age);
+      l.lifespan = std::min(t_.delta_max, std::max(age + 1, lifespan(l.tau, t_.a_t, t_.delta_max)));
+      l.next_check = 2 * age < l.lifespan ? 2 * age : 0;
+      // Extrapolated mode: the coefficients' rate over the whole age.
+      if (t_.gradients == TemporalGradients::Extrapolated) {
+        l.g.resize(now[i].size());
+        for (size_t k = 0; k < l.g.size(); ++k)
+          l.g[k] = (now[i][k] - l.check_lambda0[k]) / float(age);
+      }
+    }
+    if (l.next_check == 0) l.hits = HemisphereSamples();
+  }
+}
+
 void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const FrameChange& change) {
   auto t0 = std::chrono::steady_clock::now();
   rstats_ = {};
@@ -69,10 +112,16 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
       l.g.resize(l0[i].size());
       for (size_t k = 0; k < l.g.size(); ++k) l.g[k] = l1[i][k] - l0[i][k];
     }
-    l.hits.free_hits();
-    l.hits = HemisphereSamples();
+    if (t_.recheck && l.lifespan > 2) {  // kept, coarse, for the re-check at age 2
+      l.hits = coarse_grid(l.hits);
+      l.check_lambda0 = project_hsh(l.hits, l.base.order).lambda;
+      l.next_check = 2;
+    } else {
+      l.hits = HemisphereSamples();
+    }
     ++rstats_.estimated;
   }
+  if (t_.recheck && t_.delta_max > 2) recheck_radiance(ctx);
 
   // 2. Ends of life: replaced where they were seen, else deleted.
   std::vector<uint32_t> replace;
@@ -83,6 +132,8 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
     } else {
       close_radiance_version(id, ctx.frame);
       rstore_->remove(id);
+      rlife_[id].hits = HemisphereSamples();
+      rlife_[id].next_check = 0;
       ++rstats_.deleted;
     }
   }

@@ -17,11 +17,18 @@ namespace {
 
 // A floor seen from above; a diffuse ceiling plate lit by a point light
 // between them, at rest for the first second, then sliding 1 m a second.
-std::string starting_light(const std::string& name) {
+std::string starting_light(const std::string& name, bool glossy_floor = false) {
   std::string dir = temp_dir(name);
   GltfBuilder b;
   int grey = b.lambert(0.8f);
-  b.node({{"mesh", b.quad_y(1.f, 0.f, grey)}});
+  int floor =
+      glossy_floor
+          ? b.material(
+                {{"extras",
+                  {{"trc",
+                    {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.6, 0.6, 0.6}}, {"exponent", 20}}}}}})
+          : grey;
+  b.node({{"mesh", b.quad_y(1.f, 0.f, floor)}});
   b.node({{"mesh", b.quad_y(2.f, 1.f, grey, true)}});
   b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
   b.doc["extensions"]["KHR_lights_punctual"]["lights"] =
@@ -106,4 +113,47 @@ TEST(Lifespans, AStaticSceneIsReCheckedOnlyAtDoublingAges) {
   EXPECT_GT(n, 5);
   for (int f = 0; f <= 9; ++f)
     EXPECT_EQ(per_frame[size_t(f)], f == 2 || f == 4 || f == 8 ? n : 0) << f;
+}
+
+TEST(Lifespans, RadianceRecordsAreReCheckedToo) {
+  // The same light, over a glossy floor: radiance records (/trc/radiance)
+  // are born while it rests (tau = 1: a one-frame estimate keeps them to
+  // delta_max), pass their re-checks at ages 2, 4 and 8 unchanged, and the
+  // re-check at 16, after the light started moving, ends most lives.
+  std::string file = starting_light("lifespans_radiance", true);
+  for (bool recheck : {false, true}) {
+    auto s = sets(recheck);
+    s.push_back({"/trc/radiance", true});
+    Seq seq(file, s);
+    const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+    int rechecks = 0, ended = 0, first = 0, ended_at_rest = 0;
+    std::vector<int> checked;
+    for (int f = 0; f <= 24; ++f) {
+      FrameStats st;
+      seq.frame(f, &st);
+      int n = int(stat(st, "radiance_rechecks"));
+      rechecks += n;
+      ended += int(stat(st, "radiance_recheck_ended"));
+      if (n > 0) checked.push_back(f);
+      if (f == 0) first = int(stat(st, "radiance_records_created"));
+      if (f == 9) ended_at_rest = ended;
+    }
+    int born_first = 0;
+    for (const auto& l : tc.radiance_lives()) born_first += l.born == 0 && l.estimated;
+    std::printf(
+        "radiance, recheck %d: %d records at frame 0, %d still alive at frame 24; %d "
+        "re-checks ended %d lives\n",
+        recheck, first, born_first, rechecks, ended);
+    ASSERT_GT(first, 5);
+    if (!recheck) {
+      EXPECT_EQ(born_first, first);
+      EXPECT_EQ(rechecks, 0);
+    } else {
+      EXPECT_EQ(ended_at_rest, 0) << "nothing changed before the light moved";
+      EXPECT_EQ(checked.front(), 2);
+      EXPECT_GE(rechecks, 3 * first);
+      EXPECT_GT(ended, first / 2);
+      EXPECT_LT(born_first, first / 2);
+    }
+  }
 }
