@@ -64,6 +64,29 @@ inline int lifespan(float tau, float a_t, int delta_max) {
   return std::max(1, int(n));
 }
 
+// A re-check at `age` that measured a relative change `total` since birth
+// (issue 16): the life ends now once it reaches a_t (w^t = 1 / total <= 1 / a_t
+// at this age; NaN ends it too); else its rate over the whole age, tau, predicts
+// the rest, and the next re-check comes at twice the age if the life gets there.
+struct Recheck {
+  bool ended = true;
+  float tau = NAN;
+  int lifespan = 0;    // from birth; the age itself when ended
+  int next_check = 0;  // 0: none
+};
+inline Recheck recheck_life(float total, int age, float a_t, int delta_max) {
+  Recheck r;
+  if (!(total < a_t)) {
+    r.lifespan = age;
+    return r;
+  }
+  r.ended = false;
+  r.tau = 1.f + total / float(age);
+  r.lifespan = std::min(delta_max, std::max(age + 1, lifespan(r.tau, a_t, delta_max)));
+  r.next_check = 2 * age < r.lifespan ? 2 * age : 0;
+  return r;
+}
+
 // Radiance records (a bounded variant of paper eq. 21): the largest change of
 // any coefficient relative to the coefficient vector's norm, so coefficients
 // near zero or changing sign cannot blow the ratio up:

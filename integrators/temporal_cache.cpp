@@ -521,19 +521,16 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
   for (size_t i = 0; i < due.size(); ++i) {
     Life& l = life_[due[i]];
     int age = ctx.frame - l.born;
-    // The change accumulated since birth, measured: the life ends once it
-    // reaches a_t (w^t = 1 / (change) <= 1 / a_t at this age); else its rate
-    // over the whole age predicts the rest, up to the next re-check at 2 age.
-    float total = std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f);
+    // The change accumulated since birth, measured (cache/temporal.h).
+    Recheck rc =
+        recheck_life(std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f), age, t_.a_t, t_.delta_max);
     ++frame_stats_.rechecks;
-    if (!(total < t_.a_t)) {
-      l.lifespan = age;  // step 2 replaces it now
-      l.next_check = 0;
+    l.lifespan = rc.lifespan;  // ended: step 2 replaces it now
+    l.next_check = rc.next_check;
+    if (rc.ended) {
       ++frame_stats_.recheck_ended;
     } else {
-      l.tau = 1.f + total / float(age);
-      l.lifespan = std::min(t_.delta_max, std::max(age + 1, lifespan(l.tau, t_.a_t, t_.delta_max)));
-      l.next_check = 2 * age < l.lifespan ? 2 * age : 0;
+      l.tau = rc.tau;
       // Extrapolated mode: E's rate from the whole age, not from one frame
       // (multiplied by ages up to delta_max, that one frame's noise drifts):
       // the coarse grid's relative change, per channel, applied to E(t_K).

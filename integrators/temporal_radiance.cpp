@@ -61,18 +61,16 @@ void TemporalCacheIntegrator::recheck_radiance(const FrameContext& ctx) {
   for (size_t i = 0; i < due.size(); ++i) {
     RadianceLife& l = rlife_[due[i]];
     int age = ctx.frame - l.born;
-    // As for irradiance lives: the change since birth ends the life once it
-    // reaches a_t; else its rate over the whole age predicts the rest.
-    float total = std::abs(radiance_temporal_ratio(l.check_lambda0, now[i]) - 1.f);
+    // As for irradiance lives (cache/temporal.h).
+    Recheck rc = recheck_life(std::abs(radiance_temporal_ratio(l.check_lambda0, now[i]) - 1.f), age,
+                              t_.a_t, t_.delta_max);
     ++rstats_.rechecks;
-    if (!(total < t_.a_t)) {
-      l.lifespan = age;  // step 2 replaces it now
-      l.next_check = 0;
+    l.lifespan = rc.lifespan;  // ended: step 2 replaces it now
+    l.next_check = rc.next_check;
+    if (rc.ended) {
       ++rstats_.recheck_ended;
     } else {
-      l.tau = 1.f + total / float(age);
-      l.lifespan = std::min(t_.delta_max, std::max(age + 1, lifespan(l.tau, t_.a_t, t_.delta_max)));
-      l.next_check = 2 * age < l.lifespan ? 2 * age : 0;
+      l.tau = rc.tau;
       // Extrapolated mode: the coefficients' rate over the whole age.
       if (t_.gradients == TemporalGradients::Extrapolated) {
         l.g.resize(now[i].size());

@@ -89,3 +89,31 @@ TEST(Temporal, RadianceTauIsPerChannelAndGuardsBothFrames) {
   std::vector<float> lbad = {1.f, std::nanf("")};
   EXPECT_TRUE(std::isinf(radiance_temporal_ratio(lbad, std::vector<float>{1.f, 0.f})));
 }
+
+TEST(Temporal, RecheckByHand) {
+  // Age 2, 6.25 % changed since birth, a_t = 0.25: tau = 1 + 1/32 a frame,
+  // ages below 8 qualify: lives 8 frames, checked again at 4 (exact in floats).
+  Recheck r = recheck_life(0.0625f, 2, 0.25f, 1000);
+  EXPECT_FALSE(r.ended);
+  EXPECT_EQ(r.tau, 1.03125f);
+  EXPECT_EQ(r.lifespan, 8);
+  EXPECT_EQ(r.next_check, 4);
+  // Age 8 with 4.8 %: tau = 1.006, ages below 8.33: 9 frames, no re-check at 16.
+  r = recheck_life(0.048f, 8, 0.05f, 1000);
+  EXPECT_EQ(r.lifespan, 9);
+  EXPECT_EQ(r.next_check, 0);
+  // No change: delta_max bounds it; the next check comes if the life reaches it.
+  r = recheck_life(0.f, 2, 0.05f, 1000);
+  EXPECT_EQ(r.lifespan, 1000);
+  EXPECT_EQ(r.next_check, 4);
+  EXPECT_EQ(recheck_life(0.f, 16, 0.05f, 20).next_check, 0);
+  // At least one frame more than its age, even where the rate says less.
+  EXPECT_EQ(recheck_life(0.049f, 2, 0.05f, 1000).lifespan, 3);
+  // a_t reached, or a NaN measurement: ends at this age.
+  for (float total : {0.05f, 0.3f, std::nanf(""), INFINITY}) {
+    r = recheck_life(total, 4, 0.05f, 1000);
+    EXPECT_TRUE(r.ended) << total;
+    EXPECT_EQ(r.lifespan, 4) << total;
+    EXPECT_EQ(r.next_check, 0) << total;
+  }
+}
