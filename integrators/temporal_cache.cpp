@@ -285,7 +285,11 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (uint32_t id : pending) frame_stats_.hit_bytes_peak += life_[id].hits.hit_bytes();
   // E(t_K) is taken again from the kept grid, whose direct parts use the same
   // estimator (and samples) as the reprojection: unchanged light gives tau = 1.
+  // Both on the coarse grid (every other row and column), as the re-checks:
+  // on spheres, where most records are estimated every frame, that made trc
+  // 15 % faster at the same error (RMSE within 0.1 %; docs/benchmarks.md).
   std::vector<Color> next(pending.size()), now(pending.size());
+  std::vector<HemisphereSamples> coarse(pending.size());
   auto te = std::chrono::steady_clock::now();
   FrameSnapshot now_state =
       t_.delta_max > 1 ? snapshot(ctx) : FrameSnapshot();  // taken once a frame
@@ -293,9 +297,10 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
     // Where the record is now: a riding record sees its hits from its new place.
-    next[i] = next_irradiance(ctx, (*store_)[pending[i]], l.hits, record_key_of(l), change,
+    coarse[i] = coarse_grid(l.hits);
+    next[i] = next_irradiance(ctx, (*store_)[pending[i]], coarse[i], record_key_of(l), change,
                               moved[pending[i]] != 0);
-    now[i] = hemisphere_irradiance(l.hits);
+    now[i] = hemisphere_irradiance(coarse[i]);
   });
   frame_stats_.estimate_seconds = since(te);
   for (size_t i = 0; i < pending.size(); ++i) {
@@ -312,8 +317,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // light's RMSE 17 times worse on cube_in_a_box.
     if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = E1 - E0;
     if (t_.recheck && l.lifespan > 2) {  // kept, coarse, for the re-check at age 2
-      l.hits = coarse_grid(l.hits);
-      l.check_E0 = hemisphere_irradiance(l.hits);
+      l.hits = std::move(coarse[i]);
+      l.check_E0 = E0;
       l.next_check = 2;
     } else {
       l.hits = HemisphereSamples();

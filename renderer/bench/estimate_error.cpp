@@ -33,9 +33,14 @@ EstimateErrors estimate_errors(const Settings& settings, Session& session, int f
       if (l.born != f || l.hits.hit_instance.empty()) continue;
       ++out.created;
       double te = now();
-      // Timed as trc runs it: E(t+1) alone (what tau needs), then E(t).
-      Color est = trc.next_irradiance(c1, l.base, l.hits, l.key, change);
-      Color e0 = hemisphere_irradiance(l.hits);
+      // Timed as trc runs it: E(t+1) and E(t) on the coarse grid (what tau
+      // needs); the prediction of E(t+1) is E(t) times their ratio.
+      HemisphereSamples coarse = coarse_grid(l.hits);
+      Color next = trc.next_irradiance(c1, l.base, coarse, l.key, change);
+      Color was = hemisphere_irradiance(coarse);
+      Color e0 = hemisphere_irradiance(l.hits), est = e0;
+      for (int c = 0; c < 3; ++c)
+        if (was[c] > 0.f) est[c] = e0[c] * next[c] / was[c];
       out.estimate_seconds += now() - te;
       ++out.estimated;
       double tg = now();
