@@ -55,15 +55,6 @@ struct HemisphereSamples {
            direct.capacity() * sizeof(Color) + shadow_end.capacity() * sizeof(V3f) +
            stream.capacity() * sizeof(uint32_t);
   }
-  void free_hits() {
-    hit_point = {};
-    hit_instance = {};
-    hit_prim = {};
-    hit_uv = {};
-    direct = {};
-    shadow_end = {};
-    stream = {};
-  }
 };
 
 // Direction of cell (j, k) with jitter (u, v) in [0, 1)^2, local frame.

@@ -138,8 +138,10 @@ TEST(Lifespans, RadianceRecordsAreReCheckedToo) {
       if (f == 0) first = int(stat(st, "radiance_records_created"));
       if (f == 9) ended_at_rest = ended;
     }
-    int born_first = 0;
-    for (const auto& l : tc.radiance_lives()) born_first += l.born == 0 && l.estimated;
+    int born_first = 0;  // alive and born at frame 0
+    const auto& lives = tc.radiance_lives();
+    for (uint32_t id = 0; id < lives.size(); ++id)
+      born_first += tc.radiance_store()->alive(id) && lives[id].born == 0 && lives[id].estimated;
     std::printf(
         "radiance, recheck %d: %d records at frame 0, %d still alive at frame 24; %d "
         "re-checks ended %d lives\n",

@@ -52,6 +52,29 @@ struct GlossyRun {
     return session->render(*in, session->frame(f), st);
   }
   TemporalCacheIntegrator& trc() { return dynamic_cast<TemporalCacheIntegrator&>(*in); }
+  // For each radiance record born at each of `frames`: its coefficients at
+  // t + 1 by reprojection, at t, and from a fresh gather at t + 1 on the same
+  // samples; fn(next frame, its change, life, predicted, before, truth).
+  template <class Fn>
+  void each_newborn(std::initializer_list<int> frames, Fn fn) {
+    TemporalCacheIntegrator& tc = trc();
+    for (int f : frames) {
+      FrameContext c0 = session->frame(f);
+      tc.prepare_frame(c0);
+      auto lives = tc.radiance_lives();
+      FrameContext c1 = session->frame(f + 1);
+      FrameChange change = tc.change_to(c1);
+      for (const auto& l : lives) {
+        if (l.born != f || l.hits.hit_instance.empty()) continue;
+        std::vector<Color> est = tc.estimate_next_radiance(c1, l.base, l.hits, l.key, &change);
+        std::vector<Color> truth =
+            project_hsh(tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key), l.base.order).lambda;
+        std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
+        fn(c1, change, l, est, before, truth);
+      }
+      session->frame(f);  // not sequential: the next prepare starts afresh
+    }
+  }
 };
 
 // Relative errors (of luminance, L2 over the coefficients) of a prediction of
@@ -163,31 +186,22 @@ TEST(TemporalRadiance, ReprojectionPredictsTheNextCoefficients) {
   TemporalCacheIntegrator& tc = run.trc();
   double err_rep = 0, err_const = 0, err0_rep = 0, err0_const = 0;
   int n = 0, shortened = 0, full = 0;
-  for (int f : {10, 17, 23}) {
-    FrameContext c0 = run.session->frame(f);
-    tc.prepare_frame(c0);
-    auto lives = tc.radiance_lives();
-    FrameContext c1 = run.session->frame(f + 1);
-    FrameChange change = tc.change_to(c1);
-    for (const auto& l : lives) {
-      if (l.born != f || l.hits.hit_instance.empty()) continue;
-      std::vector<Color> est = tc.estimate_next_radiance(c1, l.base, l.hits, l.key, &change);
-      std::vector<Color> slow = tc.estimate_next_radiance(c1, l.base, l.hits, l.key);
-      ASSERT_EQ(est, slow);  // the shortcut changes nothing
-      HemisphereSamples truth_hits = tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key);
-      std::vector<Color> truth = project_hsh(truth_hits, l.base.order).lambda;
-      std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
-      CoefficientErrors e = coefficient_errors(est, before, truth);
-      if (!(e.constant > 1e-3)) continue;  // the cube changed nothing here
-      err_rep += e.predicted;
-      err_const += e.constant;
-      double t0 = luminance(truth[0]);
-      err0_rep += std::abs(luminance(est[0]) - t0) / t0;
-      err0_const += std::abs(luminance(before[0]) - t0) / t0;
-      ++n;
-    }
-    run.session->frame(f);
-  }
+  run.each_newborn(
+      {10, 17, 23},
+      [&](const FrameContext& c1, const FrameChange&,
+          const TemporalCacheIntegrator::RadianceLife& l, const std::vector<Color>& est,
+          const std::vector<Color>& before, const std::vector<Color>& truth) {
+        std::vector<Color> slow = tc.estimate_next_radiance(c1, l.base, l.hits, l.key);
+        ASSERT_EQ(est, slow);  // the shortcut changes nothing
+        CoefficientErrors e = coefficient_errors(est, before, truth);
+        if (!(e.constant > 1e-3)) return;  // the cube changed nothing here
+        err_rep += e.predicted;
+        err_const += e.constant;
+        double t0 = luminance(truth[0]);
+        err0_rep += std::abs(luminance(est[0]) - t0) / t0;
+        err0_const += std::abs(luminance(before[0]) - t0) / t0;
+        ++n;
+      });
   // Their lives: short where the light changes, delta_max elsewhere.
   FrameStats st;
   for (int f = 30; f < 34; ++f) run.frame(f, st);
@@ -239,29 +253,18 @@ TEST(TemporalRadiance, ReprojectionFollowsAPlateMovingAcrossTheLobe) {
   sets.push_back({"/ic/hemisphere_m", 32});
   sets.push_back({"/ic/hemisphere_n", 32});
   GlossyRun run(write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}}), sets);
-  TemporalCacheIntegrator& tc = run.trc();
   double err_rep = 0, err_const = 0;
   int n = 0;
-  for (int f : {2, 5, 8}) {
-    FrameContext c0 = run.session->frame(f);
-    tc.prepare_frame(c0);
-    auto lives = tc.radiance_lives();
-    FrameContext c1 = run.session->frame(f + 1);
-    FrameChange change = tc.change_to(c1);
-    for (const auto& l : lives) {
-      if (l.born != f || l.hits.hit_instance.empty()) continue;
-      std::vector<Color> est = tc.estimate_next_radiance(c1, l.base, l.hits, l.key, &change);
-      std::vector<Color> truth =
-          project_hsh(tc.gather_kept(c1, l.base.p, l.base.n, l.ng, l.key), l.base.order).lambda;
-      std::vector<Color> before = project_hsh(l.hits, l.base.order).lambda;
-      CoefficientErrors e = coefficient_errors(est, before, truth);
-      if (!(e.constant >= 0.1)) continue;  // the plate is not (near) in view
-      err_rep += e.predicted;
-      err_const += e.constant;
-      ++n;
-    }
-    run.session->frame(f);
-  }
+  run.each_newborn({2, 5, 8},
+                   [&](const FrameContext&, const FrameChange&,
+                       const TemporalCacheIntegrator::RadianceLife&, const std::vector<Color>& est,
+                       const std::vector<Color>& before, const std::vector<Color>& truth) {
+                     CoefficientErrors e = coefficient_errors(est, before, truth);
+                     if (!(e.constant >= 0.1)) return;  // the plate is not (near) in view
+                     err_rep += e.predicted;
+                     err_const += e.constant;
+                     ++n;
+                   });
   ASSERT_GT(n, 20);
   std::printf(
       "plate across the lobe: coefficient error %.1f %% (reprojection) vs %.1f %% "
