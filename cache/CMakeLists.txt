@@ -10,6 +10,7 @@ add_library(trc_cache STATIC
   hsh_projection.cpp
   phong_hsh.cpp
   octree.cpp
+  secondary_cache.cpp
   splat.cpp
   gl_splat.cpp
 )

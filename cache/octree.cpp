@@ -31,7 +31,7 @@ void SphereOctree::insert(uint32_t id, const V3f& c, float radius) {
   if (std::abs(c.x - root.center.x) > root.half || std::abs(c.y - root.center.y) > root.half ||
       std::abs(c.z - root.center.z) > root.half || !(radius < 1e30f)) {
     where_[id] = {kOverflow, uint32_t(overflow_.size())};
-    overflow_.push_back(id);
+    overflow_.push_back({id, c, radius});
     return;
   }
   int32_t ni = 0;
@@ -39,7 +39,8 @@ void SphereOctree::insert(uint32_t id, const V3f& c, float radius) {
     const Node& n = nodes_[size_t(ni)];
     float child_half = 0.5f * n.half;
     if (radius > child_half) break;  // the child's loose bounds could not hold the sphere
-    int octant = (c.x > n.center.x ? 1 : 0) | (c.y > n.center.y ? 2 : 0) | (c.z > n.center.z ? 4 : 0);
+    int octant =
+        (c.x > n.center.x ? 1 : 0) | (c.y > n.center.y ? 2 : 0) | (c.z > n.center.z ? 4 : 0);
     if (n.child[octant] == kNone) {
       Node child;
       child.half = child_half;
@@ -55,16 +56,18 @@ void SphereOctree::insert(uint32_t id, const V3f& c, float radius) {
   }
   Node& n = nodes_[size_t(ni)];
   where_[id] = {ni, uint32_t(n.items.size())};
-  n.items.push_back(id);
+  n.items.push_back(
+      {id, c,
+       radius * (1.f + 1e-4f) + 1e-6f * (std::abs(c.x) + std::abs(c.y) + std::abs(c.z) + 1.f)});
 }
 
 void SphereOctree::remove(uint32_t id) {
   TRC_CHECK(contains(id), "octree id " + std::to_string(id) + " is not present");
   Slot s = where_[id];
-  std::vector<uint32_t>& items = s.node == kOverflow ? overflow_ : nodes_[size_t(s.node)].items;
-  uint32_t last = items.back();
+  std::vector<Item>& items = s.node == kOverflow ? overflow_ : nodes_[size_t(s.node)].items;
+  Item last = items.back();
   items[s.index] = last;
-  where_[last].index = s.index;
+  where_[last.id].index = s.index;
   items.pop_back();
   where_[id] = Slot();
   --count_;
@@ -72,8 +75,8 @@ void SphereOctree::remove(uint32_t id) {
 
 size_t SphereOctree::memory_bytes() const {
   size_t b = nodes_.capacity() * sizeof(Node) + where_.capacity() * sizeof(Slot) +
-             overflow_.capacity() * sizeof(uint32_t);
-  for (const Node& n : nodes_) b += n.items.capacity() * sizeof(uint32_t);
+             overflow_.capacity() * sizeof(Item);
+  for (const Node& n : nodes_) b += n.items.capacity() * sizeof(Item);
   return b;
 }
 

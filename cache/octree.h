@@ -1,7 +1,10 @@
 // A loose octree of spheres (records' spheres of influence), keyed by radius:
 // an item lives in the deepest node whose half-size is at least its radius,
 // so it lies inside the node's loose bounds (twice the cell). Removal and
-// update are O(1) through a back reference per id.
+// update are O(1) through a back reference per id. Each item keeps its
+// sphere beside its id, so a query calls back only for the spheres that
+// (within float rounding) contain the point: the records' weight tests, not
+// the traversal, set the cost.
 //
 // Concurrency: query() and query_sphere() are const and may run on many
 // threads at once; insert/remove/update must not overlap them. Callers add
@@ -30,16 +33,17 @@ class SphereOctree {
   bool contains(uint32_t id) const { return id < where_.size() && where_[id].node != kNone; }
   void clear();
 
-  // fn(id) for every item whose loose node contains p (a superset of the spheres containing p).
+  // fn(id) for every item whose sphere contains p, and maybe a few just
+  // outside it (a relative slack of 1e-4: a superset, whatever the rounding).
   template <class F>
   void query(const V3f& p, F&& fn) const {
-    for (uint32_t id : overflow_) fn(id);
+    for (const Item& it : overflow_) fn(it.id);
     query_node(0, p, 0.f, fn);
   }
-  // fn(id) for every item whose loose node intersects the sphere (c, r).
+  // fn(id) for every item whose sphere intersects the sphere (c, r), likewise.
   template <class F>
   void query_sphere(const V3f& c, float r, F&& fn) const {
-    for (uint32_t id : overflow_) fn(id);
+    for (const Item& it : overflow_) fn(it.id);
     query_node(0, c, r, fn);
   }
 
@@ -49,11 +53,16 @@ class SphereOctree {
  private:
   static constexpr int32_t kNone = -1;
   static constexpr int32_t kOverflow = -2;
+  struct Item {
+    uint32_t id;
+    V3f center;
+    float reach;  // the radius grown by the slack
+  };
   struct Node {
     V3f center;
     float half;
     int32_t child[8];
-    std::vector<uint32_t> items;
+    std::vector<Item> items;
   };
   struct Slot {
     int32_t node = kNone;
@@ -67,14 +76,17 @@ class SphereOctree {
     if (std::abs(p.x - n.center.x) > reach || std::abs(p.y - n.center.y) > reach ||
         std::abs(p.z - n.center.z) > reach)
       return;
-    for (uint32_t id : n.items) fn(id);
+    for (const Item& it : n.items) {
+      float d = it.reach + r;
+      if ((p - it.center).length2() <= d * d) fn(it.id);
+    }
     for (int32_t c : n.child)
       if (c != kNone) query_node(c, p, r, fn);
   }
 
   std::vector<Node> nodes_;
-  std::vector<Slot> where_;        // per id
-  std::vector<uint32_t> overflow_; // items outside the root cell
+  std::vector<Slot> where_;     // per id
+  std::vector<Item> overflow_;  // items outside the root cell (never filtered)
   int max_depth_;
   size_t count_ = 0;
 };

@@ -37,7 +37,8 @@ struct Placement {
   // from many threads and must depend on nothing but the pixel (and the frame).
   using Make = std::function<bool(size_t pixel, Rec& out)>;
   // For each listed pixel, whether some record of the store covers it.
-  using Coverage = std::function<std::vector<char>(const Store&, const std::vector<size_t>& pixels)>;
+  using Coverage =
+      std::function<std::vector<char>(const Store&, const std::vector<size_t>& pixels)>;
 
   static Coverage octree_coverage(const GBuffer& gb) {
     return [&gb](const Store& store, const std::vector<size_t>& pixels) {
@@ -52,23 +53,31 @@ struct Placement {
 
   // Told which id each inserted record got, by pixel.
   using Inserted = std::function<void(size_t pixel, uint32_t id)>;
+  // Called after each batch's parallel section (the secondary cache's merge point).
+  using BatchDone = std::function<void()>;
 
   // `shrink`: neighbour clamping may shrink records already placed (ic, and
   // trc's irradiance records); trc's radiance records keep their radius for life.
+  // `ramp`: the first batches hold 1, 2, 4, ... records up to `batch`, so that
+  // what the first records share (the secondary cache) is made once, not
+  // once per record of a wide first batch.
   static PlacementStats place(Store& store, const GBuffer& gb, const std::vector<uint8_t>& mask,
-                              const Make& make, const Coverage& coverage, const Inserted& inserted = {},
-                              bool shrink = true, int coarsest_step = 32, int batch = 32) {
+                              const Make& make, const Coverage& coverage,
+                              const Inserted& inserted = {}, const BatchDone& batch_done = {},
+                              bool shrink = true, int coarsest_step = 32, int batch = 32,
+                              bool ramp = false) {
     PlacementStats stats;
+    int width = ramp ? 1 : batch;  // the next batch's size
     for (int step = coarsest_step; step >= 1; step /= 2) {
       std::vector<size_t> cand = uncovered(store, gb, mask, coverage, step);
-      fill(store, gb, make, cand, batch, shrink, inserted, stats);
+      fill(store, gb, make, cand, batch, width, shrink, inserted, batch_done, stats);
     }
     // Holes that shrinking neighbours opened; the last pass shrinks no one, so
     // it cannot open new ones: every pixel it visits ends covered.
     for (int pass = 0; pass < 3; ++pass) {
       std::vector<size_t> cand = uncovered(store, gb, mask, coverage, 1);
       if (cand.empty()) break;
-      fill(store, gb, make, cand, batch, shrink && pass < 2, inserted, stats);
+      fill(store, gb, make, cand, batch, width, shrink && pass < 2, inserted, batch_done, stats);
     }
     stats.holes = int(uncovered(store, gb, mask, coverage, 1).size());
     return stats;
@@ -84,21 +93,26 @@ struct Placement {
   }
 
   static void fill(Store& store, const GBuffer& gb, const Make& make, std::vector<size_t>& cand,
-                   int batch, bool shrink_neighbours, const Inserted& inserted, PlacementStats& stats) {
+                   int batch, int& width, bool shrink_neighbours, const Inserted& inserted,
+                   const BatchDone& batch_done, PlacementStats& stats) {
     // A fixed pseudo-random order spreads each batch over the image, so few of
     // its records end up covering each other.
     std::sort(cand.begin(), cand.end(), [](size_t a, size_t b) {
       uint64_t ha = mix64(a), hb = mix64(b);
       return ha != hb ? ha < hb : a < b;
     });
-    std::vector<uint32_t> added;  // this pass's records: the only ones that can cover a candidate now
-    for (size_t start = 0; start < cand.size(); start += size_t(batch)) {
+    std::vector<uint32_t>
+        added;  // this pass's records: the only ones that can cover a candidate now
+    for (size_t start = 0, end; start < cand.size(); start = end) {
+      end = std::min(cand.size(), start + size_t(width));
+      width = std::min(batch, 2 * width);
       std::vector<size_t> todo;
-      for (size_t i = start; i < std::min(cand.size(), start + size_t(batch)); ++i)
+      for (size_t i = start; i < end; ++i)
         if (!covered_by(store, added, gb, cand[i])) todo.push_back(cand[i]);
       std::vector<Rec> recs(todo.size());
       std::vector<char> ok(todo.size(), 0);
       parallel_for(todo.size(), [&](size_t i) { ok[i] = make(todo[i], recs[i]); });
+      if (batch_done) batch_done();
       for (size_t i = 0; i < todo.size(); ++i) {
         if (!ok[i]) continue;
         if (covered_by(store, added, gb, todo[i])) {

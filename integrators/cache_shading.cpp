@@ -412,6 +412,13 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("adaptive_pixels", double(adaptive));
   stats.add("record_rays", double(record_rays_));
   if (gpu_) stats.add("gpu_splats", double(gpu_->take_runs()));
+  if (p_.secondary.on) {
+    SecondaryStats ss = secondary_.take_stats();
+    stats.add("secondary_records", double(secondary_.size()));
+    stats.add("secondary_made", double(ss.made));
+    stats.add("secondary_lookups", double(ss.lookups));
+    stats.add("secondary_rays", double(ss.rays));
+  }
   if (p_.radiance) {
     stats.add("radiance_records_created", rplacement_.created);
     stats.add("radiance_records_alive", double(rstore_->size()));

@@ -12,6 +12,7 @@
 #include "renderer/core/error.h"
 #include "renderer/core/parallel.h"
 #include "renderer/core/warp.h"
+#include "renderer/render/direct.h"
 
 namespace trc {
 
@@ -55,6 +56,28 @@ void add_ic_settings(SettingsRegistry& reg) {
            1e4});
   reg.add({"/ic/packets", T::Bool, true,
            "irradiance cache: trace gather rays as 16-wide Embree packets"});
+  reg.add({"/ic/further_bounces",
+           T::String,
+           "path",
+           "cache integrators: the light a record's gather hit reflects beyond its direct light: "
+           "path (one path traced on from each hit, unbiased) or cache (a secondary irradiance "
+           "cache at the hits, /ic/secondary_*; its interpolation bias is bounded by "
+           "/ic/secondary_a); the hit's direct light is explicit either way",
+           -INFINITY,
+           INFINITY,
+           {"path", "cache"}});
+  reg.add({"/ic/secondary_a", T::Number, 0.4,
+           "secondary cache: accuracy a of its records (Ward's weight, as /ic/a)", 1e-6, 10});
+  reg.add({"/ic/secondary_cells", T::Int, 16,
+           "secondary cache: hemisphere cells per side (M = N) of its records' gathers", 2, 256});
+  reg.add({"/ic/secondary_min_radius", T::Number, 0.02,
+           "secondary cache: smallest reach a R of a record, as a fraction of the scene's "
+           "bounding diagonal (corners)",
+           1e-6, 1});
+  reg.add({"/ic/secondary_max_radius", T::Number, 0.25,
+           "secondary cache: largest reach a R of a record, as a fraction of the scene's "
+           "bounding diagonal (>= secondary_min_radius)",
+           1e-6, 10});
   reg.add(
       {"/ic/debug_records", T::Bool, false,
        "irradiance cache: add a 'records' AOV (each pixel's strongest record, centres in white)"});
@@ -94,6 +117,16 @@ IcParams ic_params(const Settings& s, bool radiance) {
                      "radius clamps inverted: min_radius_px " + std::to_string(p.min_radius_px) +
                          " > max_radius_px " + std::to_string(p.max_radius_px));
   p.debug_records = s.get_bool("/ic/debug_records");
+  p.secondary.on = s.get_string("/ic/further_bounces") == "cache";
+  p.secondary.a = float(s.get_number("/ic/secondary_a"));
+  p.secondary.M = p.secondary.N = s.get_int("/ic/secondary_cells");
+  p.secondary.min_radius = float(s.get_number("/ic/secondary_min_radius"));
+  p.secondary.max_radius = float(s.get_number("/ic/secondary_max_radius"));
+  if (p.secondary.min_radius > p.secondary.max_radius)
+    throw InputError(s.file(), "/ic/secondary_min_radius",
+                     "radius clamps inverted: secondary_min_radius " +
+                         std::to_string(p.secondary.min_radius) + " > secondary_max_radius " +
+                         std::to_string(p.secondary.max_radius));
   p.path = path_params(s);
   return p;
 }
@@ -110,6 +143,24 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 constexpr uint64_t kRecordStream = 0x7265636f7264ull;  // "record"
+// A record at (p, n) from its gathered hemisphere: gradients to world space,
+// the radius limited by them and clamped to [R_min, R_max].
+IrradianceRecord irradiance_record(const HemisphereIntegral& hi, const V3f& p, const V3f& n,
+                                   int frame, float R_min, float R_max) {
+  Frame f(n);
+  IrradianceRecord r;
+  r.p = p;
+  r.n = n;
+  r.E = hi.E;
+  r.frame = frame;
+  RadiusResult rr = limit_radius(hi.harmonic_distance, hi.E, hi.grad_p, R_min, R_max);
+  r.R = rr.R;
+  for (int c = 0; c < 3; ++c) {
+    r.grad_r[c] = f.to_world(hi.grad_r[c]);
+    r.grad_p[c] = f.to_world(hi.grad_p[c]) * rr.gradient_scale;
+  }
+  return r;
+}
 }  // namespace
 
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const IcParams& p)
@@ -132,30 +183,126 @@ uint64_t IrradianceCacheIntegrator::radiance_record_key(const FrameContext& ctx,
   return hash_key(hash_key(frame_key, 0x676c6f737379ull), pixel);  // "glossy"
 }
 
+void IrradianceCacheIntegrator::reset_secondary(const FrameContext& ctx) {
+  if (!p_.secondary.on) return;
+  V3f lo, hi;
+  ctx.accel->bounds(lo, hi);
+  secondary_.reset(Imath::Box3f(lo, hi), p_.secondary);
+}
+
+void IrradianceCacheIntegrator::in_batches(size_t n, const std::function<void(size_t)>& f) {
+  constexpr size_t kBatch = 32;  // placement's batch, and its ramp (cache/placement.h)
+  size_t width = p_.secondary.on && secondary_.empty() ? 1 : kBatch;
+  for (size_t start = 0; start < n; start += width, width = std::min(kBatch, 2 * width)) {
+    size_t count = std::min(width, n - start);
+    parallel_for(count, [&](size_t i) { f(start + i); });
+    secondary_.commit();
+  }
+}
+
+Color IrradianceCacheIntegrator::further_bounces(const FrameContext& ctx, const SurfacePoint& sp,
+                                                 const V3f& wo, SecondaryCache::View& view,
+                                                 size_t cell, Sampler& s, uint64_t& rays) const {
+  // The gather hit is scattering event 1; light reflected there more than
+  // once needs event 2 to reflect direct light.
+  if (p_.path.max_bounces < 2) return Color(0);
+  Color out(0);
+  if (!is_black(sp.kd)) {
+    SecondaryCache::Make make = [&](const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
+                                    uint64_t& made_rays) {
+      return secondary_record(ctx, p, n, ng, key, made_rays);
+    };
+    out += mul(sp.kd, secondary_.irradiance(view, sp.p, sp.ns, sp.ng, cell, make, rays)) * kInvPi;
+  }
+  if (!is_black(sp.ks)) {
+    // The glossy lobe's further light by one path from a sample of that lobe
+    // alone (the diffuse lobe's is the cache's). Its emission at the next hit
+    // is the hit's direct light, already taken in full.
+    s.set_dimension(2 + 8 + 4);
+    float u1 = s.next(), u2 = s.next();
+    V3f mirror = reflect(wo, sp.ns);
+    V3f wi = Frame(mirror).to_world(warp::phong_lobe(sp.exponent, u1, u2));
+    float ci = wi.dot(sp.ns), ca = wi.dot(mirror);
+    if (ci > 0.f && ca > 0.f && wi.dot(sp.ng) > 0.f) {
+      // f cos / pdf of the normalized Phong lobe: ks (e + 2) / (e + 1) cos.
+      Color weight = sp.ks * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * ci);
+      PathRadiance r = full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 2, 0.f, s, rays);
+      out += mul(weight, r.reflected());
+    }
+  }
+  return out;
+}
+
+IrradianceRecord IrradianceCacheIntegrator::secondary_record(const FrameContext& ctx, const V3f& p,
+                                                             const V3f& n, const V3f& ng,
+                                                             uint64_t key, uint64_t& rays) const {
+  uint64_t shade_rays = 0;
+  // Its hits are scattering event 2: their emission and the sky seen from the
+  // record are event 1's direct light, which that hit took explicitly.
+  GatherShader shade = [&](const Ray& ray, const Hit& hit, size_t, Sampler& s) {
+    PathRadiance r = full_.radiance(ctx, ray, 2, 0.f, s, shade_rays, &hit);
+    return GatherSample{r.reflected(), r.one_bounce};
+  };
+  GatherParams gp;
+  gp.M = p_.secondary.M;
+  gp.N = p_.secondary.N;
+  gp.packets = p_.gather.packets;
+  HemisphereSamples hs;
+  gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, hs, rays);
+  rays += shade_rays;
+  if (hs.dropped) dropped_cells_ += hs.dropped;
+  return irradiance_record(integrate_hemisphere(hs), p, n, ctx.frame, secondary_.min_radius(),
+                           secondary_.max_radius());
+}
+
 void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, const V3f& n,
                                        const V3f& ng, uint64_t key, HemisphereSamples& out,
                                        uint64_t& rays, bool keep_hits) const {
   uint64_t shade_rays = 0;
-  GatherShader shade = [&](const Ray& ray, const Hit& hit, size_t cell, Sampler& s) {
-    // The hit is the path's first bounce; its emission belongs to the pixel's direct light.
-    if (!keep_hits) {
-      PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit);
-      return GatherSample{r.reflected(), r.one_bounce};
-    }
-    // Kept for reprojection: the hit's direct light by the estimator (and
-    // stream) that re-estimates it next frame, so unchanged light gives tau = 1.
-    Sampler ls(hit_direct_key(key, cell));
-    FirstHitLight fl;
-    fl.sampler = &ls;
-    PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit, &fl);
-    return GatherSample{r.reflected(), r.one_bounce, r.first.p, fl.emitter_point};
-  };
+  GatherShader shade;
+  SecondaryCache::View view;
+  if (p_.secondary.on) {
+    view = secondary_.view(key);
+    // Direct light by the kept hits' estimator and stream (the re-estimate's),
+    // further bounces from the secondary cache.
+    shade = [&](const Ray& ray, const Hit& hit, size_t cell, Sampler& s) {
+      SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
+      GatherSample g;
+      g.x = sp.p;
+      g.emitter_point = V3f(NAN);
+      if (p_.path.max_bounces < 1) return g;
+      Sampler ls(hit_direct_key(key, cell));
+      RayCount count;
+      V3f wo = -ray.d;
+      g.direct =
+          kept_hit_direct(*ctx.scene, *ctx.accel, ctx.lights, sp, wo, ls, count, &g.emitter_point);
+      shade_rays += count.rays;
+      g.L = g.direct + further_bounces(ctx, sp, wo, view, cell, s, shade_rays);
+      return g;
+    };
+  } else {
+    shade = [&](const Ray& ray, const Hit& hit, size_t cell, Sampler& s) {
+      // The hit is the path's first bounce; its emission belongs to the pixel's direct light.
+      if (!keep_hits) {
+        PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit);
+        return GatherSample{r.reflected(), r.one_bounce};
+      }
+      // Kept for reprojection: the hit's direct light by the estimator (and
+      // stream) that re-estimates it next frame, so unchanged light gives tau = 1.
+      Sampler ls(hit_direct_key(key, cell));
+      FirstHitLight fl;
+      fl.sampler = &ls;
+      PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit, &fl);
+      return GatherSample{r.reflected(), r.one_bounce, r.first.p, fl.emitter_point};
+    };
+  }
   GatherParams gp = p_.gather;
   gp.keep_hits = keep_hits;
   gp.environment = ctx.lights.environment();
   gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, out, rays);
   rays += shade_rays;
   if (out.dropped) dropped_cells_ += out.dropped;
+  if (p_.secondary.on) secondary_.submit(std::move(view));
 }
 
 RadianceRecord IrradianceCacheIntegrator::compute_radiance_record(const FrameContext& ctx,
@@ -211,21 +358,9 @@ IrradianceRecord IrradianceCacheIntegrator::compute_record(const FrameContext& c
                                                            HemisphereSamples* keep) const {
   HemisphereSamples hs;
   gather(ctx, p, n, ng, key, hs, rays, keep != nullptr);
-  HemisphereIntegral hi = integrate_hemisphere(hs);
-  Frame frame(n);
-  IrradianceRecord r;
-  r.p = p;
-  r.n = n;
-  r.E = hi.E;
-  r.frame = ctx.frame;
   float R_min, R_max;
   screen_radius_limits(footprint, p_.a, p_.min_radius_px, p_.max_radius_px, R_min, R_max);
-  RadiusResult rr = limit_radius(hi.harmonic_distance, hi.E, hi.grad_p, R_min, R_max);
-  r.R = rr.R;
-  for (int c = 0; c < 3; ++c) {
-    r.grad_r[c] = frame.to_world(hi.grad_r[c]);
-    r.grad_p[c] = frame.to_world(hi.grad_p[c]) * rr.gradient_scale;
-  }
+  IrradianceRecord r = irradiance_record(integrate_hemisphere(hs), p, n, ctx.frame, R_min, R_max);
   if (keep) *keep = std::move(hs);
   return r;
 }
@@ -273,8 +408,10 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     rays += local;
     return true;
   };
-  placement_ =
-      P::place(*store_, gb_, gb_.diffuse, make, coverage_fn<RecordStore>(ctx, gb_.diffuse));
+  reset_secondary(ctx);
+  P::BatchDone merge = [&] { secondary_.commit(); };
+  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage_fn<RecordStore>(ctx, gb_.diffuse),
+                        {}, merge, true, 32, 32, p_.secondary.on);
   record_seconds_ = since(t0);
 
   rstore_.reset();
@@ -291,7 +428,8 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
       return true;
     };
     rplacement_ =
-        Q::place(*rstore_, gb_, gb_.glossy, rmake, coverage_fn<RadianceStore>(ctx, gb_.glossy));
+        Q::place(*rstore_, gb_, gb_.glossy, rmake, coverage_fn<RadianceStore>(ctx, gb_.glossy), {},
+                 merge, true, 32, 32, p_.secondary.on && secondary_.empty());
     rrecord_seconds_ = since(t0);
   }
   record_rays_ = rays;

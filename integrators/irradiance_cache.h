@@ -13,6 +13,11 @@
 // up to /path/max_bounces counted from the camera); emission seen from the
 // record is left out, because the pixel's direct light (traced, with MIS)
 // already holds it. So `ic`'s indirect AOV estimates exactly the path tracer's.
+// With /ic/further_bounces = "cache", a gather hit's direct light stays
+// explicit and its further bounces come from a secondary irradiance cache
+// (cache/secondary_cache.h; its glossy lobe, if any, still traces one path):
+// the bias that adds is the secondary records' interpolation error, bounded
+// by /ic/secondary_a as Ward's a bounds the primary records'.
 #pragma once
 
 #include <atomic>
@@ -26,6 +31,7 @@
 #include "cache/placement.h"
 #include "cache/radiance_record.h"
 #include "cache/record_store.h"
+#include "cache/secondary_cache.h"
 #include "cache/splat.h"
 #include "integrators/path.h"
 
@@ -41,10 +47,11 @@ struct IcParams {
   GatherParams gather;
   float min_radius_px = 1.5f, max_radius_px = 20.f;  // influence radius a R, in pixels
   bool debug_records = false;
-  bool radiance = false;  // radiance records for glossy lobes (`rc`)
-  float rc_a = 0.2f;      // their accuracy
-  int rc_order = 4;       // HSH bands n: n^2 coefficients per channel
-  PathParams path;        // the transport: bounces, roulette, seed
+  bool radiance = false;      // radiance records for glossy lobes (`rc`)
+  float rc_a = 0.2f;          // their accuracy
+  int rc_order = 4;           // HSH bands n: n^2 coefficients per channel
+  PathParams path;            // the transport: bounces, roulette, seed
+  SecondaryParams secondary;  // a gather hit's further bounces from a cache (else a path)
 };
 
 void add_ic_settings(SettingsRegistry& reg);
@@ -100,6 +107,19 @@ class IrradianceCacheIntegrator : public Integrator {
   PlacementStats placement_;
   double gbuffer_seconds_ = 0, record_seconds_ = 0;
   uint64_t record_rays_ = 0;
+  // With IcParams::secondary.on: emptied each frame; commit() after each
+  // parallel batch of records (see cache/secondary_cache.h).
+  mutable SecondaryCache secondary_;
+  void reset_secondary(const FrameContext& ctx);
+  // parallel_for in batches of 32 with the secondary cache's merge between
+  // them, for record computations outside placement (trc's replacements).
+  void in_batches(size_t n, const std::function<void(size_t)>& f);
+  // A secondary record at a gather hit (p, n), from the stream `key`.
+  IrradianceRecord secondary_record(const FrameContext& ctx, const V3f& p, const V3f& n,
+                                    const V3f& ng, uint64_t key, uint64_t& rays) const;
+  // A gather hit's light beyond its direct light, by the secondary cache.
+  Color further_bounces(const FrameContext& ctx, const SurfacePoint& sp, const V3f& wo,
+                        SecondaryCache::View& view, size_t cell, Sampler& s, uint64_t& rays) const;
   std::vector<uint32_t> strongest_;  // per pixel, the heaviest irradiance record (debug views)
   std::unique_ptr<GlSplat> gpu_;     // with /ic/gather = "gpu"
   // Placement's coverage function of a store kind, by the chosen gather.

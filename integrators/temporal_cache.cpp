@@ -248,6 +248,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   auto t0 = std::chrono::steady_clock::now();
   fill_gbuffer(ctx);
   gbuffer_seconds_ = since(t0);
+  reset_secondary(ctx);
   frame_stats_ = {};
   bool recording = t_.gradients == TemporalGradients::Interpolated;
   bool sequential = store_ && ctx.frame == last_frame_ + 1 && t_.delta_max > 1;
@@ -346,7 +347,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   }
   std::vector<IrradianceRecord> fresh(replace.size());
   std::vector<HemisphereSamples> fresh_hits(replace.size());
-  parallel_for(replace.size(), [&](size_t i) {
+  in_batches(replace.size(), [&](size_t i) {
     const Life& l = life_[replace[i]];
     uint64_t local = 0;
     // The predecessor's own sample stream: where nothing changed, the
@@ -465,7 +466,9 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // placed 18 % fewer records and made the indirect RMSE 6 % worse than ic's
   // from the first frames on. In interpolated mode a shrunk record's life
   // continues in a new version with the new radius.
-  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, true);
+  P::BatchDone merge = [&] { secondary_.commit(); };
+  placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, merge, true, 32, 32,
+                        p_.secondary.on && secondary_.empty());
   if (recording) split_shrunk_versions(ctx.frame);
   frame_stats_.created = placement_.created;
 

@@ -137,7 +137,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   }
   std::vector<RadianceRecord> fresh(replace.size());
   std::vector<HemisphereSamples> fresh_hits(replace.size());
-  parallel_for(replace.size(), [&](size_t i) {
+  in_batches(replace.size(), [&](size_t i) {
     const RadianceLife& l = rlife_[replace[i]];
     uint64_t local = 0;
     fresh[i] = compute_radiance_record(ctx, l.base.p, l.base.n, l.ng, l.footprint, l.key, local,
@@ -217,7 +217,9 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
     }
   };
   Q::Coverage coverage = coverage_fn<RadianceStore>(ctx, gb_.glossy);
-  rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, make, coverage, inserted, t_.delta_max == 1);
+  Q::BatchDone merge = [&] { secondary_.commit(); };
+  rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, make, coverage, inserted, merge,
+                         t_.delta_max == 1, 32, 32, p_.secondary.on && secondary_.empty());
   rstats_.created = rplacement_.created;
 
   // 4. Every record's coefficients extrapolated to this frame (eq. 14 per coefficient).

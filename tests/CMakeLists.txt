@@ -17,6 +17,7 @@ add_executable(trc_tests
   test_octree.cpp
   test_cache_gradients.cpp
   test_ic.cpp
+  test_secondary_cache.cpp
   test_hsh.cpp
   test_radiance_cache.cpp
   test_temporal.cpp

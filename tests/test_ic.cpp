@@ -73,21 +73,11 @@ TEST(IrradianceCache, IndirectErrorFallsWithAccuracy) {
   std::vector<char> smooth(r.pixel_count(), 0);
   double mean = 0;
   int n = 0;
-  for (int y = 1; y + 1 < r.height; ++y)
-    for (int x = 1; x + 1 < r.width; ++x) {
-      // Smooth: depth's second differences vanish (planes), both ways and diagonally.
-      auto D = [&](int dx, int dy) { return r.depth[r.index(x + dx, y + dy)]; };
-      float d = D(0, 0);
-      bool ok = d > 0;
-      for (auto [dx, dy] : {std::pair{1, 0}, {0, 1}, {1, 1}, {1, -1}})
-        ok = ok && std::abs(D(dx, dy) + D(-dx, -dy) - 2 * d) < 0.02f * d;
-      smooth[r.index(x, y)] = ok;
-      if (ok)
-        mean += (r.indirect[r.index(x, y)].x + r.indirect[r.index(x, y)].y +
-                 r.indirect[r.index(x, y)].z) /
-                3,
-            ++n;
-    }
+  for (size_t i : smooth_pixels(r)) {
+    smooth[i] = 1;
+    mean += (r.indirect[i].x + r.indirect[i].y + r.indirect[i].z) / 3;
+    ++n;
+  }
   mean /= n;
   ASSERT_GT(n, 1500);
   std::vector<double> err;

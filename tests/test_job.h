@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <utility>
@@ -68,6 +69,23 @@ inline double stat(const FrameStats& s, const std::string& name) {
   for (const auto& [k, v] : s.numbers)
     if (k == name) return v;
   return -1;
+}
+
+// Pixels away from silhouettes: depth's second differences vanish (planes),
+// both ways and diagonally. The caches interpolate at pixel centres and the
+// path tracer averages over the pixel, so comparisons of the two use these.
+inline std::vector<size_t> smooth_pixels(const Film& r) {
+  std::vector<size_t> out;
+  for (int y = 1; y + 1 < r.height; ++y)
+    for (int x = 1; x + 1 < r.width; ++x) {
+      auto D = [&](int dx, int dy) { return r.depth[r.index(x + dx, y + dy)]; };
+      float d = D(0, 0);
+      bool ok = d > 0;
+      for (auto [dx, dy] : {std::pair{1, 0}, {0, 1}, {1, 1}, {1, -1}})
+        ok = ok && std::abs(D(dx, dy) + D(-dx, -dy) - 2 * d) < 0.02f * d;
+      if (ok) out.push_back(r.index(x, y));
+    }
+  return out;
 }
 
 // A job kept open across frames: one integrator and session, so a cache

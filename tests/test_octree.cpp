@@ -87,3 +87,38 @@ TEST(Octree, ClearEmpties) {
   tree.insert(0, V3f(0), 0.1f);  // ids can be reused after clear
   EXPECT_TRUE(tree.contains(0));
 }
+
+TEST(Octree, CallsBackOnlyForSpheresThatReachThePoint) {
+  // The query filters by each item's own sphere (a 1e-4 relative slack), not
+  // only by loose node: a sphere well clear of the point is never offered,
+  // and one that touches it always is.
+  Sampler rng(7);
+  auto u = [&] { return rng.next(); };
+  SphereOctree tree(Imath::Box3f(V3f(-10), V3f(10)));
+  std::vector<Sphere> s;
+  for (uint32_t i = 0; i < 2000; ++i) {
+    Sphere sp{V3f(u() * 20 - 10, u() * 20 - 10, u() * 20 - 10), 0.01f * std::pow(10.f, 2 * u()),
+              true};
+    tree.insert(i, sp.c, sp.r);
+    s.push_back(sp);
+  }
+  size_t offered = 0, inside = 0;
+  for (int q = 0; q < 2000; ++q) {
+    V3f p(u() * 20 - 10, u() * 20 - 10, u() * 20 - 10);
+    float qr = q % 2 ? 0.f : u();
+    std::set<uint32_t> got;
+    auto f = [&](uint32_t id) {
+      got.insert(id);
+      ASSERT_LE((s[id].c - p).length(), (s[id].r + qr) * 1.001f + 1e-4f) << "query " << q;
+    };
+    if (qr == 0)
+      tree.query(p, f);
+    else
+      tree.query_sphere(p, qr, f);
+    for (uint32_t id : brute(s, p, qr)) ASSERT_TRUE(got.count(id)) << "query " << q << " id " << id;
+    offered += got.size();
+    inside += brute(s, p, qr).size();
+  }
+  EXPECT_GT(inside, 500u);
+  EXPECT_LE(offered, inside + inside / 100 + 2);  // boundary cases only
+}

@@ -13,7 +13,8 @@ using namespace trc::bench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: trc_bench_ic SETTINGS [first_frame frames width height reference_spp]\n");
+    std::fprintf(stderr,
+                 "usage: trc_bench_ic SETTINGS [first_frame frames width height reference_spp]\n");
     return 2;
   }
   int first = argc > 2 ? std::atoi(argv[2]) : 100, count = argc > 3 ? std::atoi(argv[3]) : 3;
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
 
     struct Row {
       std::string name;
-      double seconds, rmse, records;
+      double seconds, rmse, records, record_seconds = 0, record_rays = 0;
     };
     std::vector<Row> rows;
     for (int spp : {4, 16, 64, 256}) {
@@ -41,26 +42,41 @@ int main(int argc, char** argv) {
       rows.push_back({"path " + std::to_string(spp) + " spp", r.seconds, rmse_indirect(r, ref), 0});
       std::fprintf(stderr, "  %s\n", rows.back().name.c_str());
     }
-    for (double a : {0.4, 0.2, 0.1, 0.05}) {
-      Settings s = b.base;
-      s.set("/ic/a", a, "bench");
-      IrradianceCacheIntegrator ic(ic_params(s));
-      Run r = b.run(ic);
-      char name[32];
-      std::snprintf(name, sizeof name, "ic a = %.2f", a);
-      rows.push_back({name, r.seconds, rmse_indirect(r, ref), r.stat("records_created")});
-      std::fprintf(stderr, "  %s\n", name);
-    }
-    std::printf("scene %s, frames %d-%d, %dx%d, %d threads; reference: path tracer %d spp (%.1f s/frame)\n",
-                b.job().scene.c_str(), first, first + count - 1, w, h,
-                b.job().threads ? b.job().threads : ThreadLimit::hardware_threads(), ref_spp, ref.seconds);
+    // Each gather hit's further bounces by a path, then by the secondary cache.
+    for (const char* bounces : {"path", "cache"})
+      for (double a : {0.4, 0.2, 0.1, 0.05}) {
+        Settings s = b.base;
+        s.set("/ic/a", a, "bench");
+        s.set("/ic/further_bounces", bounces, "bench");
+        IrradianceCacheIntegrator ic(ic_params(s));
+        Run r = b.run(ic);
+        char name[48];
+        std::snprintf(name, sizeof name, "ic a = %.2f, %s", a, bounces);
+        rows.push_back({name, r.seconds, rmse_indirect(r, ref), r.stat("records_created"),
+                        r.stat("record_seconds"), r.stat("record_rays")});
+        std::fprintf(stderr, "  %s\n", name);
+      }
+    std::printf(
+        "scene %s, frames %d-%d, %dx%d, %d threads; reference: path tracer %d spp (%.1f s/frame)\n",
+        b.job().scene.c_str(), first, first + count - 1, w, h,
+        b.job().threads ? b.job().threads : ThreadLimit::hardware_threads(), ref_spp, ref.seconds);
     std::printf("mean indirect radiance of the reference: %.5f\n\n", mean);
-    std::printf("| %-16s | %9s | %13s | %12s | %9s |\n", "integrator", "s/frame", "records/frame", "RMSE indir.",
-                "relative");
-    std::printf("|---|---|---|---|---|\n");
-    for (const Row& r : rows)
-      std::printf("| %-16s | %9.3f | %13.0f | %12.5f | %8.1f%% |\n", r.name.c_str(), r.seconds, r.records, r.rmse,
-                  100 * r.rmse / mean);
+    std::printf("| %-22s | %9s | %13s | %12s | %9s | %10s | %11s |\n", "integrator", "s/frame",
+                "records/frame", "RMSE indir.", "relative", "ms/record", "rays/record");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    for (const Row& r : rows) {
+      std::printf("| %-22s | %9.3f | ", r.name.c_str(), r.seconds);
+      if (r.records > 0)
+        std::printf("%13.0f | ", r.records);
+      else
+        std::printf("%13s | ", "");
+      std::printf("%12.5f | %8.1f%% | ", r.rmse, 100 * r.rmse / mean);
+      if (r.records > 0)  // the record phase's wall time (all threads) per record
+        std::printf("%10.3f | %11.0f |\n", 1e3 * r.record_seconds / r.records,
+                    r.record_rays / r.records);
+      else
+        std::printf("%10s | %11s |\n", "", "");
+    }
 
     // Record gathering throughput on one frame: packets, single rays, and the
     // same rays replayed through Embree alone (single rays, same threads).
@@ -81,8 +97,9 @@ int main(int argc, char** argv) {
       one.stats.push_back(st);
       double rays = one.stat("record_rays"), secs = one.stat("record_seconds");
       if (packets) packet_rate = rays / secs;
-      std::printf("| %-32s | %12.0f | %9.3f | %9.2f |\n", packets ? "records, 16-wide packets" : "records, single rays",
-                  rays, secs, rays / secs * 1e-6);
+      std::printf("| %-32s | %12.0f | %9.3f | %9.2f |\n",
+                  packets ? "records, 16-wide packets" : "records, single rays", rays, secs,
+                  rays / secs * 1e-6);
     }
     std::vector<RecordedRay> recorded;
     b.session().accel().record_rays(&recorded);
@@ -96,13 +113,17 @@ int main(int argc, char** argv) {
     double t0 = now();
     parallel_for(chunks, [&](size_t c) {
       for (size_t i = c * chunk; i < std::min(recorded.size(), (c + 1) * chunk); ++i) {
-        if (recorded[i].shadow) accel.occluded(recorded[i].ray);
-        else accel.intersect(recorded[i].ray);
+        if (recorded[i].shadow)
+          accel.occluded(recorded[i].ray);
+        else
+          accel.intersect(recorded[i].ray);
       }
     });
     double raw = now() - t0, raw_rate = double(recorded.size()) / raw;
-    std::printf("| %-32s | %12zu | %9.3f | %9.2f |\n", "raw Embree, same rays", recorded.size(), raw, raw_rate * 1e-6);
-    std::printf("\nrecord gathering with packets / raw Embree throughput: %.1f %%\n", 100 * packet_rate / raw_rate);
+    std::printf("| %-32s | %12zu | %9.3f | %9.2f |\n", "raw Embree, same rays", recorded.size(),
+                raw, raw_rate * 1e-6);
+    std::printf("\nrecord gathering with packets / raw Embree throughput: %.1f %%\n",
+                100 * packet_rate / raw_rate);
     std::printf("irradiance record: %zu bytes (+ its octree slot)\n", sizeof(IrradianceRecord));
     return 0;
   } catch (const InputError& e) {

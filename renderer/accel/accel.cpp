@@ -154,6 +154,13 @@ void Accel::update(const SceneState& state) {
   update_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+void Accel::bounds(V3f& lo, V3f& hi) const {
+  RTCBounds b;
+  rtcGetSceneBounds(scn(scene_handle_), &b);
+  lo = V3f(b.lower_x, b.lower_y, b.lower_z);
+  hi = V3f(b.upper_x, b.upper_y, b.upper_z);
+}
+
 void Accel::record_rays(std::vector<RecordedRay>* sink) {
   sink_ = sink;
 }

@@ -66,6 +66,8 @@ class Accel {
   void record_rays(std::vector<RecordedRay>* sink);
 
   double last_update_seconds() const { return update_seconds_; }
+  // World-space bounds of all geometry at the last update (empty for no geometry).
+  void bounds(V3f& lo, V3f& hi) const;
 
  private:
   struct Geom {
