@@ -3,20 +3,71 @@
 #include <algorithm>
 
 #include "cache/interpolation.h"
+#include "renderer/core/parallel.h"
 #include "renderer/core/sampler.h"
 
 namespace trc {
 
-void SecondaryCache::reset(const Imath::Box3f& scene_bounds, const SecondaryParams& p) {
+void SecondaryCache::index(const Imath::Box3f& scene_bounds) {
   bounds_ = scene_bounds;
   if (bounds_.isEmpty()) bounds_ = Imath::Box3f(V3f(-1), V3f(1));
   float diag = (bounds_.max - bounds_.min).length();
+  // Room for points on the boundary, and rounding.
+  V3f pad = (bounds_.max - bounds_.min) * 0.01f + V3f(1e-4f * diag + 1e-6f);
+  bounds_.min -= pad;
+  bounds_.max += pad;
+  store_ = std::make_unique<RecordStore>(bounds_, a_);
+  lives_.clear();
+  grid_ = RecordGrid(bounds_, min_fraction_ * diag);
+}
+
+void SecondaryCache::reset(const Imath::Box3f& scene_bounds, const SecondaryParams& p,
+                           bool keep_hits) {
   a_ = p.a;
+  min_fraction_ = p.min_radius;
+  keep_hits_ = keep_hits;
+  Imath::Box3f b = scene_bounds.isEmpty() ? Imath::Box3f(V3f(-1), V3f(1)) : scene_bounds;
+  float diag = (b.max - b.min).length();
   // The clamps bound the reach a R, as the primary records' pixel clamps do.
   r_min_ = p.min_radius * diag / a_;
   r_max_ = std::max(r_min_, p.max_radius * diag / a_);
-  store_ = std::make_unique<RecordStore>(bounds_, a_);
+  index(scene_bounds);
   pending_.clear();
+}
+
+void SecondaryCache::add(const IrradianceRecord& r, SecondaryLife&& life) {
+  uint32_t id = store_->add(r);
+  // Its reach as inserted: neighbour clamping only shrinks it later, so the
+  // grid's lists stay a superset. Ids only grow (nothing is removed between
+  // carries): every cell lists them ascending, the order of the sums.
+  grid_.insert(id, (*store_)[id].p, a_ * (*store_)[id].R);
+  if (lives_.size() <= id) lives_.resize(size_t(id) + 1);
+  lives_[id] = std::move(life);
+}
+
+void SecondaryCache::carry(const Imath::Box3f& scene_bounds, const Keep& keep) {
+  if (!store_) return;
+  std::unique_ptr<RecordStore> old = std::move(store_);
+  std::vector<SecondaryLife> old_lives = std::move(lives_);
+  std::vector<char> kept(old->id_bound(), 0);
+  parallel_for(old->id_bound(), [&](size_t id) {
+    if (old->alive(uint32_t(id)) && id < old_lives.size())
+      kept[id] = keep((*old)[uint32_t(id)], old_lives[id]);
+  });
+  index(scene_bounds);
+  for (uint32_t id = 0; id < old->id_bound(); ++id) {
+    if (!old->alive(id)) continue;
+    if (!kept[id]) {
+      ++stats_.ended;
+      continue;
+    }
+    // Inserted as they were: no clamping again, the neighbourhood was settled.
+    uint32_t nid = store_->id_bound();
+    store_->insert_at(nid, (*old)[id]);
+    grid_.insert(nid, (*old)[id].p, a_ * (*old)[id].R);
+    lives_.push_back(std::move(old_lives[id]));
+    ++stats_.carried;
+  }
 }
 
 SecondaryCache::View SecondaryCache::view(uint64_t key) const {
@@ -25,23 +76,48 @@ SecondaryCache::View SecondaryCache::view(uint64_t key) const {
   return v;
 }
 
-Color SecondaryCache::irradiance(View& v, const V3f& p, const V3f& n, const V3f& ng, uint64_t salt,
-                                 const Make& make, uint64_t& rays) const {
+namespace {
+// Ward's weighted sum over candidate ids, in the order given.
+template <class Get>
+void accumulate(const std::vector<uint32_t>* ids, size_t n, const Get& get, const V3f& p,
+                const V3f& q, float a, Color& sum, float& weight) {
+  for (size_t i = 0; i < n; ++i) {
+    const IrradianceRecord& r = get(ids ? (*ids)[i] : uint32_t(i));
+    float reach = a * r.R;
+    if ((p - r.p).length2() >= reach * reach) continue;  // cheap first: most candidates fail here
+    float w;
+    if (!record_weight(r, p, q, a, w)) continue;
+    sum += extrapolate(r, p, q) * w;
+    weight += w;
+  }
+}
+}  // namespace
+
+Color SecondaryCache::irradiance(View& v, const V3f& p, const V3f& n, const V3f& ng,
+                                 int instance, int frame, uint64_t salt, const Make& make,
+                                 uint64_t& rays) const {
   ++v.lookups_;
-  Interpolated shared = interpolate(*store_, p, n, v.scratch_);
-  Interpolated own;
-  if (v.local_) own = interpolate(*v.local_, p, n, v.scratch_);
-  float w = shared.weight + own.weight;
-  if (w > 0.f) return (shared.value * shared.weight + own.value * own.weight) / w;
+  Color sum(0);
+  float weight = 0;
+  const std::vector<uint32_t>& ids = grid_.at(p);
+  accumulate(
+      &ids, ids.size(), [&](uint32_t id) -> const IrradianceRecord& { return (*store_)[id]; }, p, n,
+      a_, sum, weight);
+  accumulate(
+      nullptr, v.local_.size(), [&](uint32_t i) -> const IrradianceRecord& { return v.local_[i]; },
+      p, n, a_, sum, weight);
+  if (weight > 0.f) return sum / weight;
   uint64_t made_rays = 0;
-  IrradianceRecord r =
-      make(p, n, ng, hash_key(v.key_ ^ 0x7365636f6e64ull, salt), made_rays);  // "second"
+  SecondaryLife life;
+  life.key = hash_key(v.key_ ^ 0x7365636f6e64ull, salt);  // "second"
+  life.instance = instance;
+  life.born = frame;
+  IrradianceRecord r = make(p, n, ng, life.key, made_rays, keep_hits_ ? &life.hits : nullptr);
   v.rays_ += made_rays;
   rays += made_rays;
-  Color E = r.E;
-  if (!v.local_) v.local_ = std::make_unique<RecordStore>(bounds_, a_);
-  v.local_->add(std::move(r));
-  return E;
+  v.local_.push_back(r);
+  v.lives_.push_back(std::move(life));
+  return r.E;
 }
 
 void SecondaryCache::submit(View&& v) {
@@ -61,13 +137,11 @@ void SecondaryCache::commit() {
   for (View& v : views) {
     stats_.lookups += v.lookups_;
     stats_.rays += v.rays_;
-    if (!v.local_) continue;
-    for (uint32_t id = 0; id < v.local_->id_bound(); ++id) {
-      if (!v.local_->alive(id)) continue;
+    for (size_t i = 0; i < v.local_.size(); ++i) {
+      const IrradianceRecord& r = v.local_[i];
       ++stats_.made;
-      const IrradianceRecord& r = (*v.local_)[id];
       if (covered(*store_, r.p, r.n)) continue;  // an earlier view made one here
-      store_->add(r);
+      add(r, std::move(v.lives_[i]));
       ++stats_.kept;
     }
   }

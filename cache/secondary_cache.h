@@ -22,6 +22,8 @@
 #include <mutex>
 #include <vector>
 
+#include "cache/hemisphere.h"
+#include "cache/record_grid.h"
 #include "cache/record_store.h"
 
 namespace trc {
@@ -40,16 +42,36 @@ struct SecondaryStats {
   uint64_t made = 0;     // secondary records gathered (those merged away included)
   uint64_t kept = 0;     // of them, merged into the shared store
   uint64_t rays = 0;     // traced by their gathers (also counted in the records' rays)
+  uint64_t carried = 0;  // trc: records carried into this frame from the last
+  uint64_t ended = 0;    // trc: records whose light changed by a_t or more since birth
+};
+
+// What a secondary record needs to outlive its frame (trc): its gather's
+// kept hits, its sample stream and the instance it lies on.
+struct SecondaryLife {
+  HemisphereSamples hits;  // empty unless the cache keeps hits
+  uint64_t key = 0;
+  int instance = -1;
+  int born = 0;
 };
 
 class SecondaryCache {
  public:
-  // Gathers a secondary record at (p, n) from the sample stream `key`, adding its rays.
-  using Make = std::function<IrradianceRecord(const V3f& p, const V3f& n, const V3f& ng,
-                                              uint64_t key, uint64_t& rays)>;
+  // Gathers a secondary record at (p, n) from the sample stream `key`, adding
+  // its rays; with `keep`, its hits go there.
+  using Make =
+      std::function<IrradianceRecord(const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
+                                     uint64_t& rays, HemisphereSamples* keep)>;
 
-  // Empties the cache over a scene of these bounds.
-  void reset(const Imath::Box3f& scene_bounds, const SecondaryParams& p);
+  // Empties the cache over a scene of these bounds. With `keep_hits`, each
+  // record keeps its gather's hits, for carry().
+  void reset(const Imath::Box3f& scene_bounds, const SecondaryParams& p, bool keep_hits = false);
+  // The next frame (trc): the records for which keep(record, life) holds stay,
+  // in their order, over the new frame's bounds; the others are gone. Never
+  // while a gather runs; keep() may be called from many threads at once.
+  using Keep = std::function<bool(const IrradianceRecord&, const SecondaryLife&)>;
+  void carry(const Imath::Box3f& scene_bounds, const Keep& keep);
+  bool keeps_hits() const { return keep_hits_; }
   bool empty() const { return !store_ || store_->size() == 0; }
   size_t size() const { return store_ ? store_->size() : 0; }
   const RecordStore* store() const { return store_.get(); }
@@ -62,13 +84,13 @@ class SecondaryCache {
    public:
     View() = default;
     uint64_t key() const { return key_; }
-    size_t made() const { return local_ ? local_->size() : 0; }
+    size_t made() const { return local_.size(); }
 
    private:
     friend class SecondaryCache;
     uint64_t key_ = 0;
-    std::unique_ptr<RecordStore> local_;
-    std::vector<std::pair<uint32_t, float>> scratch_;
+    std::vector<IrradianceRecord> local_;  // few: scanned whole
+    std::vector<SecondaryLife> lives_;     // beside local_
     uint64_t lookups_ = 0, rays_ = 0;
   };
   View view(uint64_t key) const;
@@ -77,8 +99,9 @@ class SecondaryCache {
   // together; where none covers the point, a record is made there (stream
   // derived from the view's key and `salt`) and joins the view. Adds the
   // rays traced to `rays`.
-  Color irradiance(View& v, const V3f& p, const V3f& n, const V3f& ng, uint64_t salt,
-                   const Make& make, uint64_t& rays) const;
+  // `instance` and `frame`: where the point lies, and when (a new record's life).
+  Color irradiance(View& v, const V3f& p, const V3f& n, const V3f& ng, int instance, int frame,
+                   uint64_t salt, const Make& make, uint64_t& rays) const;
 
   // Hands a finished view over (any thread); commit() merges it.
   void submit(View&& v);
@@ -89,9 +112,14 @@ class SecondaryCache {
   SecondaryStats take_stats();
 
  private:
-  std::unique_ptr<RecordStore> store_;
+  void index(const Imath::Box3f& scene_bounds);  // bounds_ and an empty store and grid over them
+  void add(const IrradianceRecord& r, SecondaryLife&& life);
+  std::unique_ptr<RecordStore> store_;  // records, and neighbour clamping as they merge
+  std::vector<SecondaryLife> lives_;    // per id
+  RecordGrid grid_;                     // the look-ups' index: cells twice the smallest reach
   Imath::Box3f bounds_;
-  float a_ = 0.4f, r_min_ = 0, r_max_ = 0;
+  float a_ = 0.4f, r_min_ = 0, r_max_ = 0, min_fraction_ = 0.02f;
+  bool keep_hits_ = false;
   std::mutex mutex_;
   std::vector<View> pending_;
   SecondaryStats stats_;

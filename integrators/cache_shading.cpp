@@ -418,6 +418,10 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     stats.add("secondary_made", double(ss.made));
     stats.add("secondary_lookups", double(ss.lookups));
     stats.add("secondary_rays", double(ss.rays));
+    if (secondary_.keeps_hits()) {
+      stats.add("secondary_carried", double(ss.carried));
+      stats.add("secondary_ended", double(ss.ended));
+    }
   }
   if (p_.radiance) {
     stats.add("radiance_records_created", rplacement_.created);

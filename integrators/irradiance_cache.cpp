@@ -183,16 +183,37 @@ uint64_t IrradianceCacheIntegrator::radiance_record_key(const FrameContext& ctx,
   return hash_key(hash_key(frame_key, 0x676c6f737379ull), pixel);  // "glossy"
 }
 
-void IrradianceCacheIntegrator::reset_secondary(const FrameContext& ctx) {
-  if (!p_.secondary.on) return;
+GatherSample IrradianceCacheIntegrator::path_gather_sample(const FrameContext& ctx, const Ray& ray,
+                                                           const Hit& hit, int bounce, uint64_t key,
+                                                           size_t cell, bool kept, Sampler& s,
+                                                           uint64_t& rays) const {
+  if (!kept) {
+    PathRadiance r = full_.radiance(ctx, ray, bounce, 0.f, s, rays, &hit);
+    return GatherSample{r.reflected(), r.one_bounce};
+  }
+  // Kept for reprojection: the hit's direct light by the estimator (and
+  // stream) that re-estimates it next frame, so unchanged light gives tau = 1.
+  Sampler ls(hit_direct_key(key, cell));
+  FirstHitLight fl;
+  fl.sampler = &ls;
+  PathRadiance r = full_.radiance(ctx, ray, bounce, 0.f, s, rays, &hit, &fl);
+  return GatherSample{r.reflected(), r.one_bounce, r.first.p, fl.emitter_point};
+}
+
+Imath::Box3f IrradianceCacheIntegrator::scene_bounds(const FrameContext& ctx) {
   V3f lo, hi;
   ctx.accel->bounds(lo, hi);
-  secondary_.reset(Imath::Box3f(lo, hi), p_.secondary);
+  return Imath::Box3f(lo, hi);
+}
+
+void IrradianceCacheIntegrator::reset_secondary(const FrameContext& ctx, bool keep_hits) {
+  if (!p_.secondary.on) return;
+  secondary_.reset(scene_bounds(ctx), p_.secondary, keep_hits);
 }
 
 void IrradianceCacheIntegrator::in_batches(size_t n, const std::function<void(size_t)>& f) {
   constexpr size_t kBatch = 32;  // placement's batch, and its ramp (cache/placement.h)
-  size_t width = p_.secondary.on && secondary_.empty() ? 1 : kBatch;
+  size_t width = p_.secondary.on ? 1 : kBatch;
   for (size_t start = 0; start < n; start += width, width = std::min(kBatch, 2 * width)) {
     size_t count = std::min(width, n - start);
     parallel_for(count, [&](size_t i) { f(start + i); });
@@ -209,10 +230,12 @@ Color IrradianceCacheIntegrator::further_bounces(const FrameContext& ctx, const 
   Color out(0);
   if (!is_black(sp.kd)) {
     SecondaryCache::Make make = [&](const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
-                                    uint64_t& made_rays) {
-      return secondary_record(ctx, p, n, ng, key, made_rays);
+                                    uint64_t& made_rays, HemisphereSamples* keep) {
+      return secondary_record(ctx, p, n, ng, key, made_rays, keep);
     };
-    out += mul(sp.kd, secondary_.irradiance(view, sp.p, sp.ns, sp.ng, cell, make, rays)) * kInvPi;
+    Color E =
+        secondary_.irradiance(view, sp.p, sp.ns, sp.ng, sp.instance, ctx.frame, cell, make, rays);
+    out += mul(sp.kd, E) * kInvPi;
   }
   if (!is_black(sp.ks)) {
     // The glossy lobe's further light by one path from a sample of that lobe
@@ -235,24 +258,29 @@ Color IrradianceCacheIntegrator::further_bounces(const FrameContext& ctx, const 
 
 IrradianceRecord IrradianceCacheIntegrator::secondary_record(const FrameContext& ctx, const V3f& p,
                                                              const V3f& n, const V3f& ng,
-                                                             uint64_t key, uint64_t& rays) const {
+                                                             uint64_t key, uint64_t& rays,
+                                                             HemisphereSamples* keep) const {
   uint64_t shade_rays = 0;
   // Its hits are scattering event 2: their emission and the sky seen from the
-  // record are event 1's direct light, which that hit took explicitly.
-  GatherShader shade = [&](const Ray& ray, const Hit& hit, size_t, Sampler& s) {
-    PathRadiance r = full_.radiance(ctx, ray, 2, 0.f, s, shade_rays, &hit);
-    return GatherSample{r.reflected(), r.one_bounce};
+  // record are event 1's direct light, which that hit took explicitly. Kept
+  // hits take their direct light as a primary record's do (the estimator and
+  // stream of the re-estimate), so unchanged light gives the same E.
+  GatherShader shade = [&](const Ray& ray, const Hit& hit, size_t cell, Sampler& s) {
+    return path_gather_sample(ctx, ray, hit, 2, key, cell, keep != nullptr, s, shade_rays);
   };
   GatherParams gp;
   gp.M = p_.secondary.M;
   gp.N = p_.secondary.N;
   gp.packets = p_.gather.packets;
+  gp.keep_hits = keep != nullptr;
   HemisphereSamples hs;
   gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, hs, rays);
   rays += shade_rays;
   if (hs.dropped) dropped_cells_ += hs.dropped;
-  return irradiance_record(integrate_hemisphere(hs), p, n, ctx.frame, secondary_.min_radius(),
-                           secondary_.max_radius());
+  IrradianceRecord r = irradiance_record(integrate_hemisphere(hs), p, n, ctx.frame,
+                                         secondary_.min_radius(), secondary_.max_radius());
+  if (keep) *keep = std::move(hs);
+  return r;
 }
 
 void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, const V3f& n,
@@ -281,19 +309,9 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
       return g;
     };
   } else {
+    // The hit is the path's first bounce; its emission belongs to the pixel's direct light.
     shade = [&](const Ray& ray, const Hit& hit, size_t cell, Sampler& s) {
-      // The hit is the path's first bounce; its emission belongs to the pixel's direct light.
-      if (!keep_hits) {
-        PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit);
-        return GatherSample{r.reflected(), r.one_bounce};
-      }
-      // Kept for reprojection: the hit's direct light by the estimator (and
-      // stream) that re-estimates it next frame, so unchanged light gives tau = 1.
-      Sampler ls(hit_direct_key(key, cell));
-      FirstHitLight fl;
-      fl.sampler = &ls;
-      PathRadiance r = full_.radiance(ctx, ray, 1, 0.f, s, shade_rays, &hit, &fl);
-      return GatherSample{r.reflected(), r.one_bounce, r.first.p, fl.emitter_point};
+      return path_gather_sample(ctx, ray, hit, 1, key, cell, keep_hits, s, shade_rays);
     };
   }
   GatherParams gp = p_.gather;
@@ -429,7 +447,7 @@ void IrradianceCacheIntegrator::prepare_frame(const FrameContext& ctx) {
     };
     rplacement_ =
         Q::place(*rstore_, gb_, gb_.glossy, rmake, coverage_fn<RadianceStore>(ctx, gb_.glossy), {},
-                 merge, true, 32, 32, p_.secondary.on && secondary_.empty());
+                 merge, true, 32, 32, p_.secondary.on);
     rrecord_seconds_ = since(t0);
   }
   record_rays_ = rays;

@@ -107,16 +107,23 @@ class IrradianceCacheIntegrator : public Integrator {
   PlacementStats placement_;
   double gbuffer_seconds_ = 0, record_seconds_ = 0;
   uint64_t record_rays_ = 0;
-  // With IcParams::secondary.on: emptied each frame; commit() after each
-  // parallel batch of records (see cache/secondary_cache.h).
+  // With IcParams::secondary.on: emptied each frame (trc carries it over);
+  // commit() after each parallel batch of records (cache/secondary_cache.h).
   mutable SecondaryCache secondary_;
-  void reset_secondary(const FrameContext& ctx);
+  void reset_secondary(const FrameContext& ctx, bool keep_hits = false);
+  static Imath::Box3f scene_bounds(const FrameContext& ctx);
+  // A gather hit (scattering event `bounce`) shaded by path continuation;
+  // `kept`: its direct light from the stream of cell `cell` of record `key`.
+  GatherSample path_gather_sample(const FrameContext& ctx, const Ray& ray, const Hit& hit,
+                                  int bounce, uint64_t key, size_t cell, bool kept, Sampler& s,
+                                  uint64_t& rays) const;
   // parallel_for in batches of 32 with the secondary cache's merge between
   // them, for record computations outside placement (trc's replacements).
   void in_batches(size_t n, const std::function<void(size_t)>& f);
   // A secondary record at a gather hit (p, n), from the stream `key`.
   IrradianceRecord secondary_record(const FrameContext& ctx, const V3f& p, const V3f& n,
-                                    const V3f& ng, uint64_t key, uint64_t& rays) const;
+                                    const V3f& ng, uint64_t key, uint64_t& rays,
+                                    HemisphereSamples* keep = nullptr) const;
   // A gather hit's light beyond its direct light, by the secondary cache.
   Color further_bounces(const FrameContext& ctx, const SurfacePoint& sp, const V3f& wo,
                         SecondaryCache::View& view, size_t cell, Sampler& s, uint64_t& rays) const;

@@ -137,6 +137,21 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
   return sum * (kPi / float(hits.M * hits.N));
 }
 
+void TemporalCacheIntegrator::carry_secondary(const FrameContext& ctx, const FrameChange& change) {
+  // trc's rule for the secondary records, checked every frame (cheap: only
+  // the hits a mover may have shadowed are estimated again): a record lives
+  // while the relative change of its E since birth, from its kept hits in
+  // this frame's scene, stays below a_t. One on an instance that moved ends.
+  secondary_.carry(scene_bounds(ctx), [&](const IrradianceRecord& r, const SecondaryLife& l) {
+    if (l.instance >= 0 && size_t(l.instance) < change.moved.size() &&
+        change.moved[size_t(l.instance)])
+      return false;
+    if (ctx.frame - l.born >= t_.delta_max || l.hits.L.empty()) return false;
+    Color next = next_irradiance(ctx, r, l.hits, l.key, change, false);
+    return std::abs(temporal_ratio(r.E, next) - 1.f) < t_.a_t;  // NaN: ended
+  });
+}
+
 HemisphereSamples TemporalCacheIntegrator::gather_kept(const FrameContext& ctx, const V3f& p,
                                                        const V3f& n, const V3f& ng,
                                                        uint64_t key) const {
@@ -248,7 +263,6 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   auto t0 = std::chrono::steady_clock::now();
   fill_gbuffer(ctx);
   gbuffer_seconds_ = since(t0);
-  reset_secondary(ctx);
   frame_stats_ = {};
   bool recording = t_.gradients == TemporalGradients::Interpolated;
   bool sequential = store_ && ctx.frame == last_frame_ + 1 && t_.delta_max > 1;
@@ -295,6 +309,12 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   FrameSnapshot now_state =
       t_.delta_max > 1 ? snapshot(ctx) : FrameSnapshot();  // taken once a frame
   FrameChange change = frame_change(prev_, now_state, *ctx.scene);
+  if (p_.secondary.on) {  // before any record is made this frame
+    if (sequential && secondary_.keeps_hits())
+      carry_secondary(ctx, change);
+    else
+      reset_secondary(ctx, t_.delta_max > 1);
+  }
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
     // Where the record is now: a riding record sees its hits from its new place.
@@ -468,7 +488,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // continues in a new version with the new radius.
   P::BatchDone merge = [&] { secondary_.commit(); };
   placement_ = P::place(*store_, gb_, gb_.diffuse, make, coverage, inserted, merge, true, 32, 32,
-                        p_.secondary.on && secondary_.empty());
+                        p_.secondary.on);
   if (recording) split_shrunk_versions(ctx.frame);
   frame_stats_.created = placement_.created;
 

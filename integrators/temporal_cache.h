@@ -146,6 +146,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   }
   // A record's grid gathered afresh at ctx with its hits kept, so its direct
   // parts are the reprojection's estimator (tests: the true E(t+1) on the same estimator).
+  // The secondary cache into this frame: its records whose light stayed within a_t.
+  void carry_secondary(const FrameContext& ctx, const FrameChange& change);
   HemisphereSamples gather_kept(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng,
                                 uint64_t key) const;
 

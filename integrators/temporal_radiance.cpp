@@ -219,7 +219,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   Q::Coverage coverage = coverage_fn<RadianceStore>(ctx, gb_.glossy);
   Q::BatchDone merge = [&] { secondary_.commit(); };
   rplacement_ = Q::place(*rstore_, gb_, gb_.glossy, make, coverage, inserted, merge,
-                         t_.delta_max == 1, 32, 32, p_.secondary.on && secondary_.empty());
+                         t_.delta_max == 1, 32, 32, p_.secondary.on);
   rstats_.created = rplacement_.created;
 
   // 4. Every record's coefficients extrapolated to this frame (eq. 14 per coefficient).

@@ -168,3 +168,51 @@ TEST(SecondaryCache, DarkSceneStaysBlackAndFinite) {
   for (const Color& c : f.beauty) ASSERT_EQ(c, Color(0));
   EXPECT_GT(stat(st, "secondary_records"), 0);
 }
+
+namespace {
+// trc in extrapolated mode (one pass) over frames [first, last]; each frame's stats.
+std::vector<FrameStats> trc_frames(const std::string& file, int first, int last, Sets sets) {
+  sets.push_back({"/integrator", "trc"});
+  sets.push_back({"/trc/gradients", "extrapolated"});
+  sets.push_back({"/ic/further_bounces", "cache"});
+  sets.push_back({"/frames/start", first});
+  sets.push_back({"/frames/end", last});
+  Seq seq(file, sets);
+  std::vector<FrameStats> out;
+  for (int f = first; f <= last; ++f) {
+    out.emplace_back();
+    seq.frame(f, &out.back());
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SecondaryCache, TrcCarriesEveryRecordWhenNothingChanges) {
+  // The furnace does not move: re-estimated from its kept hits, every
+  // secondary record's E is the one it was born with (tau = 1 exactly), so
+  // all of them are carried, none ends and none is made again.
+  std::vector<FrameStats> st =
+      trc_frames(kFurnace, 0, 2, {{"/spp", 2}, {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}});
+  ASSERT_GT(stat(st[0], "secondary_records"), 10);
+  for (int f : {1, 2}) {
+    EXPECT_EQ(stat(st[size_t(f)], "secondary_carried"), stat(st[0], "secondary_records"));
+    EXPECT_EQ(stat(st[size_t(f)], "secondary_ended"), 0);
+    EXPECT_EQ(stat(st[size_t(f)], "secondary_made"), 0);
+  }
+}
+
+TEST(SecondaryCache, TrcEndsTheRecordsWhoseLightMoved) {
+  // moving_light: the lamp moves every frame, so records whose light changed
+  // by a_t end and are made again where a gather needs them; far ones stay.
+  const std::string kMovingLight =
+      std::string(TRC_SOURCE_DIR) + "/scenes/moving_light/moving_light.trc.json";
+  std::vector<FrameStats> st = trc_frames(kMovingLight, 40, 41,
+                                          {{"/resolution", Json::array({48, 36})},
+                                           {"/spp", 2},
+                                           {"/ic/hemisphere_m", 16},
+                                           {"/ic/hemisphere_n", 16}});
+  double born = stat(st[0], "secondary_records");
+  ASSERT_GT(born, 10);
+  EXPECT_GT(stat(st[1], "secondary_ended"), 0.1 * born);
+  EXPECT_EQ(stat(st[1], "secondary_ended") + stat(st[1], "secondary_carried"), born);
+}
