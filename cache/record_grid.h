@@ -2,9 +2,11 @@
 // overlapping it: a point look-up reads one cell, whatever the tree depth.
 // For records whose reach is clamped from below (the secondary cache's),
 // where a loose octree's point query walks several children per level.
-// Spheres are clipped to the box; a query outside it finds nothing. Ids are
-// listed in insertion order, so a caller inserting ascending ids reads them
-// ascending.
+// Spheres are clipped to the box; a query outside it finds nothing. A
+// sphere that would be listed in more than kMaxCells cells goes to one list
+// that every query reads instead (memory stays linear in the records,
+// whatever the settings). A query reads that list, then its cell's, each in
+// insertion order: a fixed order, whatever the threads.
 #pragma once
 
 #include <Imath/ImathBox.h>
@@ -31,27 +33,37 @@ class RecordGrid {
     cells_.resize(size_t(n_[0]) * size_t(n_[1]) * size_t(n_[2]));
   }
 
+  static constexpr size_t kMaxCells = 4096;
+
   void insert(uint32_t id, const V3f& c, float radius) {
     int a[3], b[3];
+    size_t span = 1;
     for (int k = 0; k < 3; ++k) {
       a[k] = clamp_cell(k, (c[k] - radius - lo_[k]) * inv_);
       b[k] = clamp_cell(k, (c[k] + radius - lo_[k]) * inv_);
+      span *= size_t(b[k] - a[k] + 1);
+    }
+    ++count_;
+    if (span > kMaxCells) {
+      everywhere_.push_back(id);
+      return;
     }
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) cells_[index(x, y, z)].push_back(id);
-    ++count_;
   }
 
-  // The ids listed in p's cell (a superset of the spheres containing p).
-  const std::vector<uint32_t>& at(const V3f& p) const {
+  // fn(id) for the ids listed for p: a superset of the spheres containing p.
+  template <class F>
+  void query(const V3f& p, F&& fn) const {
     int c[3];
     for (int k = 0; k < 3; ++k) {
       float f = (p[k] - lo_[k]) * inv_;
-      if (!(f >= 0.f) || f >= float(n_[k])) return none_;
+      if (!(f >= 0.f) || f >= float(n_[k])) return;
       c[k] = int(f);
     }
-    return cells_[index(c[0], c[1], c[2])];
+    for (uint32_t id : everywhere_) fn(id);
+    for (uint32_t id : cells_[index(c[0], c[1], c[2])]) fn(id);
   }
   size_t size() const { return count_; }
 
@@ -67,7 +79,7 @@ class RecordGrid {
   float inv_ = 1;
   int n_[3] = {1, 1, 1};
   std::vector<std::vector<uint32_t>> cells_{1};
-  std::vector<uint32_t> none_;
+  std::vector<uint32_t> everywhere_;  // spheres over more than kMaxCells cells
   size_t count_ = 0;
 };
 

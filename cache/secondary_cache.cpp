@@ -38,8 +38,7 @@ void SecondaryCache::reset(const Imath::Box3f& scene_bounds, const SecondaryPara
 void SecondaryCache::add(const IrradianceRecord& r, SecondaryLife&& life) {
   uint32_t id = store_->add(r);
   // Its reach as inserted: neighbour clamping only shrinks it later, so the
-  // grid's lists stay a superset. Ids only grow (nothing is removed between
-  // carries): every cell lists them ascending, the order of the sums.
+  // grid's lists stay a superset; they keep insertion order, the sums' order.
   grid_.insert(id, (*store_)[id].p, a_ * (*store_)[id].R);
   if (lives_.size() <= id) lives_.resize(size_t(id) + 1);
   lives_[id] = std::move(life);
@@ -77,35 +76,25 @@ SecondaryCache::View SecondaryCache::view(uint64_t key) const {
 }
 
 namespace {
-// Ward's weighted sum over candidate ids, in the order given.
-template <class Get>
-void accumulate(const std::vector<uint32_t>* ids, size_t n, const Get& get, const V3f& p,
-                const V3f& q, float a, Color& sum, float& weight) {
-  for (size_t i = 0; i < n; ++i) {
-    const IrradianceRecord& r = get(ids ? (*ids)[i] : uint32_t(i));
-    float reach = a * r.R;
-    if ((p - r.p).length2() >= reach * reach) continue;  // cheap first: most candidates fail here
-    float w;
-    if (!record_weight(r, p, q, a, w)) continue;
-    sum += extrapolate(r, p, q) * w;
-    weight += w;
-  }
+// Ward's weighted sum: one candidate record.
+inline void accumulate(const IrradianceRecord& r, const V3f& p, const V3f& n, float a, Color& sum,
+                       float& weight) {
+  float reach = a * r.R;
+  if ((p - r.p).length2() >= reach * reach) return;  // cheap first: most candidates fail here
+  float w;
+  if (!record_weight(r, p, n, a, w)) return;
+  sum += extrapolate(r, p, n) * w;
+  weight += w;
 }
 }  // namespace
 
-Color SecondaryCache::irradiance(View& v, const V3f& p, const V3f& n, const V3f& ng,
-                                 int instance, int frame, uint64_t salt, const Make& make,
-                                 uint64_t& rays) const {
+Color SecondaryCache::irradiance(View& v, const V3f& p, const V3f& n, const V3f& ng, int instance,
+                                 int frame, uint64_t salt, const Make& make, uint64_t& rays) const {
   ++v.lookups_;
   Color sum(0);
   float weight = 0;
-  const std::vector<uint32_t>& ids = grid_.at(p);
-  accumulate(
-      &ids, ids.size(), [&](uint32_t id) -> const IrradianceRecord& { return (*store_)[id]; }, p, n,
-      a_, sum, weight);
-  accumulate(
-      nullptr, v.local_.size(), [&](uint32_t i) -> const IrradianceRecord& { return v.local_[i]; },
-      p, n, a_, sum, weight);
+  grid_.query(p, [&](uint32_t id) { accumulate((*store_)[id], p, n, a_, sum, weight); });
+  for (const IrradianceRecord& r : v.local_) accumulate(r, p, n, a_, sum, weight);
   if (weight > 0.f) return sum / weight;
   uint64_t made_rays = 0;
   SecondaryLife life;

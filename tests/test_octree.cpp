@@ -1,11 +1,12 @@
 // The loose sphere octree against brute force on random spheres, through
-// inserts, removals and updates.
+// inserts, removals and updates; the secondary cache's uniform grid likewise.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <set>
 
 #include "cache/octree.h"
+#include "cache/record_grid.h"
 #include "renderer/core/sampler.h"
 
 using namespace trc;
@@ -121,4 +122,33 @@ TEST(Octree, CallsBackOnlyForSpheresThatReachThePoint) {
   }
   EXPECT_GT(inside, 500u);
   EXPECT_LE(offered, inside + inside / 100 + 2);  // boundary cases only
+}
+
+TEST(RecordGrid, OffersEverySphereContainingThePointOnce) {
+  // Against brute force, with spheres from a tenth of a cell to larger than
+  // the box (those go to the list every query reads) and points outside.
+  Sampler rng(11);
+  auto u = [&] { return rng.next(); };
+  RecordGrid grid(Imath::Box3f(V3f(-5), V3f(5)), 0.25f);
+  std::vector<Sphere> s;
+  for (uint32_t i = 0; i < 1500; ++i) {
+    Sphere sp{V3f(u() * 10 - 5, u() * 10 - 5, u() * 10 - 5), 0.025f * std::pow(10.f, 3 * u()),
+              true};
+    grid.insert(i, sp.c, sp.r);
+    s.push_back(sp);
+  }
+  EXPECT_EQ(grid.size(), s.size());
+  size_t found = 0;
+  for (int q = 0; q < 3000; ++q) {
+    V3f p(u() * 11 - 5.5f, u() * 11 - 5.5f, u() * 11 - 5.5f);
+    std::vector<uint32_t> got;
+    grid.query(p, [&](uint32_t id) { got.push_back(id); });
+    std::set<uint32_t> unique(got.begin(), got.end());
+    ASSERT_EQ(unique.size(), got.size()) << "an id offered twice, query " << q;
+    bool inside = std::abs(p.x) < 5 && std::abs(p.y) < 5 && std::abs(p.z) < 5;
+    if (!inside) continue;  // outside the box: nothing is promised
+    for (uint32_t id : brute(s, p, 0.f)) ASSERT_TRUE(unique.count(id)) << "query " << q;
+    found += brute(s, p, 0.f).size();
+  }
+  EXPECT_GT(found, 1000u);
 }
