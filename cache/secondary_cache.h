@@ -29,7 +29,7 @@
 namespace trc {
 
 struct SecondaryParams {
-  bool on = false;     // /ic/bounces = "cache"; else every gather hit continues a path
+  bool on = false;     // /ic/further_bounces = "cache"; else each gather hit continues a path
   float a = 0.4f;      // accuracy of the secondary records (Ward's a)
   int M = 16, N = 16;  // their hemisphere cells
   // Clamps of a record's reach a R, as fractions of the scene's bounding-box
@@ -72,9 +72,7 @@ class SecondaryCache {
   using Keep = std::function<bool(const IrradianceRecord&, const SecondaryLife&)>;
   void carry(const Imath::Box3f& scene_bounds, const Keep& keep);
   bool keeps_hits() const { return keep_hits_; }
-  bool empty() const { return !store_ || store_->size() == 0; }
   size_t size() const { return store_ ? store_->size() : 0; }
-  const RecordStore* store() const { return store_.get(); }
   // World-space radius clamps (the parameters' fractions of the diagonal).
   float min_radius() const { return r_min_; }
   float max_radius() const { return r_max_; }
@@ -83,8 +81,6 @@ class SecondaryCache {
   class View {
    public:
     View() = default;
-    uint64_t key() const { return key_; }
-    size_t made() const { return local_.size(); }
 
    private:
     friend class SecondaryCache;
