@@ -18,6 +18,7 @@
 #include "cache/interpolation.h"
 #include "cache/radiance_interpolation.h"
 #include "cache/splat.h"
+#include "integrators/adaptive_sampling.h"
 #include "integrators/irradiance_cache.h"
 #include "renderer/core/parallel.h"
 #include "renderer/core/warp.h"
@@ -339,7 +340,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         // The pixel again with spp * factor samples of its own stratified
         // set, gathered by the octree (the same bits as the splat).
         ++local_adaptive;
-        int n = spp * p_.adaptive_factor;
+        int n = spp * adaptive_multiple(err, p_.adaptive_threshold, p_.adaptive_factor);
         ab.resize(1, 1, n, 0);
         ashade.assign(size_t(n), SampleShade());
         if (K) aF.assign(size_t(n) * size_t(K), 0.f);

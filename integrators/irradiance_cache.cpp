@@ -34,15 +34,14 @@ void add_ic_settings(SettingsRegistry& reg) {
        "cache integrators: direct-light samples at each camera sample's hit (its indirect light is "
        "interpolated once); all of a pixel's light samples form one stratified set",
        1, 1024});
-  reg.add({"/ic/adaptive_threshold", T::Number, 0.1,
+  reg.add({"/ic/adaptive_threshold", T::Number, 0.03,
            "cache integrators: a pixel whose noise (standard error of its samples' mean luminance "
-           "over the "
-           "square root of that mean) exceeds this is shaded again with /ic/adaptive_factor times "
-           "/spp samples "
-           "(a visible lamp's edge, a hard shadow's); 0 turns it off",
+           "over the square root of that mean) exceeds this is shaded again with /spp (noise / "
+           "threshold)^2 samples, at least 2 and at most /ic/adaptive_factor times /spp (a visible "
+           "lamp's edge, a hard shadow's, a glossy highlight); 0 turns it off",
            0, 1e6});
-  reg.add({"/ic/adaptive_factor", T::Int, 8,
-           "cache integrators: how many times /spp samples a noisy pixel takes (1 = no adaptive "
+  reg.add({"/ic/adaptive_factor", T::Int, 16,
+           "cache integrators: the most times /spp samples a noisy pixel takes (1 = no adaptive "
            "sampling)",
            1, 256});
   reg.add({"/ic/hemisphere_m", T::Int, 64, "irradiance cache: hemisphere cells in elevation (M)", 2,

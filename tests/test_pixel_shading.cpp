@@ -10,6 +10,7 @@
 
 #include "cache/interpolation.h"
 #include "gltf_builder.h"
+#include "integrators/adaptive_sampling.h"
 #include "integrators/irradiance_cache.h"
 #include "test_job.h"
 
@@ -163,4 +164,20 @@ TEST(PixelShading, AdaptiveSamplingLowersTheErrorOfAVisibleLampsEdges) {
   Film a1 = adaptive.render(nullptr, 1);
   for (size_t i = 0; i < a.pixel_count(); ++i)
     ASSERT_EQ(a1.beauty[i], a.beauty[i]) << "pixel " << i;
+}
+
+TEST(PixelShading, AdaptiveSamplesBringTheNoiseToTheThreshold) {
+  // Noise falls as 1 / sqrt(samples): twice the threshold takes 4 times the
+  // samples, not the cap; a pixel barely over it takes 2, one far over it the cap.
+  EXPECT_EQ(adaptive_multiple(0.06, 0.03, 16), 4);
+  EXPECT_EQ(adaptive_multiple(0.09, 0.03, 16), 9);
+  EXPECT_EQ(adaptive_multiple(0.031, 0.03, 16), 2);
+  EXPECT_EQ(adaptive_multiple(0.5, 0.03, 16), 16);
+  EXPECT_EQ(adaptive_multiple(0.5, 0.03, 8), 8);
+  // At or below the threshold, off, or a NaN noise estimate: the pixel stays.
+  EXPECT_EQ(adaptive_multiple(0.03, 0.03, 16), 1);
+  EXPECT_EQ(adaptive_multiple(0.5, 0, 16), 1);
+  EXPECT_EQ(adaptive_multiple(0.5, 0.03, 1), 1);
+  EXPECT_EQ(adaptive_multiple(std::nan(""), 0.03, 16), 1);
+  EXPECT_EQ(adaptive_multiple(INFINITY, 0.03, 16), 16);
 }
