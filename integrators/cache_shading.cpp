@@ -78,7 +78,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   // direct light, traced glossy light, its G-buffer point.
   auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i,
                    int x, int y, int s, int count, uint64_t& local, uint64_t& local_dropped) {
-    const int per_pixel = count / spp;  // 1, or the adaptive factor
+    const int per_pixel = count / spp;  // 1, or the adaptive multiple
     Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel);
     float jx = sampler.next(), jy = sampler.next();
     Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
@@ -335,12 +335,12 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         size_t pix = film.index(x, y);
         double err = resolve(sb, shade, E, weight, strongest, G, sb.index(x, y, 0), spp, pix, film,
                              scratch, local_uncovered);
-        if (p_.adaptive_threshold <= 0 || !(err > p_.adaptive_threshold) || p_.adaptive_factor <= 1)
-          continue;
-        // The pixel again with spp * factor samples of its own stratified
+        int multiple = adaptive_multiple(err, p_.adaptive_threshold, p_.adaptive_factor);
+        if (multiple <= 1) continue;
+        // The pixel again with spp * multiple samples of its own stratified
         // set, gathered by the octree (the same bits as the splat).
         ++local_adaptive;
-        int n = spp * adaptive_multiple(err, p_.adaptive_threshold, p_.adaptive_factor);
+        int n = spp * multiple;
         ab.resize(1, 1, n, 0);
         ashade.assign(size_t(n), SampleShade());
         if (K) aF.assign(size_t(n) * size_t(K), 0.f);
