@@ -267,10 +267,15 @@ BenchPreset bench_preset(const std::string& name) {
   p.scenes = paper_scenes();
   p.sweep_scene = "cube_in_a_box";
   if (name == "quick") {
-    p.width = 96, p.height = 72, p.frames = 16, p.ref_spp = 512, p.a = 0.3f, p.hemisphere = 24,
-    p.ic_spp = 16;
-    p.path_spp = {4, 16, 64, 256};
-    p.trc_spp = {4, 64};
+    // 2048-spp references: the reference's own noise is in every error
+    // measured against it, and trc's is now near it (spheres: 0.0061 at
+    // 2048, 0.0065 at 512). 32 spp for ic and trc: their records cost more
+    // than their pixel samples; on spheres 32 spp gave 21 % less error for
+    // 14 % more time than 16.
+    p.width = 96, p.height = 72, p.frames = 16, p.ref_spp = 2048, p.a = 0.3f, p.hemisphere = 24,
+    p.ic_spp = 32;
+    p.path_spp = {4, 16, 32, 64, 256};
+    p.trc_spp = {4, 16, 64};
     p.ic_a = {0.15f};
     p.trc_at = {{0.1f, 20}, {0.05f, 5}};
   } else if (name == "full") {
@@ -321,7 +326,8 @@ json run_bench(const BenchOptions& o) {
                        {"reference_spp", p.ref_spp},
                        {"a", p.a},
                        {"a_t", p.a_t},
-                       {"hemisphere", p.hemisphere}};
+                       {"hemisphere", p.hemisphere},
+                       {"cache_spp", p.ic_spp}};
   summary["table2"] = json::object();
   summary["speed_error"] = json::object();
   summary["equal_time"] = json::object();

@@ -86,6 +86,7 @@ void write_report(const json& s, const std::string& out) {
     << "</head><body>\n<h1>trc bench, preset " << html_escape(pr["name"].get<std::string>())
     << "</h1>\n<p>" << pr["resolution"][0] << "x" << pr["resolution"][1] << ", " << pr["frames"]
     << " frames per scene, a = " << fmt(pr["a"]) << ", a_t = " << fmt(pr["a_t"])
+    << (pr.contains("cache_spp") ? ", ic and trc at " + pr["cache_spp"].dump() + " spp" : "")
     << ", reference: path tracer at " << pr["reference_spp"]
     << " spp (kept on disk, made once). RMSE and flicker on the beauty against the reference "
     << "(design/evaluation.md). Times are wall seconds on this machine; the paper's are "
