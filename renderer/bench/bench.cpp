@@ -201,15 +201,23 @@ std::string markdown_tables(const json& s) {
     o += "\nSpeed against error (" + name +
          ")\n\n| run | s per frame | RMSE | RMSE edges | RMSE indirect | flicker | Pareto (RMSE) | "
          "Pareto (edges) | "
-         "Pareto (flicker) |\n|---|---|---|---|---|---|---|---|---|\n";
+         "Pareto (flicker) | RMSE / path's at equal time | flicker / path's |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const json& p : se["points"]) {
-      std::snprintf(b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.4f | %.4f | %s | %s | %s |\n",
-                    p["label"].get<std::string>().c_str(), p["seconds_per_frame"].get<double>(),
-                    p["rmse"].get<double>(), p["rmse_edges"].get<double>(),
-                    p["rmse_indirect"].get<double>(), p["flicker"].get<double>(),
-                    p["pareto_rmse"].get<bool>() ? "yes" : "",
-                    p["pareto_rmse_edges"].get<bool>() ? "yes" : "",
-                    p["pareto_flicker"].get<bool>() ? "yes" : "");
+      auto ratio = [&](const char* k) {
+        char r[32] = "";
+        if (p.contains(k) && p[k].is_number())
+          std::snprintf(r, sizeof r, "%.2f", p[k].get<double>());
+        return std::string(r);
+      };
+      std::snprintf(
+          b, sizeof b, "| %s | %.3f | %.4f | %.4f | %.4f | %.4f | %s | %s | %s | %s | %s |\n",
+          p["label"].get<std::string>().c_str(), p["seconds_per_frame"].get<double>(),
+          p["rmse"].get<double>(), p["rmse_edges"].get<double>(), p["rmse_indirect"].get<double>(),
+          p["flicker"].get<double>(), p["pareto_rmse"].get<bool>() ? "yes" : "",
+          p["pareto_rmse_edges"].get<bool>() ? "yes" : "",
+          p["pareto_flicker"].get<bool>() ? "yes" : "", ratio("rmse_ratio").c_str(),
+          ratio("flicker_ratio").c_str());
       o += b;
     }
   }
@@ -505,6 +513,13 @@ json run_bench(const BenchOptions& o) {
         pts[i]["pareto_rmse"] = bool(fe[i]);
         pts[i]["pareto_rmse_edges"] = bool(fg[i]);
         pts[i]["pareto_flicker"] = bool(ff[i]);
+        // Every cache run against the path tracer at its own time, so a
+        // row at another spp or accuracy reads as the equal-time table does.
+        double spf = te[i].first, pe = loglog_at(path_e, spf), pf = loglog_at(path_f, spf);
+        if (runs[i].kind != "path" && pe > 0 && pf > 0) {
+          pts[i]["rmse_ratio"] = te[i].second / pe;
+          pts[i]["flicker_ratio"] = tf[i].second / pf;
+        }
       }
       summary["speed_error"][bs.name] = {{"points", pts}};
       // trc (the preset's spp) against the path tracer at the same time.

@@ -185,7 +185,7 @@ void write_report(const json& s, const std::string& out) {
       << "\"><tr><th>run</th><th>s per frame</th><th>RMSE</th><th>RMSE edges</th><th>RMSE "
          "indirect</th>"
       << "<th>flicker</th><th>Pareto (RMSE)</th><th>Pareto (edges)</th><th>Pareto "
-         "(flicker)</th></tr>\n";
+         "(flicker)</th><th>RMSE / path's at equal time</th><th>flicker / path's</th></tr>\n";
     for (size_t i = 0; i < se["points"].size(); ++i) {
       const json& p = se["points"][i];
       std::string k = "/speed_error/" + name + "/points/" + std::to_string(i) + "/";
@@ -194,7 +194,9 @@ void write_report(const json& s, const std::string& out) {
         << cell(s, k + "rmse_indirect") << cell(s, k + "flicker") << "<td>"
         << (p["pareto_rmse"].get<bool>() ? "yes" : "") << "</td><td>"
         << (p["pareto_rmse_edges"].get<bool>() ? "yes" : "") << "</td><td>"
-        << (p["pareto_flicker"].get<bool>() ? "yes" : "") << "</td></tr>\n";
+        << (p["pareto_flicker"].get<bool>() ? "yes" : "") << "</td>"
+        << (p.contains("rmse_ratio") ? cell(s, k + "rmse_ratio") : "<td></td>")
+        << (p.contains("flicker_ratio") ? cell(s, k + "flicker_ratio") : "<td></td>") << "</tr>\n";
     }
     h << "</table>\n";
     for (const char* m : {"rmse", "rmse_edges", "flicker"}) {
