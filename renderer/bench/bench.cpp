@@ -509,21 +509,24 @@ json run_bench(const BenchOptions& o) {
           path_e.push_back({spf, beauty(r, "rmse")}), path_f.push_back({spf, beauty(r, "flicker")});
       }
       auto fe = pareto(te), fg = pareto(tg), ff = pareto(tf);
+      // The path tracer's RMSE and flicker at each run's seconds per frame.
+      std::vector<double> path_e_at(pts.size()), path_f_at(pts.size());
       for (size_t i = 0; i < pts.size(); ++i) {
         pts[i]["pareto_rmse"] = bool(fe[i]);
         pts[i]["pareto_rmse_edges"] = bool(fg[i]);
         pts[i]["pareto_flicker"] = bool(ff[i]);
+        path_e_at[i] = loglog_at(path_e, te[i].first);
+        path_f_at[i] = loglog_at(path_f, te[i].first);
         // Every cache run against the path tracer at its own time, so a
         // row at another spp or accuracy reads as the equal-time table does.
-        double spf = te[i].first, pe = loglog_at(path_e, spf), pf = loglog_at(path_f, spf);
-        if (runs[i].kind != "path" && pe > 0 && pf > 0) {
-          pts[i]["rmse_ratio"] = te[i].second / pe;
-          pts[i]["flicker_ratio"] = tf[i].second / pf;
+        if (runs[i].kind != "path" && path_e_at[i] > 0 && path_f_at[i] > 0) {
+          pts[i]["rmse_ratio"] = te[i].second / path_e_at[i];
+          pts[i]["flicker_ratio"] = tf[i].second / path_f_at[i];
         }
       }
       summary["speed_error"][bs.name] = {{"points", pts}};
-      // trc (the preset's spp) against the path tracer at the same time.
-      double t = tr.seconds / frames, pe = loglog_at(path_e, t), pf = loglog_at(path_f, t);
+      // trc (the preset's spp, runs[1]) against the path tracer at the same time.
+      double t = te[1].first, pe = path_e_at[1], pf = path_f_at[1];
       summary["equal_time"][bs.name] = {
           {"trc_seconds_per_frame", t},
           {"trc_rmse", beauty(tr, "rmse")},
