@@ -4,9 +4,8 @@
 #pragma once
 
 #include <algorithm>
-#include <vector>
-
 #include <atomic>
+#include <vector>
 
 #include "cache/gbuffer.h"
 #include "cache/record_store.h"
@@ -17,21 +16,16 @@ namespace trc {
 
 struct Interpolated {
   Color value{0};
-  float weight = 0;       // sum of weights; 0 when S(p) is empty
-  int count = 0;          // records in S(p)
-  uint32_t strongest = 0; // id of the record with the largest weight (debug views)
+  float weight = 0;        // sum of weights; 0 when S(p) is empty
+  int count = 0;           // records in S(p)
+  uint32_t strongest = 0;  // id of the record with the largest weight (debug views)
 };
 
-// contrib(record) is the record's value at (p, n); `scratch` avoids allocation.
+// The weighted mean of contrib over the (id, weight) pairs of `scratch`, in
+// ascending id.
 template <class Store, class Contrib>
-Interpolated interpolate(const Store& store, const V3f& p, const V3f& n, const Contrib& contrib,
-                         std::vector<std::pair<uint32_t, float>>& scratch) {
-  scratch.clear();
-  float a = store.accuracy();
-  store.octree().query(p, [&](uint32_t id) {
-    float w;
-    if (record_weight(store[id], p, n, a, w)) scratch.emplace_back(id, w);
-  });
+Interpolated weighted_sum(const Store& store, const Contrib& contrib,
+                          std::vector<std::pair<uint32_t, float>>& scratch) {
   std::sort(scratch.begin(), scratch.end());
   Interpolated out;
   Color sum(0);
@@ -46,10 +40,50 @@ Interpolated interpolate(const Store& store, const V3f& p, const V3f& n, const C
   return out;
 }
 
+// contrib(record) is the record's value at (p, n); `scratch` avoids allocation.
+template <class Store, class Contrib>
+Interpolated interpolate(const Store& store, const V3f& p, const V3f& n, const Contrib& contrib,
+                         std::vector<std::pair<uint32_t, float>>& scratch) {
+  scratch.clear();
+  float a = store.accuracy();
+  store.octree().query(p, [&](uint32_t id) {
+    float w;
+    if (record_weight(store[id], p, n, a, w)) scratch.emplace_back(id, w);
+  });
+  return weighted_sum(store, contrib, scratch);
+}
+
+// A value at (p, n) for a point S(p) left empty: a sliver of surface between
+// pixel centres (a ceiling's front edge seen by half a pixel) that no record
+// reaches. The records whose error there is below `widen` a, weighted as in
+// S(p); `reach` bounds how far their spheres' edges may lie (the largest a R
+// a record near p can have). Empty when none is that near.
+template <class Store, class Contrib>
+Interpolated interpolate_widened(const Store& store, const V3f& p, const V3f& n, float reach,
+                                 float widen, const Contrib& contrib,
+                                 std::vector<std::pair<uint32_t, float>>& scratch) {
+  scratch.clear();
+  float a = widen * store.accuracy();
+  store.octree().query_sphere(p, reach, [&](uint32_t id) {
+    float w;
+    if (record_weight(store[id], p, n, a, w)) scratch.emplace_back(id, w);
+  });
+  return weighted_sum(store, contrib, scratch);
+}
+
 // Irradiance at (p, n) with the records' gradients.
 inline Interpolated interpolate(const RecordStore& store, const V3f& p, const V3f& n,
                                 std::vector<std::pair<uint32_t, float>>& scratch) {
-  return interpolate(store, p, n, [&](const IrradianceRecord& r) { return extrapolate(r, p, n); }, scratch);
+  return interpolate(
+      store, p, n, [&](const IrradianceRecord& r) { return extrapolate(r, p, n); }, scratch);
+}
+
+inline Interpolated interpolate_widened(const RecordStore& store, const V3f& p, const V3f& n,
+                                        float reach, float widen,
+                                        std::vector<std::pair<uint32_t, float>>& scratch) {
+  return interpolate_widened(
+      store, p, n, reach, widen, [&](const IrradianceRecord& r) { return extrapolate(r, p, n); },
+      scratch);
 }
 
 // True when S(p) is not empty (placement's coverage test), for any record kind.
@@ -74,7 +108,8 @@ void count_coverage_by_weight(Store& store, const GBuffer& gb, const std::vector
     for (int x = 0; x < gb.width; ++x) {
       size_t i = size_t(y) * size_t(gb.width) + size_t(x);
       if (!mask[i]) continue;
-      interpolate(store, gb.p[i], gb.n[i], [](const Rec&) { return Color(0); }, scratch);
+      interpolate(
+          store, gb.p[i], gb.n[i], [](const Rec&) { return Color(0); }, scratch);
       for (const auto& [id, w] : scratch) ++cov[id];
     }
   });

@@ -29,6 +29,10 @@ namespace {
 
 constexpr int kStripRows = 32;  // a multiple of the splat's 16-pixel tiles
 
+// How far past a a sample that no record reaches looks (resolve()): twice a
+// closed every such hole on cube_in_a_box's ceiling edge at /ic/a 0.1.
+constexpr float kWiden = 2.f;
+
 // A G-buffer entry (point, normals, footprint, kd, flags, view, material) with
 // its splat sums and per-pixel tables, rounded up.
 constexpr uint64_t kGbufferEntryBytes = 160;
@@ -72,7 +76,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   strongest_.assign(size_t(W) * size_t(H), 0);
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
   double trace_seconds = 0, gather_seconds = 0;
-  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, adaptive{0};
+  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, widened{0}, adaptive{0};
 
   // Traces camera sample s of `count` of pixel (x, y) into point i of g:
   // direct light, traced glossy light, its G-buffer point.
@@ -146,6 +150,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     g.kd[i] = sp.kd;
     g.diffuse[i] = !is_black(sp.kd);
     g.wo[i] = -cam.d;
+    g.footprint[i] = ctx.camera.pixel_footprint(r.hit.t);
     g.material[i] = int(sp.material - ctx.scene->materials.data());
     g.glossy[i] = tab != nullptr;
     if (tab) tab->eval(Frame(sp.ns).to_local(g.wo[i]), &F[i * size_t(K)]);
@@ -159,11 +164,13 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
                      const std::vector<Color>& E, const std::vector<float>& weight,
                      const std::vector<uint32_t>& strongest, const std::vector<Color>& G,
                      size_t first, int n, size_t pix, Film& out,
-                     std::vector<std::pair<uint32_t, float>>& scratch, uint64_t& local_uncovered) {
-    // A diffuse sample that no record reaches (off the pixel centre, past
-    // the edge of the last record's sphere) takes the mean of its pixel's
-    // covered samples, else the irradiance at the pixel centre, which
-    // placement covered.
+                     std::vector<std::pair<uint32_t, float>>& scratch, uint64_t& local_uncovered,
+                     uint64_t& local_widened) {
+    // A diffuse sample that no record reaches (off the pixel centre, on a
+    // sliver of surface no pixel centre sees) takes the records whose error
+    // there is below twice a; failing those, the mean of its pixel's covered
+    // samples, else the irradiance at the pixel centre, which placement
+    // covered.
     Color fallback(0);
     int covered = 0, missing = 0;
     for (int s = 0; s < n; ++s)
@@ -200,8 +207,15 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       if (g.diffuse[i]) {
         Color e = E[i];
         if (weight[i] <= 0.f) {
-          e = fallback;
-          if (!covered) ++local_uncovered;
+          float reach = (kWiden - 1.f) * p_.max_radius_px * g.footprint[i];
+          Interpolated wide = interpolate_widened(*store_, g.p[i], g.n[i], reach, kWiden, scratch);
+          if (wide.weight > 0.f) {
+            e = wide.value;
+            ++local_widened;
+          } else {
+            e = fallback;
+            if (!covered) ++local_uncovered;
+          }
         } else if (!first_covered) {
           first_covered = true;
           strongest_[pix] = strongest[i];
@@ -324,7 +338,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     // 3. Each pixel: the mean of its samples; a noisy one shaded again with more.
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
-      uint64_t local_uncovered = 0, local = 0, local_dropped = 0, local_adaptive = 0;
+      uint64_t local_uncovered = 0, local_widened = 0, local = 0, local_dropped = 0,
+               local_adaptive = 0;
       std::vector<std::pair<uint32_t, float>> scratch;
       GBuffer ab;  // an adaptive pixel's samples
       std::vector<SampleShade> ashade;
@@ -334,7 +349,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       for (int x = 0; x < W; ++x) {
         size_t pix = film.index(x, y);
         double err = resolve(sb, shade, E, weight, strongest, G, sb.index(x, y, 0), spp, pix, film,
-                             scratch, local_uncovered);
+                             scratch, local_uncovered, local_widened);
         int multiple = adaptive_multiple(err, p_.adaptive_threshold, p_.adaptive_factor);
         if (multiple <= 1) continue;
         // The pixel again with spp * multiple samples of its own stratified
@@ -365,9 +380,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
                     scratch)
                     .value;
         }
-        resolve(ab, ashade, aE, aw, astrong, aG, 0, n, pix, film, scratch, local_uncovered);
+        resolve(ab, ashade, aE, aw, astrong, aG, 0, n, pix, film, scratch, local_uncovered,
+                local_widened);
       }
       uncovered += local_uncovered;
+      widened += local_widened;
       rays += local;
       dropped += local_dropped;
       adaptive += local_adaptive;
@@ -410,6 +427,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("records_alive", double(store_->size()));
   stats.add("holes", placement_.holes);
   stats.add("uncovered_samples", double(uncovered));
+  stats.add("widened_samples", double(widened));
   stats.add("adaptive_pixels", double(adaptive));
   stats.add("record_rays", double(record_rays_));
   if (gpu_) stats.add("gpu_splats", double(gpu_->take_runs()));

@@ -316,7 +316,8 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
   GatherParams gp = p_.gather;
   gp.keep_hits = keep_hits;
   gp.environment = ctx.lights.environment();
-  gather_hemisphere(*ctx.accel, p, n, ng, gp, key, shade, out, rays);
+  gather_hemisphere(*ctx.accel, gather_origin(p, ng, ctx.camera.position()), n, ng, gp, key, shade,
+                    out, rays);
   rays += shade_rays;
   if (out.dropped) dropped_cells_ += out.dropped;
   if (p_.secondary.on) secondary_.submit(std::move(view));

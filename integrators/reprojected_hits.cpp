@@ -52,6 +52,10 @@ bool direct_kept(const FrameChange& change, const HemisphereSamples& hits, size_
 HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V3f& n,
                                  const HemisphereSamples& hits, uint64_t key,
                                  const FrameChange* change, bool record_moved, bool grow_nearer) {
+  // A record that stayed sees its hits from where its gather started (a few
+  // float steps toward the eye from p: gather_origin), so that an unchanged
+  // hit is shaded from the very same direction again; one that moved, from p.
+  const V3f from = record_moved || hits.hit_point.empty() ? p : hits.origin;
   NextHit moved = [&](size_t cell) {
     // A glossy hit's direct part (the pair estimator: its emitter point is not
     // noted) leaves toward the record, which moved.
@@ -64,12 +68,12 @@ HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V
       m.direct = hits.direct[cell];
       return m;
     }
-    return direct_at_hit(next, p, hits, cell, key);
+    return direct_at_hit(next, from, hits, cell, key);
   };
   const Environment* env = next.lights.environment();
   Sky sky;
   if (env && !env->is_uniform()) sky = [env](const V3f& d) { return env->radiance(d); };
-  return reproject(p, n, hits, moved, record_moved, sky, grow_nearer);
+  return reproject(from, n, hits, moved, record_moved, sky, grow_nearer);
 }
 
 }  // namespace trc

@@ -71,6 +71,32 @@ TEST(Accel, RaysFromACornerDoNotHitTheAdjacentWallAtZero) {
   }
 }
 
+TEST(Accel, GatherRaysFromASeamTowardTheFloorHitIt) {
+  // A point of the wall (x = offset) on the floor's plane (y = 0): rays down
+  // into the floor start on its plane. From the point itself they pass under it;
+  // from gather_origin, a step toward an eye in the room, every one hits it.
+  for (float offset : {0.f, 1000.f}) {
+    Scene s = corner_scene(offset);
+    Accel accel(s);
+    V3f ng(1, 0, 0), eye(offset + 3, 1, offset + 3);
+    int from_point = 0, from_origin = 0;
+    for (int i = 0; i < 1000; ++i) {
+      V3f p(offset, 0, offset - 5 + 0.01f * float(i));
+      V3f d = V3f(0.2f + 0.001f * float(i % 50), -0.05f - 0.01f * float(i % 30), 0.1f).normalized();
+      if (accel.intersect(spawn_ray(p, ng, d)).instance == 0) ++from_point;
+      V3f o = gather_origin(p, ng, eye);
+      EXPECT_LE((o - p).length(), 33.f * surface_epsilon(p));  // a step of float size
+      if (accel.intersect(spawn_ray(o, ng, d)).instance == 0) ++from_origin;
+    }
+    EXPECT_EQ(from_origin, 1000) << "offset " << offset;
+    std::printf("offset %g: %d of 1000 rays from the point itself hit the floor\n", offset,
+                from_point);
+  }
+  // An eye behind the surface: no step.
+  V3f p(0, 0, 0);
+  EXPECT_EQ(gather_origin(p, V3f(1, 0, 0), V3f(-3, 1, 0)), p);
+}
+
 TEST(Accel, AnimatedInstanceMovesStaticStays) {
   GltfBuilder b;
   int m = b.lambert(0.5f);

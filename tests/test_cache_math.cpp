@@ -87,6 +87,26 @@ TEST(Weighting, InterpolationIsTheWeightedMean) {
   EXPECT_FALSE(covered(store, V3f(3.5f, 0, 0), V3f(0, 0, 1)));  // errors 0.875, 0.625, 0.5
 }
 
+TEST(Weighting, WidenedLookUpTakesTheRecordsWithinTwiceA) {
+  // a = 0.25. At (2.5, 0, 0) every record's error is at least a: S(p) is empty.
+  RecordStore store(Imath::Box3f(V3f(-5), V3f(5)), 0.25f);
+  store.add(rec(V3f(0, 0, 0), V3f(0, 0, 1), 8, Color(2)), false);      // error 0.3125
+  store.add(rec(V3f(4, 0, 0), V3f(0, 0, 1), 4, Color(10)), false);     // error 0.375
+  store.add(rec(V3f(2.5f, 0, 0), V3f(1, 0, 0), 8, Color(50)), false);  // perpendicular: error 1
+  std::vector<std::pair<uint32_t, float>> scratch;
+  V3f p(2.5f, 0, 0), n(0, 0, 1);
+  EXPECT_FALSE(covered(store, p, n));
+  // The largest a R is 2: a reach of 2 finds every sphere within twice a.
+  Interpolated in = interpolate_widened(store, p, n, 2.f, 2.f, scratch);
+  EXPECT_EQ(in.count, 2);
+  float w0 = 1 / 0.3125f, w1 = 1 / 0.375f;
+  EXPECT_NEAR(in.value.x, (2 * w0 + 10 * w1) / (w0 + w1), 1e-4f);
+  EXPECT_EQ(in.strongest, 0u);
+  // Within 1.3 a only the first; no reach, none.
+  EXPECT_EQ(interpolate_widened(store, p, n, 2.f, 1.3f, scratch).count, 1);
+  EXPECT_EQ(interpolate_widened(store, p, n, 0.f, 2.f, scratch).count, 0);
+}
+
 TEST(Radius, GradientLimitAndClamps) {
   V3f g[3] = {V3f(0.5f, 0, 0), V3f(0), V3f(0)};
   // E / |grad| = 2 / 0.5 = 4 < harmonic 10: limited to 4.

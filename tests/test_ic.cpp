@@ -175,6 +175,17 @@ TEST(IrradianceCacheHardCases, CornerRadiusIsClampedNotZero) {
   EXPECT_GT(r.E.x, 0.f);
 }
 
+TEST(IrradianceCacheHardCases, ARecordOnASeamSeesTheFloorBelowIt) {
+  // On the wall, exactly on the floor's plane: a gather from the point itself
+  // sent its downward rays along the floor's plane and under it (a third of
+  // the neighbours' E on cube_in_a_box). From a step toward the eye they hit it.
+  HardScene s("ic_seam");
+  IrradianceRecord seam = s.at(V3f(0.3f, 0, -2), V3f(0, 0, 1));
+  IrradianceRecord above = s.at(V3f(0.3f, 0.01f, -2), V3f(0, 0, 1));
+  ASSERT_GT(above.E.x, 0.f);
+  EXPECT_NEAR(seam.E.x / above.E.x, 1.0, 0.1) << seam.E.x << " against " << above.E.x;
+}
+
 TEST(IrradianceCacheHardCases, UnlitRecordsHaveNoNan) {
   HardScene s("ic_dark", true);
   IrradianceRecord r = s.at(V3f(0, 0, 0), V3f(0, 1, 0));
@@ -207,6 +218,30 @@ TEST(IrradianceCacheHardCases, ThinPlateSidesDoNotShareRecords) {
   EXPECT_FALSE(record_weight(top, V3f(0.5f, 0, 0.5f), V3f(0, -1, 0), 0.2f, w));  // the underside
   EXPECT_FALSE(record_weight(top, V3f(0.5f, -0.001f, 0.5f), V3f(0, -1, 0), 1.f,
                              w));  // e >= sqrt(2) > any usable a
+}
+
+TEST(IrradianceCache, SamplesOnSliversNoPixelCentreSeesGetIndirectLight) {
+  // cube_in_a_box's top row: half of pixel (31, 0) sees the ceiling's front
+  // edge, half sees nothing, and no pixel centre lands on that edge, so no
+  // record's sphere reaches it. Those samples now take the records within
+  // twice a (widened_samples); before, their indirect light was 0. Every
+  // pixel that sees the white ceiling, walls or floor is lit indirectly.
+  auto sets = small_ic(0.1f);
+  sets.push_back({"/resolution", Json::array({96, 72})});
+  sets.push_back({"/frames/start", 47});
+  sets.push_back({"/frames/end", 47});
+  TestJob j(kCube, sets);
+  FrameStats st;
+  Film f = j.render(&st);
+  EXPECT_GT(stat(st, "widened_samples"), 0);
+  EXPECT_EQ(stat(st, "uncovered_samples"), 0);
+  int unlit = 0;
+  for (size_t i = 0; i < f.pixel_count(); ++i)
+    if (f.albedo[i].x > 0.05f && f.indirect[i].x <= 0.f) ++unlit;
+  // The lamp (kd 0) has no albedo.
+  EXPECT_EQ(unlit, 0);
+  size_t edge = size_t(31);  // pixel (31, 0)
+  EXPECT_GT(f.indirect[edge].x, 0.02f);
 }
 
 TEST(IrradianceCache, StatsReachTheExrMetadata) {

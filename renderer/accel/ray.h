@@ -34,6 +34,19 @@ inline V3f offset_origin(const V3f& p, const V3f& ng_unit, const V3f& dir) {
   float eps = surface_epsilon(p);
   return ng_unit.dot(dir) >= 0.f ? p + eps * ng_unit : p - eps * ng_unit;
 }
+// A record's gather starts a few epsilons toward the eye that saw its point.
+// On a seam (a wall's lowest row of points, on the floor's plane) a ray bound
+// into the other surface starts on that plane, meets it under tnear and passes
+// beneath: a record there saw half its hemisphere as a miss (E a third of its
+// neighbours', on cube_in_a_box). The way to the eye is free space, so a step
+// along it leaves both planes. No step where the eye is behind the surface.
+inline V3f gather_origin(const V3f& p, const V3f& ng_unit, const V3f& eye) {
+  V3f d = eye - p;
+  float len = d.length();
+  if (!(len > 0.f) || !(d.dot(ng_unit) > 0.f)) return p;
+  return p + d * (std::min(32.f * surface_epsilon(p), 0.5f * len) / len);
+}
+
 inline Ray spawn_ray(const V3f& p, const V3f& ng_unit, const V3f& dir) {
   Ray r;
   r.o = offset_origin(p, ng_unit, dir);
