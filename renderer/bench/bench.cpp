@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -150,6 +151,14 @@ std::string num(double v) {
 
 }  // namespace
 
+namespace {
+std::string fixed4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", v);
+  return b;
+}
+}  // namespace
+
 std::string markdown_tables(const json& s) {
   std::string o;
   char b[512];
@@ -191,6 +200,26 @@ std::string markdown_tables(const json& s) {
                     e["rmse_ratio"].get<double>(), e["trc_flicker"].get<double>(),
                     e["path_flicker"].get<double>(), e["flicker_ratio"].get<double>(),
                     e["ic_rmse_edges"].get<double>(), e["path_rmse_edges_same_spp"].get<double>());
+      o += b;
+    }
+  }
+  if (s.contains("references") && !s["references"].empty()) {
+    o += "\nThe references' own noise (from a second reference, the next seed: RMSE and "
+         "flicker between the two over sqrt 2); every error above contains it\n\n"
+         "| scene | reference spp | its RMSE | its RMSE indirect | its flicker | trc RMSE | trc "
+         "flicker |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& [name, r] : s["references"].items()) {
+      if (!r.contains("noise_rmse")) continue;  // an older summary's layout
+      static const json kEmpty = json::object();
+      const json& e = s.contains("equal_time") && s["equal_time"].contains(name)
+                          ? s["equal_time"][name]
+                          : kEmpty;
+      std::snprintf(
+          b, sizeof b, "| %s | %d | %.4f | %.4f | %.4f | %s | %s |\n", name.c_str(),
+          r["spp"].get<int>(), r["noise_rmse"].get<double>(),
+          r["noise_rmse_indirect"].get<double>(), r["noise_flicker"].get<double>(),
+          e.contains("trc_rmse") ? fixed4(e["trc_rmse"].get<double>()).c_str() : "",
+          e.contains("trc_flicker") ? fixed4(e["trc_flicker"].get<double>()).c_str() : "");
       o += b;
     }
   }
@@ -376,7 +405,38 @@ json run_bench(const BenchOptions& o) {
                     file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +
                         std::to_string(p.width) + "x" + std::to_string(p.height) + " path " +
                         std::to_string(p.ref_spp) + " spp, the same samples every frame\n");
-    summary["references"][bs.name] = {{"folder", ref_dir}, {"reused", reused}, {"spp", p.ref_spp}};
+    // A second reference, independent of the first (the next seed): the two
+    // differ by both one's noise, so RMSE(first, second) / sqrt 2 estimates
+    // the reference's own standard error, which every error measured against
+    // it contains (design/evaluation.md asks for it), and likewise its flicker.
+    Settings cs = ks;
+    int check_seed = ks.at("/seed").get<int>() + 1;
+    cs.set("/seed", check_seed, "bench");
+    std::string check_dir = o.refs + "/" + bs.name + "/" +
+                            reference_key(file, cs, first, last, p.width, p.height, p.ref_spp);
+    std::string check = check_dir + "/f.####.exr";
+    log::set_level(log_level);
+    std::fprintf(stderr, "bench %s: second reference (seed %d)\n", bs.name.c_str(), check_seed);
+    log::set_level(log::Level::Warn);
+    Sets crs = rs;
+    crs.push_back({"/seed", check_seed});
+    run_job(file, crs, check, true, o.threads);
+    write_text_file(check_dir + "/key.txt",
+                    file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +
+                        std::to_string(p.width) + "x" + std::to_string(p.height) + " path " +
+                        std::to_string(p.ref_spp) + " spp, seed " + std::to_string(check_seed) +
+                        ", the same samples every frame\n");
+    json between = compare_sequences(
+        {check, ref, first, last, o.out + "/compare/" + bs.name + "/second reference"});
+    const json& bo = between["overall"];
+    summary["references"][bs.name] = {
+        {"folder", ref_dir},
+        {"reused", reused},
+        {"spp", p.ref_spp},
+        {"second_folder", check_dir},
+        {"noise_rmse", bo["beauty"]["rmse"].get<double>() / std::sqrt(2.0)},
+        {"noise_rmse_indirect", bo["indirect"]["rmse"].get<double>() / std::sqrt(2.0)},
+        {"noise_flicker", bo["beauty"]["flicker"].get<double>() / std::sqrt(2.0)}};
 
     std::vector<Run> runs;
     std::string run_dir = o.out + "/runs/" + bs.name;

@@ -175,6 +175,25 @@ void write_report(const json& s, const std::string& out) {
     h << "</table>\n";
   }
 
+  // The references' own noise, from a second reference.
+  if (s.contains("references")) {
+    std::ostringstream rows;
+    for (const auto& [name, r] : s["references"].items()) {
+      if (!r.contains("noise_rmse")) continue;
+      std::string k = "/references/" + name + "/";
+      rows << "<tr><td>" << html_escape(name) << "</td>" << cell(s, k + "spp")
+           << cell(s, k + "noise_rmse") << cell(s, k + "noise_rmse_indirect")
+           << cell(s, k + "noise_flicker") << "</tr>\n";
+    }
+    if (!rows.str().empty())
+      h << "<h2>The references' own noise</h2>\n<p>From a second reference with the next seed: "
+           "the RMSE and flicker between the two over the square root of 2. Every error in "
+           "these tables contains it.</p>\n"
+        << "<table id=\"reference_noise\"><tr><th>scene</th><th>reference spp</th><th>its "
+           "RMSE</th><th>its RMSE indirect</th><th>its flicker</th></tr>\n"
+        << rows.str() << "</table>\n";
+  }
+
   // Speed against error, per scene, on log-log axes.
   static const json kNone = json::object();
   const json& speed = s.contains("speed_error") ? s["speed_error"] : kNone;

@@ -61,7 +61,7 @@ def main():
             errors.append("images: %d, broken: %s" % (check["images"], check["broken"]))
         if check["plots"] == 0 or check["empty_plots"]:
             errors.append("plots: %d, empty: %s" % (check["plots"], check["empty_plots"]))
-    for t in ("table2", "equal_time", "estimate"):
+    for t in ("table2", "equal_time", "estimate", "reference_noise"):
         if t not in p.tables:
             errors.append("no table " + t)
     if not any(t.startswith("speed_error_") for t in p.tables):

@@ -33,19 +33,32 @@ bench() {
 }
 bench 1
 grep -q '"reused": false' "$WORK/out/summary.json" || fail "first run reused references it cannot have"
-ref=$(ls "$WORK"/refs/cube_in_a_box/*/f.0040.exr)
-before=$(stat -c %y "$ref")
+before=$(stat -c %y "$WORK"/refs/cube_in_a_box/*/f.0040.exr)
 bench 2
 grep -q '"reused": false' "$WORK/out/summary.json" && fail "second run rendered a reference again"
-[ "$(stat -c %y "$ref")" = "$before" ] || fail "a reference was rewritten"
+[ "$(stat -c %y "$WORK"/refs/cube_in_a_box/*/f.0040.exr)" = "$before" ] || fail "a reference was rewritten"
 grep -q "^| cube_in_a_box | 24 |" "$WORK/bench2.md" || fail "no Table 2 row: $(cat "$WORK/bench2.md")"
+# The second reference (the next seed): one more folder per scene, and the
+# references' own noise, a positive number per scene, in the markdown too.
+[ "$(ls -d "$WORK"/refs/cube_in_a_box/*/ | wc -l)" = 2 ] || fail "no second reference folder"
+/usr/bin/python3 - "$WORK/out/summary.json" <<'PY' || fail "no references' own noise in the summary"
+import json, sys
+refs = json.load(open(sys.argv[1]))["references"]
+assert set(refs) == {"cube_in_a_box", "moving_light"}, refs
+for r in refs.values():
+    for k in ("noise_rmse", "noise_rmse_indirect", "noise_flicker"):
+        assert 0 < r[k] < 1, (k, r)
+PY
+grep -q "^| cube_in_a_box | .* |" "$WORK/bench2.md" && grep -q "references' own noise" "$WORK/bench2.md" ||
+  fail "no references' noise table: $(cat "$WORK/bench2.md")"
 
 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
   --disable-component-update --disable-sync --user-data-dir="$WORK/chrome" --virtual-time-budget=10000 \
   --dump-dom "file://$WORK/out/report.html" >"$WORK/dom.html" 2>"$WORK/chromium.log" ||
   fail "chromium failed: $(tail -5 "$WORK/chromium.log")"
-# 2 scenes x 19 Table 2 cells, 19 speed points x 5, 2 x 9 equal-time cells, 2 x 4 estimate cells.
-/usr/bin/python3 "$SRC/tests/report/check_report.py" "$WORK/dom.html" "$WORK/out/summary.json" 159 ||
+# 2 scenes x 19 Table 2 cells, 19 speed points x 5, 2 x 9 equal-time cells, 2 x 4 estimate
+# cells, 2 x 4 reference-noise cells.
+/usr/bin/python3 "$SRC/tests/report/check_report.py" "$WORK/dom.html" "$WORK/out/summary.json" 167 ||
   fail "the report as Chromium shows it does not hold up"
 
 # Bad input: an unknown preset, an unknown scene, a folder with no summary.
