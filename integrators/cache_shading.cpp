@@ -30,8 +30,12 @@ namespace {
 constexpr int kStripRows = 32;  // a multiple of the splat's 16-pixel tiles
 
 // How far past a a sample that no record reaches looks (resolve()): twice a
-// closed every such hole on cube_in_a_box's ceiling edge at /ic/a 0.1.
+// closed every such hole on cube_in_a_box's ceiling edge at /ic/a 0.1. Only
+// records whose spheres pass within kWidenReachPx pixels count: on spheres,
+// where 11 % of the samples take this look-up, a reach of the largest a R
+// (20 pixels) cost 7 % more time for the same error.
 constexpr float kWiden = 2.f;
+constexpr float kWidenReachPx = 2.f;
 
 // A G-buffer entry (point, normals, footprint, kd, flags, view, material) with
 // its splat sums and per-pixel tables, rounded up.
@@ -207,7 +211,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       if (g.diffuse[i]) {
         Color e = E[i];
         if (weight[i] <= 0.f) {
-          float reach = (kWiden - 1.f) * p_.max_radius_px * g.footprint[i];
+          float reach = kWidenReachPx * g.footprint[i];
           Interpolated wide = interpolate_widened(*store_, g.p[i], g.n[i], reach, kWiden, scratch);
           if (wide.weight > 0.f) {
             e = wide.value;
