@@ -160,6 +160,25 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     if (tab) tab->eval(Frame(sp.ns).to_local(g.wo[i]), &F[i * size_t(K)]);
   };
 
+  // A glossy sample that no radiance record reaches: the records within
+  // twice a, as for irradiance (resolve()); else it keeps 0, counted in
+  // uncovered_samples. Returns whether it found any.
+  auto widen_glossy = [&](const GBuffer& g, const std::vector<float>& Fs, size_t i, Color& out,
+                          std::vector<std::pair<uint32_t, float>>& scratch) -> uint64_t {
+    Interpolated in = interpolate_widened(
+        *rstore_, g.p[i], g.n[i], kWidenReachPx * g.footprint[i], kWiden,
+        [&](const RadianceRecord& r) {
+          return glossy_contribution(r, g.p[i], Frame(g.n[i]), &Fs[i * size_t(K)]);
+        },
+        scratch);
+    if (in.weight <= 0.f) {
+      ++uncovered;
+      return 0;
+    }
+    out = in.value;
+    return 1;
+  };
+
   // Pixel `pix` from its n samples at g's points first..first+n-1: the film's
   // values; returns its noise, the standard error of the samples' mean
   // luminance over the square root of that mean (as Cycles' adaptive
@@ -315,27 +334,41 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       auto contrib = [&](const RadianceRecord& r, size_t i) {
         return glossy_contribution(r, sb.p[i], Frame(sb.n[i]), &F[i * size_t(K)]);
       };
+      std::vector<float> gw;  // the radiance records' weight at each sample
       if (gpu_) {
         GlSplat::Options o;
         o.radiance = true, o.shade = true, o.F = F.data();
-        G = gpu_->run(sb, sb.glossy, o).value;
+        SplatResult r = gpu_->run(sb, sb.glossy, o);
+        G = std::move(r.value), gw = std::move(r.weight);
       } else if (p_.splat) {
-        G = splat(*rstore_, ctx.camera, sb, sb.glossy, &contrib, nullptr).value;
+        SplatResult r = splat(*rstore_, ctx.camera, sb, sb.glossy, &contrib, nullptr);
+        G = std::move(r.value), gw = std::move(r.weight);
       } else {
         G.assign(sb.size(), Color(0));
+        gw.assign(sb.size(), 0.f);
         parallel_for(size_t(h), [&](size_t row) {
           std::vector<std::pair<uint32_t, float>> scratch;
           for (int x = 0; x < W; ++x)
             for (int s = 0; s < spp; ++s) {
               size_t i = sb.index(x, y0 + int(row), s);
               if (!sb.glossy[i]) continue;
-              G[i] = interpolate(
-                         *rstore_, sb.p[i], sb.n[i],
-                         [&](const RadianceRecord& r) { return contrib(r, i); }, scratch)
-                         .value;
+              Interpolated in = interpolate(
+                  *rstore_, sb.p[i], sb.n[i],
+                  [&](const RadianceRecord& r) { return contrib(r, i); }, scratch);
+              G[i] = in.value, gw[i] = in.weight;
             }
         });
       }
+      parallel_for(size_t(h), [&](size_t row) {
+        std::vector<std::pair<uint32_t, float>> scratch;
+        uint64_t local = 0;
+        for (int x = 0; x < W; ++x)
+          for (int s = 0; s < spp; ++s) {
+            size_t i = sb.index(x, y0 + int(row), s);
+            if (sb.glossy[i] && gw[i] <= 0.f) local += widen_glossy(sb, F, i, G[i], scratch);
+          }
+        widened += local;
+      });
     }
     gather_seconds += since(t0);
 
@@ -374,15 +407,16 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
             Interpolated in = interpolate(*store_, ab.p[i], ab.n[i], scratch);
             aE[i] = in.value, aw[i] = in.weight, astrong[i] = in.strongest;
           }
-          if (ab.glossy[i])
-            aG[i] =
-                interpolate(
-                    *rstore_, ab.p[i], ab.n[i],
-                    [&](const RadianceRecord& r) {
-                      return glossy_contribution(r, ab.p[i], Frame(ab.n[i]), &aF[i * size_t(K)]);
-                    },
-                    scratch)
-                    .value;
+          if (ab.glossy[i]) {
+            Interpolated in = interpolate(
+                *rstore_, ab.p[i], ab.n[i],
+                [&](const RadianceRecord& r) {
+                  return glossy_contribution(r, ab.p[i], Frame(ab.n[i]), &aF[i * size_t(K)]);
+                },
+                scratch);
+            aG[i] = in.value;
+            if (in.weight <= 0.f) local_widened += widen_glossy(ab, aF, i, aG[i], scratch);
+          }
         }
         resolve(ab, ashade, aE, aw, astrong, aG, 0, n, pix, film, scratch, local_uncovered,
                 local_widened);

@@ -48,6 +48,30 @@ TEST(RadianceCache, SplatAndOctreeGiveTheSameImage) {
     ASSERT_EQ(fa.indirect[i], fb.indirect[i]) << "pixel " << i;
 }
 
+TEST(RadianceCache, GlossySamplesNoRecordReachesTakeTheNearRecords) {
+  // At 96x72, 32 spp, about 1,100 glossy samples a frame lie where no
+  // radiance record's sphere reaches (the back wall's edges, beside the
+  // cube); their glossy indirect light was 0. They now take the records
+  // within twice a, as diffuse samples do: none is left uncovered, and the
+  // splat still gives the octree's bits.
+  auto sets = small_rc();
+  sets.push_back({"/resolution", Json::array({96, 72})});
+  sets.push_back({"/spp", 32});
+  sets.push_back({"/frames/start", 47});
+  sets.push_back({"/frames/end", 47});
+  TestJob a(kGlossy, sets);
+  FrameStats st, ss;
+  Film fa = a.render(&st);
+  EXPECT_GT(stat(st, "widened_samples"), 100);
+  EXPECT_EQ(stat(st, "uncovered_samples"), 0);
+  sets.push_back({"/ic/gather", "splat"});
+  TestJob b(kGlossy, sets);
+  Film fb = b.render(&ss);
+  EXPECT_EQ(stat(st, "widened_samples"), stat(ss, "widened_samples"));
+  for (size_t i = 0; i < fa.pixel_count(); ++i)
+    ASSERT_EQ(fa.beauty[i], fb.beauty[i]) << "pixel " << i;
+}
+
 TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
   TestJob j(kGlossy, small_rc());
   Film a = j.render(nullptr, 1), b = j.render(nullptr, 2);
