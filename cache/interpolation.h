@@ -40,19 +40,6 @@ Interpolated weighted_sum(const Store& store, const Contrib& contrib,
   return out;
 }
 
-// contrib(record) is the record's value at (p, n); `scratch` avoids allocation.
-template <class Store, class Contrib>
-Interpolated interpolate(const Store& store, const V3f& p, const V3f& n, const Contrib& contrib,
-                         std::vector<std::pair<uint32_t, float>>& scratch) {
-  scratch.clear();
-  float a = store.accuracy();
-  store.octree().query(p, [&](uint32_t id) {
-    float w;
-    if (record_weight(store[id], p, n, a, w)) scratch.emplace_back(id, w);
-  });
-  return weighted_sum(store, contrib, scratch);
-}
-
 // A value at (p, n) for a point S(p) left empty: a sliver of surface between
 // pixel centres (a ceiling's front edge seen by half a pixel) that no record
 // reaches. The records whose error there is below `widen` a, weighted as in
@@ -69,6 +56,15 @@ Interpolated interpolate_widened(const Store& store, const V3f& p, const V3f& n,
     if (record_weight(store[id], p, n, a, w)) scratch.emplace_back(id, w);
   });
   return weighted_sum(store, contrib, scratch);
+}
+
+// contrib(record) is the record's value at (p, n); `scratch` avoids allocation.
+// S(p) itself: no reach past the spheres (query_sphere with r = 0 is query),
+// the store's own a.
+template <class Store, class Contrib>
+Interpolated interpolate(const Store& store, const V3f& p, const V3f& n, const Contrib& contrib,
+                         std::vector<std::pair<uint32_t, float>>& scratch) {
+  return interpolate_widened(store, p, n, 0.f, 1.f, contrib, scratch);
 }
 
 // Irradiance at (p, n) with the records' gradients.

@@ -149,14 +149,12 @@ std::string num(double v) {
   return b;
 }
 
-}  // namespace
-
-namespace {
 std::string fixed4(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.4f", v);
   return b;
 }
+
 }  // namespace
 
 std::string markdown_tables(const json& s) {
@@ -385,47 +383,43 @@ json run_bench(const BenchOptions& o) {
                    {"/ic/hemisphere_m", p.hemisphere},
                    {"/ic/hemisphere_n", p.hemisphere},
                    {"/trc/a_t", p.a_t}};
-    // The reference, once per key.
+    // The reference, once per key. A second one, independent of the first
+    // (the next seed): the two differ by both one's noise, so RMSE(first,
+    // second) / sqrt 2 estimates the reference's own standard error, which
+    // every error measured against it contains (design/evaluation.md asks for
+    // it), and likewise its flicker.
     Settings ks = Settings::load(all_settings(), file);
-    std::string key = reference_key(file, ks, first, last, p.width, p.height, p.ref_spp);
-    std::string ref_dir = o.refs + "/" + bs.name + "/" + key;
+    auto reference = [&](int seed, const char* what, bool& reused) {
+      Settings ss = ks;
+      ss.set("/seed", seed, "bench");
+      std::string dir = o.refs + "/" + bs.name + "/" +
+                        reference_key(file, ss, first, last, p.width, p.height, p.ref_spp);
+      std::string pattern = dir + "/f.####.exr";
+      reused = fs::exists(pattern_path(pattern, last)) && fs::exists(pattern_path(pattern, first));
+      std::fprintf(stderr, "bench %s: %s (path %d spp, seed %d) %s\n", bs.name.c_str(), what,
+                   p.ref_spp, seed, reused ? "reused" : "rendering");
+      log::set_level(log::Level::Warn);
+      Sets rs = common;
+      rs.push_back({"/integrator", "path"});
+      rs.push_back({"/spp", p.ref_spp});
+      rs.push_back({"/seed", seed});
+      // The same random numbers every frame: the reference's noise is then
+      // still where the scene is, and stays out of the flicker metric.
+      rs.push_back({"/sampler/same_every_frame", true});
+      run_job(file, rs, pattern, true, o.threads);
+      write_text_file(dir + "/key.txt",
+                      file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +
+                          std::to_string(p.width) + "x" + std::to_string(p.height) + " path " +
+                          std::to_string(p.ref_spp) + " spp, seed " + std::to_string(seed) +
+                          ", the same samples every frame\n");
+      return dir;
+    };
+    int seed = ks.at("/seed").get<int>();
+    bool reused = false, check_reused = false;
+    std::string ref_dir = reference(seed, "reference", reused);
     std::string ref = ref_dir + "/f.####.exr";
-    bool reused = fs::exists(pattern_path(ref, last)) && fs::exists(pattern_path(ref, first));
-    std::fprintf(stderr, "bench %s: reference (path %d spp) %s\n", bs.name.c_str(), p.ref_spp,
-                 reused ? "reused" : "rendering");
-    log::set_level(log::Level::Warn);
-    Sets rs = common;
-    rs.push_back({"/integrator", "path"});
-    rs.push_back({"/spp", p.ref_spp});
-    // The same random numbers every frame: the reference's noise is then
-    // still where the scene is, and stays out of the flicker metric.
-    rs.push_back({"/sampler/same_every_frame", true});
-    Run refrun = run_job(file, rs, ref, true, o.threads);
-    write_text_file(ref_dir + "/key.txt",
-                    file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +
-                        std::to_string(p.width) + "x" + std::to_string(p.height) + " path " +
-                        std::to_string(p.ref_spp) + " spp, the same samples every frame\n");
-    // A second reference, independent of the first (the next seed): the two
-    // differ by both one's noise, so RMSE(first, second) / sqrt 2 estimates
-    // the reference's own standard error, which every error measured against
-    // it contains (design/evaluation.md asks for it), and likewise its flicker.
-    Settings cs = ks;
-    int check_seed = ks.at("/seed").get<int>() + 1;
-    cs.set("/seed", check_seed, "bench");
-    std::string check_dir = o.refs + "/" + bs.name + "/" +
-                            reference_key(file, cs, first, last, p.width, p.height, p.ref_spp);
+    std::string check_dir = reference(seed + 1, "second reference", check_reused);
     std::string check = check_dir + "/f.####.exr";
-    log::set_level(log_level);
-    std::fprintf(stderr, "bench %s: second reference (seed %d)\n", bs.name.c_str(), check_seed);
-    log::set_level(log::Level::Warn);
-    Sets crs = rs;
-    crs.push_back({"/seed", check_seed});
-    run_job(file, crs, check, true, o.threads);
-    write_text_file(check_dir + "/key.txt",
-                    file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +
-                        std::to_string(p.width) + "x" + std::to_string(p.height) + " path " +
-                        std::to_string(p.ref_spp) + " spp, seed " + std::to_string(check_seed) +
-                        ", the same samples every frame\n");
     json between = compare_sequences(
         {check, ref, first, last, o.out + "/compare/" + bs.name + "/second reference"});
     const json& bo = between["overall"];
