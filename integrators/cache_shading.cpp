@@ -75,7 +75,11 @@ uint64_t IrradianceCacheIntegrator::working_bytes(const Job& job) const {
 
 void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                                              const ProgressFn& progress) {
-  const int W = film.width, H = film.height, spp = p_.path.spp, L = p_.light_samples;
+  const int W = film.width, H = film.height, spp = p_.path.spp;
+  // More light samples help only lights with an area (emitters, the
+  // environment): every light sample takes each punctual light whole, by the
+  // same shadow ray, so a scene of punctual lights alone takes one.
+  const int L = ctx.lights.emitters().empty() && !ctx.lights.environment() ? 1 : p_.light_samples;
   const int K = p_.radiance ? hsh::count(p_.rc_order) : 0;
   strongest_.assign(size_t(W) * size_t(H), 0);
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's

@@ -32,7 +32,8 @@ void add_ic_settings(SettingsRegistry& reg) {
   reg.add(
       {"/ic/light_samples", T::Int, 1,
        "cache integrators: direct-light samples at each camera sample's hit (its indirect light is "
-       "interpolated once); all of a pixel's light samples form one stratified set",
+       "interpolated once); all of a pixel's light samples form one stratified set; a scene "
+       "of punctual lights alone takes one (each sample takes every punctual light whole)",
        1, 1024});
   reg.add({"/ic/adaptive_threshold", T::Number, 0.03,
            "cache integrators: a pixel whose noise (standard error of its samples' mean luminance "

@@ -27,6 +27,7 @@ add_executable(trc_tests
   test_temporal_passes.cpp
   test_temporal_radiance.cpp
   test_compare.cpp
+  test_equal_time.cpp
   test_farm.cpp
   test_hardening.cpp
   test_fuzz_corpus.cpp

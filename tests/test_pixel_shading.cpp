@@ -181,3 +181,59 @@ TEST(PixelShading, AdaptiveSamplesBringTheNoiseToTheThreshold) {
   EXPECT_EQ(adaptive_multiple(std::nan(""), 0.03, 16), 1);
   EXPECT_EQ(adaptive_multiple(INFINITY, 0.03, 16), 16);
 }
+
+TEST(PixelShading, ExtraLightSamplesGoToLightsWithAnAreaAlone) {
+  // Under a point light every light sample is the same shadow ray: four take
+  // the rays and the bits of one.
+  std::string file = silhouette_scene();
+  std::vector<std::pair<std::string, Json>> sets = {{"/integrator", "ic"},
+                                                    {"/spp", 4},
+                                                    {"/ic/hemisphere_m", 8},
+                                                    {"/ic/hemisphere_n", 8},
+                                                    {"/ic/adaptive_threshold", 0}};
+  TestJob one(file, sets);
+  one.settings.set("/ic/light_samples", 1, "test");
+  TestJob four(file, sets);
+  four.settings.set("/ic/light_samples", 4, "test");
+  FrameStats s1, s4;
+  Film f1 = one.render(&s1), f4 = four.render(&s4);
+  EXPECT_EQ(s1.rays, s4.rays);
+  for (size_t i = 0; i < f1.pixel_count(); ++i) ASSERT_EQ(f1.beauty[i], f4.beauty[i]) << i;
+
+  // Under an area lamp they are stratified over its area: the floor's direct
+  // light (the lamp and its outline masked out) is less noisy.
+  std::string dir = temp_dir("lamp_light_samples");
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.5f))}});
+  b.node(
+      {{"mesh", b.mesh({-0.3f, 0.6f, -0.3f, 0.3f, 0.6f, -0.3f, 0.3f, 0.6f, 0.3f, -0.3f, 0.6f, 0.3f},
+                       {0, 1, 2, 0, 2, 3}, b.lambert(0, 10))}});
+  b.camera({0.03f, 2.f, 0.02f}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
+  b.write(dir);
+  std::string lamp = write_settings(
+      dir, {{"scene", "scene.gltf"}, {"resolution", {32, 32}}, {"path", {{"max_bounces", 0}}}});
+  TestJob l1(lamp, sets), l4(lamp, sets), ref(lamp, {{"/integrator", "path"}, {"/spp", 4096}});
+  l1.settings.set("/ic/light_samples", 1, "test");
+  l4.settings.set("/ic/light_samples", 4, "test");
+  Film a = l1.render(), c = l4.render(), r = ref.render();
+  auto rmse = [&](const Film& f) {
+    double s = 0;
+    int n = 0;
+    for (int y = 1; y + 1 < 32; ++y)
+      for (int x = 1; x + 1 < 32; ++x) {
+        float near_lamp = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            near_lamp = std::max(near_lamp, r.beauty[size_t((y + dy) * 32 + x + dx)].x);
+        if (near_lamp > 5.f) continue;  // the lamp (10) and the pixels beside it
+        size_t i = size_t(y * 32 + x);
+        s += std::pow(double(f.beauty[i].x) - r.beauty[i].x, 2);
+        ++n;
+      }
+    EXPECT_GT(n, 500);
+    return std::sqrt(s / n);
+  };
+  double e1 = rmse(a), e4 = rmse(c);
+  std::printf("floor's direct light, RMSE: %.5f with 1 light sample, %.5f with 4\n", e1, e4);
+  EXPECT_LT(e4, 0.6 * e1);
+}
