@@ -37,8 +37,8 @@ namespace trc {
 
 struct MovedHit {
   bool valid = false;
-  V3f x;         // the cell's hit point, next frame; equal to the kept one when it did not move
-  Color direct;  // its direct light toward the record, next frame
+  V3f x{0, 0, 0};  // the cell's hit point, next frame; equal to the kept one when it did not move
+  Color direct;    // its direct light toward the record, next frame
   V3f emitter_point{NAN, NAN, NAN};  // where that estimate's emitter sample landed (NaN: none)
 };
 // A cell's radiance with its direct part replaced, clamped at >= 0; exactly
@@ -47,6 +47,29 @@ inline Color with_direct(const Color& L, const Color& old_direct, const Color& n
   if (new_direct == old_direct) return L;
   Color x = L - old_direct + new_direct;
   return Color(std::max(x.x, 0.f), std::max(x.y, 0.f), std::max(x.z, 0.f));
+}
+
+// The light a kept hit reflects beyond its direct part (its further bounces)
+// was measured at the gather. It comes from the same lights by longer paths,
+// so it is taken to change in the ratio the direct light of all the record's
+// hits changed, per channel: d0 and d1 are the sums of their direct parts then
+// and now. Exactly 1 where nothing changed (d1 == d0).
+inline Color further_bounce_ratio(const Color& d0, const Color& d1) {
+  Color s(1);
+  for (int c = 0; c < 3; ++c)
+    if (d1[c] != d0[c] && d0[c] > 0.f && d1[c] >= 0.f && std::isfinite(d1[c] / d0[c]))
+      s[c] = d1[c] / d0[c];
+  return s;
+}
+// A moved hit's direct part, shifted so that with_direct() gives its new
+// direct light plus its further bounces in `ratio`: m itself where ratio is 1.
+inline MovedHit with_further_bounces(MovedHit m, const Color& L, const Color& old_direct,
+                                     const Color& ratio) {
+  if (m.valid && ratio != Color(1)) {
+    Color further = L - old_direct;
+    for (int c = 0; c < 3; ++c) m.direct[c] += std::max(further[c], 0.f) * (ratio[c] - 1.f);
+  }
+  return m;
 }
 
 // For a cell of the t_K grid with a hit: where that point is next frame.

@@ -70,10 +70,28 @@ HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V
     }
     return direct_at_hit(next, from, hits, cell, key);
   };
+  // Each hit's direct light first, so that the further bounces of every hit
+  // change in the ratio the direct light of all of them did (cache/reprojection.h).
+  // Held as they were, the further bounces made a moving light's E(t + 1)
+  // change by about a third of what a fresh gather measured (moving_light),
+  // and lives ran on.
+  std::vector<MovedHit> at(hits.L.size());
+  Color d0(0), d1(0);
+  for (size_t c = 0; c < hits.L.size(); ++c) {
+    if (hits.hit_instance[c] < 0) continue;
+    at[c] = moved(c);
+    if (!at[c].valid) continue;
+    d0 += hits.direct[c];
+    d1 += at[c].direct;
+  }
+  Color ratio = further_bounce_ratio(d0, d1);
+  NextHit scaled = [&](size_t cell) {
+    return with_further_bounces(at[cell], hits.L[cell], hits.direct[cell], ratio);
+  };
   const Environment* env = next.lights.environment();
   Sky sky;
   if (env && !env->is_uniform()) sky = [env](const V3f& d) { return env->radiance(d); };
-  return reproject(from, n, hits, moved, record_moved, sky, grow_nearer);
+  return reproject(from, n, hits, scaled, record_moved, sky, grow_nearer);
 }
 
 }  // namespace trc

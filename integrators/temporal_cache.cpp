@@ -124,14 +124,25 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
       return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change));
   // Every cell stays where it was: the same sum, with the direct light of the
   // hits a mover may have shadowed (or unshadowed) estimated again.
-  Color sum(0);
+  // The further bounces in the ratio of the direct light, as reproject_hits.
+  std::vector<MovedHit> at(hits.L.size());
+  Color d0(0), d1(0);
   for (size_t c = 0; c < hits.L.size(); ++c) {
     int inst = hits.hit_instance[c];
-    if (inst < 0 || direct_kept(change, hits, c)) {
-      sum += hits.L[c];
-      continue;
+    if (inst < 0) continue;
+    if (direct_kept(change, hits, c)) {
+      at[c].valid = true;
+      at[c].direct = hits.direct[c];
+    } else {
+      at[c] = direct_at_hit(next, r.p, hits, c, key);
     }
-    MovedHit m = direct_at_hit(next, r.p, hits, c, key);
+    if (!at[c].valid) continue;
+    d0 += hits.direct[c];
+    d1 += at[c].direct;
+  }
+  Color ratio = further_bounce_ratio(d0, d1), sum(0);
+  for (size_t c = 0; c < hits.L.size(); ++c) {
+    MovedHit m = with_further_bounces(at[c], hits.L[c], hits.direct[c], ratio);
     sum += m.valid ? with_direct(hits.L[c], hits.direct[c], m.direct) : hits.L[c];
   }
   return sum * (kPi / float(hits.M * hits.N));

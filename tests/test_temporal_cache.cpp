@@ -580,3 +580,76 @@ TEST(TemporalCache, SamePixelsOnOneOrTwoThreads) {
       ASSERT_EQ(x.beauty[i], y.beauty[i]) << "frame " << f << " pixel " << i;
   }
 }
+
+TEST(TemporalCache, AMovingLightsChangeReachesTheFurtherBounces) {
+  // moving_light at 5 fps (36 degrees of the lamp's circle a frame): records
+  // born at t, E(t+1) estimated by reprojection against a fresh gather at t+1
+  // on the same samples. Every hit's direct light is estimated again; its
+  // further bounces come from the same lamp by longer paths, and must change
+  // with it. Over the records, the least-squares slope of the estimate's
+  // change on the true one: held as gathered at t, the further bounces made
+  // it 0.73 here (1.12 with them), and lives ran on while the light moved.
+  const std::string file =
+      std::string(TRC_SOURCE_DIR) + "/scenes/moving_light/moving_light.trc.json";
+  auto sets = small("trc");
+  sets.push_back({"/ic/hemisphere_m", 32});
+  sets.push_back({"/ic/hemisphere_n", 32});
+  sets.push_back({"/fps", 5});
+  Seq seq(file, sets);
+  const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+  double est_change = 0, true_change = 0, err = 0;
+  int n = 0;
+  for (int f : {3, 11}) {
+    FrameContext ctx0 = seq.session->frame(f);
+    seq.integrator->prepare_frame(ctx0);
+    std::vector<TemporalCacheIntegrator::Life> lives = tc.lives();
+    FrameContext ctx1 = seq.session->frame(f + 1);
+    for (const auto& l : lives) {
+      if (l.born != f || l.hits.hit_instance.empty()) continue;
+      float before = luminance(integrate_hemisphere(l.hits).E);
+      float est = luminance(tc.estimate_next(ctx1, l.base, l.ng, l.hits, l.key).E);
+      float truth =
+          luminance(integrate_hemisphere(tc.gather_kept(ctx1, l.base.p, l.base.n, l.ng, l.key)).E);
+      if (!(truth > 0)) continue;
+      est_change += double(est - before) * double(truth - before);
+      true_change += double(truth - before) * double(truth - before);
+      err += std::abs(est - truth) / truth;
+      ++n;
+    }
+    seq.session->frame(f);
+  }
+  ASSERT_GT(n, 20);
+  double share = est_change / true_change;
+  std::printf(
+      "moving lamp, %d records: estimated change %.3f of the true one, E(t+1) error %.2f %%\n", n,
+      share, 100 * err / n);
+  EXPECT_GT(std::sqrt(true_change / n), 0.01);  // the light did change here
+  EXPECT_GT(share, 0.8);
+  EXPECT_LT(share, 1.25);
+}
+
+TEST(TemporalCache, FurtherBouncesChangeInTheRatioOfTheDirectLight) {
+  // Nothing changed: the ratio is exactly 1 and a hit exactly what it was
+  // (a static scene's tau stays exactly 1).
+  Color d(0.3f, 0.f, 2.f);
+  EXPECT_EQ(further_bounce_ratio(d, d), Color(1));
+  MovedHit m{};
+  m.valid = true;
+  m.direct = Color(0.7f, 0.1f, 0.2f);
+  MovedHit same = with_further_bounces(m, Color(3), Color(1), Color(1));
+  EXPECT_EQ(same.direct, m.direct);
+  // The direct light of the record's hits doubled in red and halved in blue
+  // (green had none): a hit of L = 3 with direct 1, now 2, has further
+  // bounces 2 that change likewise.
+  Color ratio = further_bounce_ratio(Color(1, 0, 4), Color(2, 0, 2));
+  EXPECT_EQ(ratio, Color(2, 1, 0.5f));
+  m.direct = Color(2);
+  Color L =
+      with_direct(Color(3), Color(1), with_further_bounces(m, Color(3), Color(1), ratio).direct);
+  EXPECT_FLOAT_EQ(L[0], 2 + 2 * 2.f);
+  EXPECT_FLOAT_EQ(L[1], 2 + 2 * 1.f);
+  EXPECT_FLOAT_EQ(L[2], 2 + 2 * 0.5f);
+  // A light gone dark takes the further bounces with it; no NaN from 0 / 0.
+  EXPECT_EQ(further_bounce_ratio(Color(1), Color(0)), Color(0));
+  EXPECT_EQ(further_bounce_ratio(Color(0), Color(1)), Color(1));
+}
