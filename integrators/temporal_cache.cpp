@@ -1,5 +1,6 @@
 #include "integrators/temporal_cache.h"
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <mutex>
@@ -233,6 +234,59 @@ void TemporalCacheIntegrator::close_version(uint32_t id, int end) {
   const Life& l = life_[id];  // no successor: no temporal gradient of E (see the header)
   finish_life(id, end, t_.gradients == TemporalGradients::Interpolated ? Color(0) : l.gE, l.g_r,
               l.g_p);
+}
+
+void TemporalCacheIntegrator::close_at_range_end(const FrameContext& ctx) {
+  // Held at its birth value, a life open at the job's last frame lags the
+  // light over the frames before it (no successor to interpolate toward).
+  // Instead it takes the change of E from birth to the last frame, spread
+  // over its age: a life with a re-check grid measures it as a re-check does
+  // (the grid reprojected there, against the same grid at birth); a life
+  // without one, more than 2 frames old, by its record gathered again there
+  // from its own sample stream (exactly its birth value where nothing
+  // changed); a younger one takes its one-frame estimate (paper eq. 15).
+  std::vector<uint32_t> ids;
+  for (uint32_t id = 0; id < open_.size(); ++id)
+    if (open_[id] >= 0 && store_->alive(id) && ctx.frame > life_[id].born) ids.push_back(id);
+  std::map<int, FrameChange> since_birth;
+  for (uint32_t id : ids) {
+    int born = life_[id].born;
+    auto at = births_.find(born);
+    if (!life_[id].hits.L.empty() && !since_birth.count(born) && at != births_.end())
+      since_birth[born] = frame_change(at->second, prev_, *ctx.scene, true);
+  }
+  std::vector<Color> gE(ids.size(), Color(0));
+  std::atomic<int> gathered{0};
+  in_batches(ids.size(), [&](size_t i) {
+    const Life& l = life_[ids[i]];
+    const IrradianceRecord& r = (*store_)[ids[i]];  // where it is now (riding or not)
+    float age = float(ctx.frame - l.born);
+    Color change(0);  // relative, per channel
+    if (!l.hits.L.empty()) {
+      auto at = since_birth.find(l.born);
+      const FrameChange* c = at != since_birth.end() && at->second.usable ? &at->second : nullptr;
+      Color E =
+          hemisphere_irradiance(reproject_hits(ctx, r.p, r.n, l.hits, l.key, c, l.instance >= 0));
+      for (int k = 0; k < 3; ++k)
+        change[k] = l.check_E0[k] > 0.f ? E[k] / l.check_E0[k] - 1.f : 0.f;
+    } else if (age > 2.f) {
+      uint64_t local = 0;
+      V3f ng = l.instance >= 0 ? normal_to_world(l.ng, placement_of(ctx, l.instance)) : l.ng;
+      Color E = compute_record(ctx, r.p, r.n, ng, l.footprint, l.key, local).E;
+      ++gathered;
+      for (int k = 0; k < 3; ++k) change[k] = l.base.E[k] > 0.f ? E[k] / l.base.E[k] - 1.f : 0.f;
+    } else {
+      if (is_finite(l.gE)) gE[i] = l.gE;
+      return;
+    }
+    for (int k = 0; k < 3; ++k) {
+      float g = l.base.E[k] * change[k] / age;
+      gE[i][k] = std::isfinite(g) ? g : 0.f;  // a NaN estimate: the value held, as before
+    }
+  });
+  end_gathered_ = gathered;
+  for (size_t i = 0; i < ids.size(); ++i)
+    finish_life(ids[i], ctx.frame + 1, gE[i], life_[ids[i]].g_r, life_[ids[i]].g_p);
 }
 
 void TemporalCacheIntegrator::split_shrunk_versions(int frame) {
@@ -627,6 +681,8 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
     advance(ctx);
     count_coverage(ctx);
   }
+  if (last >= first && store_ && t_.gradients == TemporalGradients::Interpolated)
+    close_at_range_end(ctx);
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
   for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);
   if (!t_.cache_out.empty() && last >= first)
@@ -667,7 +723,8 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
     record_pass(any.job->frame_start, any.job->frame_end, frame_at);
     log::info("record pass over frames " + std::to_string(any.job->frame_start) + "-" +
               std::to_string(any.job->frame_end) + ": " + std::to_string(versions_.size()) +
-              " record versions in " + std::to_string(since(t0)) + " s, written to " +
+              " record versions in " + std::to_string(since(t0)) + " s (" +
+              std::to_string(end_gathered_) + " gathered again at the last frame), written to " +
               t_.cache_out);
   }
   shading_from_versions_ = true;

@@ -14,10 +14,12 @@
 // passes, explicit here and in the CLI: begin_sequence() runs the record pass
 // over the whole job range (or loads it from a cache file) and writes the
 // cache file; prepare_frame() then rebuilds any frame's records from the
-// record versions alone. A record that is deleted, or alive at the end of the
-// range, has no successor and keeps its value: its extrapolated gradient,
-// from one reprojected frame and multiplied by ages up to delta_max, added
-// flicker (measured, tests/test_temporal_passes.cpp).
+// record versions alone. A record that is deleted has no successor and keeps
+// its value: its extrapolated gradient, from one reprojected frame and
+// multiplied by ages up to delta_max, added flicker (measured,
+// tests/test_temporal_passes.cpp). One alive at the end of the range takes
+// the change measured there, since its birth (close_at_range_end): held, it
+// lagged a moving light over the job's last frames.
 // A replacement draws its predecessor's samples: where the light did not
 // change it has the very same value, so replacing alone never pops.
 //
@@ -156,6 +158,10 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // One frame of record keeping: estimates, ends of life, new records.
   void advance(const FrameContext& ctx);
   void close_version(uint32_t id, int end);
+  // Closes the lives still open at the record pass's last frame, each with the
+  // change of E measured there (no successor to interpolate toward).
+  void close_at_range_end(const FrameContext& ctx);
+  int end_gathered_ = 0;  // lives close_at_range_end gathered again (the log)
   // Ends a life's versions at `end` with these temporal gradients (per frame).
   void finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p);
   void split_shrunk_versions(int frame);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "cache/hemisphere.h"
 #include "gltf_builder.h"
@@ -652,4 +653,57 @@ TEST(TemporalCache, FurtherBouncesChangeInTheRatioOfTheDirectLight) {
   // A light gone dark takes the further bounces with it; no NaN from 0 / 0.
   EXPECT_EQ(further_bounce_ratio(Color(1), Color(0)), Color(0));
   EXPECT_EQ(further_bounce_ratio(Color(0), Color(1)), Color(1));
+}
+
+TEST(TemporalCache, LivesOpenAtTheLastFrameFollowTheLight) {
+  // moving_light, a record pass over frames 40-55 with long lives (a_t 0.2):
+  // a life still open at the last frame has no successor to interpolate
+  // toward. Held at its birth value, it lagged the circling lamp: its change
+  // since birth was 0, where with a re-check grid's reprojection alone (and
+  // nothing for lives without one) it was 0.32 of the true change.
+  const std::string file =
+      std::string(TRC_SOURCE_DIR) + "/scenes/moving_light/moving_light.trc.json";
+  auto sets = small("trc");
+  sets.push_back({"/ic/hemisphere_m", 32});
+  sets.push_back({"/ic/hemisphere_n", 32});
+  sets.push_back({"/trc/a_t", 0.2});
+  sets.push_back({"/trc/delta_max", 1000});
+  sets.push_back({"/trc/cache_file", temp_dir("trc_range_end") + "/r.trccache"});
+  Seq seq(file, sets);
+  auto& tc = dynamic_cast<TemporalCacheIntegrator&>(*seq.integrator);
+  tc.record_pass(40, 55, [&](int f) { return seq.session->frame(f); });
+  // The change since birth: the life's, against that of fresh gathers at
+  // birth and at the last frame (their noise alike: the same stream and
+  // estimator). Held, the life's change is 0.
+  std::map<int, std::vector<const RecordVersion*>> by_birth;
+  for (const RecordVersion& v : tc.versions())
+    if (v.end == 56 && v.born <= 51 && v.instance < 0) by_birth[v.born].push_back(&v);
+  auto fresh = [&](const FrameContext& ctx, const RecordVersion& v) {
+    const IrradianceRecord& r = v.record;
+    uint64_t key = tc.lives()[v.slot].key;
+    return luminance(integrate_hemisphere(tc.gather_kept(ctx, r.p, r.n, r.n, key)).E);
+  };
+  FrameContext last = seq.session->frame(55);
+  std::vector<float> at_end;
+  for (auto& [born, vs] : by_birth)
+    for (const RecordVersion* v : vs) at_end.push_back(fresh(last, *v));
+  double cross = 0, square = 0;
+  size_t i = 0;
+  for (auto& [born, vs] : by_birth) {
+    FrameContext then = seq.session->frame(born);
+    for (const RecordVersion* v : vs) {
+      double truth = at_end[i++] - fresh(then, *v);
+      double life = luminance(v->at(55).E) - luminance(v->record.E);
+      cross += life * truth;
+      square += truth * truth;
+    }
+  }
+  ASSERT_GT(i, 20u);
+  double slope = cross / square;
+  std::printf(
+      "%zu lives open at the last frame, 4 or more frames old: their change %.3f of the true one\n",
+      i, slope);
+  EXPECT_GT(std::sqrt(square / double(i)), 0.01);  // the light did change there
+  EXPECT_GT(slope, 0.6);
+  EXPECT_LT(slope, 1.4);
 }
