@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <vector>
 
 #include "cache/gbuffer.h"
@@ -81,6 +82,62 @@ inline Interpolated interpolate_widened(const RecordStore& store, const V3f& p, 
       store, p, n, reach, widen, [&](const IrradianceRecord& r) { return extrapolate(r, p, n); },
       scratch);
 }
+
+// The records that may hold any of a group of points close together (a
+// pixel's samples): one octree query for the group's bounding sphere, then
+// each point's S(p) from that list. The weight test decides which records a
+// point takes and the sums run in id order, so each point gets the records,
+// weights and bits of interpolate() through the octree (the list holds every
+// record the octree would give any of the points), for one traversal per
+// pixel instead of one per sample. A group that spans surfaces far apart (a
+// silhouette pixel) may find too many: then each point queries the octree.
+class RecordCandidates {
+ public:
+  static constexpr size_t kMax = 256;
+  // The points p[first + k], k < count, where mask is set.
+  template <class Store>
+  void find(const Store& store, const std::vector<V3f>& p, const std::vector<uint8_t>& mask,
+            size_t first, size_t count) {
+    ids_.clear();
+    all_ = false;
+    V3f lo(INFINITY), hi(-INFINITY);
+    for (size_t i = first; i < first + count; ++i)
+      if (mask[i]) {
+        lo = V3f(std::min(lo.x, p[i].x), std::min(lo.y, p[i].y), std::min(lo.z, p[i].z));
+        hi = V3f(std::max(hi.x, p[i].x), std::max(hi.y, p[i].y), std::max(hi.z, p[i].z));
+      }
+    if (!(lo.x <= hi.x)) return;  // no point: nothing to find
+    V3f c = 0.5f * (lo + hi);
+    // Grown past float rounding of the centre and of the distances.
+    float scale = std::max({std::abs(c.x), std::abs(c.y), std::abs(c.z), 1.f});
+    float r = 0.5f * (hi - lo).length() * (1.f + 1e-4f) + 1e-5f * scale;
+    store.octree().query_sphere(c, r, [&](uint32_t id) {
+      if (ids_.size() <= kMax) ids_.push_back(id);
+    });
+    all_ = ids_.size() > kMax;
+  }
+  // interpolate() at (p, n), a point of the group.
+  template <class Store, class Contrib>
+  Interpolated interpolate(const Store& store, const V3f& p, const V3f& n, const Contrib& contrib,
+                           std::vector<std::pair<uint32_t, float>>& scratch) const {
+    if (all_) return trc::interpolate(store, p, n, contrib, scratch);
+    scratch.clear();
+    float a = store.accuracy(), w;
+    for (uint32_t id : ids_)
+      if (record_weight(store[id], p, n, a, w)) scratch.emplace_back(id, w);
+    return weighted_sum(store, contrib, scratch);
+  }
+  Interpolated interpolate(const RecordStore& store, const V3f& p, const V3f& n,
+                           std::vector<std::pair<uint32_t, float>>& scratch) const {
+    return interpolate(
+        store, p, n, [&](const IrradianceRecord& r) { return extrapolate(r, p, n); }, scratch);
+  }
+  bool queries_each_point() const { return all_; }
+
+ private:
+  std::vector<uint32_t> ids_;
+  bool all_ = false;
+};
 
 // True when S(p) is not empty (placement's coverage test), for any record kind.
 template <class Store>

@@ -323,15 +323,18 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     } else {
       parallel_for(size_t(h), [&](size_t row) {
         std::vector<std::pair<uint32_t, float>> scratch;
-        for (int x = 0; x < W; ++x)
+        RecordCandidates near;  // the pixel's: one octree query for its samples
+        for (int x = 0; x < W; ++x) {
+          near.find(*store_, sb.p, sb.diffuse, sb.index(x, y0 + int(row), 0), size_t(spp));
           for (int s = 0; s < spp; ++s) {
             size_t i = sb.index(x, y0 + int(row), s);
             if (!sb.diffuse[i]) continue;
-            Interpolated in = interpolate(*store_, sb.p[i], sb.n[i], scratch);
+            Interpolated in = near.interpolate(*store_, sb.p[i], sb.n[i], scratch);
             E[i] = in.value;
             weight[i] = in.weight;
             strongest[i] = in.strongest;
           }
+        }
       });
     }
     if (p_.radiance) {
@@ -352,15 +355,18 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         gw.assign(sb.size(), 0.f);
         parallel_for(size_t(h), [&](size_t row) {
           std::vector<std::pair<uint32_t, float>> scratch;
-          for (int x = 0; x < W; ++x)
+          RecordCandidates near;
+          for (int x = 0; x < W; ++x) {
+            near.find(*rstore_, sb.p, sb.glossy, sb.index(x, y0 + int(row), 0), size_t(spp));
             for (int s = 0; s < spp; ++s) {
               size_t i = sb.index(x, y0 + int(row), s);
               if (!sb.glossy[i]) continue;
-              Interpolated in = interpolate(
+              Interpolated in = near.interpolate(
                   *rstore_, sb.p[i], sb.n[i],
                   [&](const RadianceRecord& r) { return contrib(r, i); }, scratch);
               G[i] = in.value, gw[i] = in.weight;
             }
+          }
         });
       }
       parallel_for(size_t(h), [&](size_t row) {
@@ -387,6 +393,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       std::vector<float> aF, aw;
       std::vector<Color> aE, aG;
       std::vector<uint32_t> astrong;
+      RecordCandidates near, near_glossy;  // the adaptive pixel's, for its samples
       for (int x = 0; x < W; ++x) {
         size_t pix = film.index(x, y);
         double err = resolve(sb, shade, E, weight, strongest, G, sb.index(x, y, 0), spp, pix, film,
@@ -404,15 +411,18 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         aG.assign(p_.radiance ? size_t(n) : 0, Color(0));
         aw.assign(size_t(n), 0.f);
         astrong.assign(size_t(n), 0);
-        for (int s = 0; s < n; ++s) {
+        for (int s = 0; s < n; ++s)
           trace(ab, ashade, aF, size_t(s), x, y, s, n, local, local_dropped);
+        near.find(*store_, ab.p, ab.diffuse, 0, size_t(n));
+        if (p_.radiance) near_glossy.find(*rstore_, ab.p, ab.glossy, 0, size_t(n));
+        for (int s = 0; s < n; ++s) {
           size_t i = size_t(s);
           if (ab.diffuse[i]) {
-            Interpolated in = interpolate(*store_, ab.p[i], ab.n[i], scratch);
+            Interpolated in = near.interpolate(*store_, ab.p[i], ab.n[i], scratch);
             aE[i] = in.value, aw[i] = in.weight, astrong[i] = in.strongest;
           }
           if (ab.glossy[i]) {
-            Interpolated in = interpolate(
+            Interpolated in = near_glossy.interpolate(
                 *rstore_, ab.p[i], ab.n[i],
                 [&](const RadianceRecord& r) {
                   return glossy_contribution(r, ab.p[i], Frame(ab.n[i]), &aF[i * size_t(K)]);

@@ -1,10 +1,12 @@
 // The loose sphere octree against brute force on random spheres, through
-// inserts, removals and updates; the secondary cache's uniform grid likewise.
+// inserts, removals and updates; the secondary cache's uniform grid likewise;
+// a pixel's candidate records against the octree's look-up per sample.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <set>
 
+#include "cache/interpolation.h"
 #include "cache/octree.h"
 #include "cache/record_grid.h"
 #include "renderer/core/sampler.h"
@@ -151,4 +153,67 @@ TEST(RecordGrid, OffersEverySphereContainingThePointOnce) {
     found += brute(s, p, 0.f).size();
   }
   EXPECT_GT(found, 1000u);
+}
+
+TEST(RecordCandidates, EachPointGetsTheOctreesRecordsAndBits) {
+  // Records on a floor with radii over two orders of magnitude (corners to
+  // open floor); groups of points as a pixel's samples: tight, spread over a
+  // few records, across a "silhouette" (half on a second surface, spread
+  // wide: too many candidates, so each point queries the octree), and some
+  // masked out. interpolate() through the group's candidates must give every
+  // point the same value, weight, count and strongest record, bit for bit.
+  Sampler rng(7);
+  auto u = [&] { return rng.next(); };
+  RecordStore store(Imath::Box3f(V3f(-4), V3f(4)), 0.3f);
+  for (int i = 0; i < 2000; ++i) {
+    IrradianceRecord r{};
+    r.p = V3f(u() * 6 - 3, u() < 0.5f ? 0.f : 2.f, u() * 6 - 3);
+    r.n = V3f(0.1f * (u() - 0.5f), 1, 0.1f * (u() - 0.5f)).normalized();
+    r.E = Color(u(), u(), u());
+    r.R = 0.05f * std::pow(10.f, 2 * u());
+    for (int c = 0; c < 3; ++c) {
+      r.grad_r[c] = V3f(u() - 0.5f, u() - 0.5f, u() - 0.5f);
+      r.grad_p[c] = V3f(u() - 0.5f, u() - 0.5f, u() - 0.5f);
+    }
+    store.add(r);
+  }
+  RecordCandidates near;
+  std::vector<std::pair<uint32_t, float>> a, b;
+  int groups_all = 0, points = 0, covered = 0;
+  for (int g = 0; g < 600; ++g) {
+    const int n = 32;
+    float spread = g % 5 == 0 ? 3.f : g % 3 == 0 ? 0.002f : g % 3 == 1 ? 0.05f : 0.4f;
+    V3f c(u() * 6 - 3, 0, u() * 6 - 3);
+    std::vector<V3f> p(n), nrm(n);
+    std::vector<uint8_t> mask(n);
+    for (int k = 0; k < n; ++k) {
+      bool far = g % 5 == 0 && k % 2;  // half the samples on the other surface
+      p[k] = c + V3f(spread * (u() - 0.5f), far ? 2.f : 0.f, spread * (u() - 0.5f));
+      nrm[k] = V3f(0.2f * (u() - 0.5f), 1, 0.2f * (u() - 0.5f)).normalized();
+      mask[k] = g % 7 != 0 || k % 3;  // some groups with masked samples
+    }
+    if (g % 4 == 3) {  // two points alone, at the group's extremes: its sphere is tight
+      std::fill(mask.begin(), mask.end(), 0);
+      mask[0] = mask[1] = 1;
+      p[0] = c + V3f(0.5f, 0, 0.3f), p[1] = c - V3f(0.5f, 0, 0.3f);
+    }
+    near.find(store, p, mask, 0, n);
+    groups_all += near.queries_each_point();
+    for (int k = 0; k < n; ++k) {
+      if (!mask[k]) continue;
+      Interpolated x = interpolate(store, p[k], nrm[k], a);
+      Interpolated y = near.interpolate(store, p[k], nrm[k], b);
+      ASSERT_EQ(x.value, y.value) << "group " << g << " point " << k;
+      ASSERT_EQ(x.weight, y.weight);
+      ASSERT_EQ(x.count, y.count);
+      ASSERT_EQ(x.strongest, y.strongest);
+      ++points;
+      covered += x.count > 0;
+    }
+  }
+  std::printf("%d points, %d covered; %d of 600 groups queried per point\n", points, covered,
+              groups_all);
+  EXPECT_GT(covered, points / 4);
+  EXPECT_GT(groups_all, 60);  // both ways were taken
+  EXPECT_LT(groups_all, 150);
 }
