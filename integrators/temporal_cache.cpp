@@ -261,26 +261,29 @@ void TemporalCacheIntegrator::close_at_range_end(const FrameContext& ctx) {
     const Life& l = life_[ids[i]];
     const IrradianceRecord& r = (*store_)[ids[i]];  // where it is now (riding or not)
     float age = float(ctx.frame - l.born);
-    Color change(0);  // relative, per channel
+    Color change(0);  // of E, from birth to the last frame
     if (!l.hits.L.empty()) {
+      // Relative on the grid, which is another estimator than the record's
+      // (a grid dark at birth: its E now).
       auto at = since_birth.find(l.born);
       const FrameChange* c = at != since_birth.end() && at->second.usable ? &at->second : nullptr;
       Color E =
           hemisphere_irradiance(reproject_hits(ctx, r.p, r.n, l.hits, l.key, c, l.instance >= 0));
       for (int k = 0; k < 3; ++k)
-        change[k] = l.check_E0[k] > 0.f ? E[k] / l.check_E0[k] - 1.f : 0.f;
+        change[k] = l.check_E0[k] > 0.f ? l.base.E[k] * (E[k] / l.check_E0[k] - 1.f) : E[k];
     } else if (age > 2.f) {
+      // The record's own estimator: the difference, so a dark record that
+      // light reached changes too.
       uint64_t local = 0;
       V3f ng = l.instance >= 0 ? normal_to_world(l.ng, placement_of(ctx, l.instance)) : l.ng;
-      Color E = compute_record(ctx, r.p, r.n, ng, l.footprint, l.key, local).E;
+      change = compute_record(ctx, r.p, r.n, ng, l.footprint, l.key, local).E - l.base.E;
       ++gathered;
-      for (int k = 0; k < 3; ++k) change[k] = l.base.E[k] > 0.f ? E[k] / l.base.E[k] - 1.f : 0.f;
     } else {
       if (is_finite(l.gE)) gE[i] = l.gE;
       return;
     }
     for (int k = 0; k < 3; ++k) {
-      float g = l.base.E[k] * change[k] / age;
+      float g = change[k] / age;
       gE[i][k] = std::isfinite(g) ? g : 0.f;  // a NaN estimate: the value held, as before
     }
   });
