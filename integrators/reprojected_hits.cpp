@@ -73,8 +73,8 @@ HemisphereSamples reproject_hits(const FrameContext& next, const V3f& p, const V
   // Each hit's direct light first, so that the further bounces of every hit
   // change in the ratio the direct light of all of them did (cache/reprojection.h).
   // Held as they were, the further bounces made a moving light's E(t + 1)
-  // change by about a third of what a fresh gather measured (moving_light),
-  // and lives ran on.
+  // change by 0.73 of what a fresh gather measured (moving_light at 5 fps;
+  // tests/test_temporal_cache.cpp), and lives ran on.
   std::vector<MovedHit> at(hits.L.size());
   Color d0(0), d1(0);
   for (size_t c = 0; c < hits.L.size(); ++c) {
