@@ -84,14 +84,17 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   strongest_.assign(size_t(W) * size_t(H), 0);
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
   double trace_seconds = 0, gather_seconds = 0;
-  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, widened{0}, adaptive{0};
+  std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, widened{0}, adaptive{0},
+      adaptive_added{0};
 
-  // Traces camera sample s of `count` of pixel (x, y) into point i of g:
-  // direct light, traced glossy light, its G-buffer point.
+  // Traces camera sample s of `count` of pixel (x, y), of its sample set
+  // `set`, into point i of g: direct light, traced glossy light, its
+  // G-buffer point.
   auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i,
-                   int x, int y, int s, int count, uint64_t& local, uint64_t& local_dropped) {
-    const int per_pixel = count / spp;  // 1, or the adaptive multiple
-    Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel);
+                   int x, int y, int s, int count, uint32_t set, uint64_t& local,
+                   uint64_t& local_dropped) {
+    const int per_pixel = count / spp;  // 1, or an adaptive pixel's added multiple
+    Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel, set);
     float jx = sampler.next(), jy = sampler.next();
     Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
     Hit hit = ctx.accel->intersect(cam);
@@ -105,7 +108,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     // own stream, or L from streams s L + j of the pixel's count L, so that
     // all its light points are one stratified set.
     auto light_stream = [&](int j) {
-      Sampler ls = camera_sampler(p_.path, ctx.frame, film.index(x, y), s * L + j, per_pixel * L);
+      Sampler ls =
+          camera_sampler(p_.path, ctx.frame, film.index(x, y), s * L + j, per_pixel * L, set);
       ls.set_dimension(2);
       return ls;
     };
@@ -294,7 +298,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       uint64_t local = 0, local_dropped = 0;
       for (int x = 0; x < W; ++x)
         for (int s = 0; s < spp; ++s)
-          trace(sb, shade, F, sb.index(x, y, s), x, y, s, spp, local, local_dropped);
+          trace(sb, shade, F, sb.index(x, y, s), x, y, s, spp, 0, local, local_dropped);
       rays += local;
       dropped += local_dropped;
     });
@@ -386,7 +390,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
       uint64_t local_uncovered = 0, local_widened = 0, local = 0, local_dropped = 0,
-               local_adaptive = 0;
+               local_adaptive = 0, local_added = 0;
       std::vector<std::pair<uint32_t, float>> scratch;
       GBuffer ab;  // an adaptive pixel's samples
       std::vector<SampleShade> ashade;
@@ -400,22 +404,44 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
                              scratch, local_uncovered, local_widened);
         int multiple = adaptive_multiple(err, p_.adaptive_threshold, p_.adaptive_factor);
         if (multiple <= 1) continue;
-        // The pixel again with spp * multiple samples of its own stratified
-        // set, gathered by the octree (the same bits as the splat).
+        // The pixel again with spp * multiple samples: the spp it has, and
+        // spp * (multiple - 1) of another of its sample sets (stratified in
+        // themselves, scrambled independently of the first), gathered by the
+        // octree (the same bits as the splat). Keeping the first samples
+        // saves their cost, and shrinks the bias of choosing pixels by their
+        // noise by that share: the pixels left alone were chosen by it too.
         ++local_adaptive;
-        int n = spp * multiple;
+        const int n = spp * multiple, added = n - spp;
+        local_added += uint64_t(added);
         ab.resize(1, 1, n, 0);
-        ashade.assign(size_t(n), SampleShade());
-        if (K) aF.assign(size_t(n) * size_t(K), 0.f);
-        aE.assign(size_t(n), Color(0));
-        aG.assign(p_.radiance ? size_t(n) : 0, Color(0));
-        aw.assign(size_t(n), 0.f);
-        astrong.assign(size_t(n), 0);
-        for (int s = 0; s < n; ++s)
-          trace(ab, ashade, aF, size_t(s), x, y, s, n, local, local_dropped);
-        near.find(*store_, ab.p, ab.diffuse, 0, size_t(n));
-        if (p_.radiance) near_glossy.find(*rstore_, ab.p, ab.glossy, 0, size_t(n));
-        for (int s = 0; s < n; ++s) {
+        ashade.resize(size_t(n));
+        if (K) aF.resize(size_t(n) * size_t(K));
+        aE.resize(size_t(n));
+        aG.resize(p_.radiance ? size_t(n) : 0);
+        aw.resize(size_t(n));
+        astrong.resize(size_t(n));
+        const size_t b = sb.index(x, y, 0);
+        for (int s = 0; s < spp; ++s) {  // the samples the pixel has
+          size_t i = b + size_t(s), j = size_t(s);
+          ab.p[j] = sb.p[i], ab.n[j] = sb.n[i], ab.ng[j] = sb.ng[i];
+          ab.footprint[j] = sb.footprint[i], ab.kd[j] = sb.kd[i];
+          ab.diffuse[j] = sb.diffuse[i], ab.glossy[j] = sb.glossy[i], ab.wo[j] = sb.wo[i];
+          ab.material[j] = sb.material[i], ab.instance[j] = sb.instance[i];
+          ashade[j] = shade[i];
+          aE[j] = E[i], aw[j] = weight[i], astrong[j] = strongest[i];
+          if (p_.radiance) aG[j] = G[i];
+          if (K) std::copy_n(&F[i * size_t(K)], K, &aF[j * size_t(K)]);
+        }
+        for (int s = spp; s < n; ++s) {
+          size_t i = size_t(s);
+          ashade[i] = SampleShade();
+          aE[i] = Color(0), aw[i] = 0.f, astrong[i] = 0;
+          if (p_.radiance) aG[i] = Color(0);
+          trace(ab, ashade, aF, i, x, y, s - spp, added, 1, local, local_dropped);
+        }
+        near.find(*store_, ab.p, ab.diffuse, size_t(spp), size_t(added));
+        if (p_.radiance) near_glossy.find(*rstore_, ab.p, ab.glossy, size_t(spp), size_t(added));
+        for (int s = spp; s < n; ++s) {
           size_t i = size_t(s);
           if (ab.diffuse[i]) {
             Interpolated in = near.interpolate(*store_, ab.p[i], ab.n[i], scratch);
@@ -440,6 +466,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       rays += local;
       dropped += local_dropped;
       adaptive += local_adaptive;
+      adaptive_added += local_added;
     });
     progress(double(y0 + h) / double(H));
   }
@@ -481,6 +508,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("uncovered_samples", double(uncovered));
   stats.add("widened_samples", double(widened));
   stats.add("adaptive_pixels", double(adaptive));
+  stats.add("adaptive_samples", double(adaptive_added));  // camera samples the noisy pixels added
   stats.add("record_rays", double(record_rays_));
   if (gpu_) stats.add("gpu_splats", double(gpu_->take_runs()));
   if (p_.secondary.on) {

@@ -95,10 +95,11 @@ std::string glb(const Json& doc, const std::vector<uint8_t>& bin, uint32_t versi
   return out;
 }
 
-// A valid cache file of cube_in_a_box, frames 0-3, made once.
+// A valid cache file of cube_in_a_box, frames 0-3, made once per process
+// (ctest -j runs the tests that use it side by side: a folder each).
 const std::string& valid_cache() {
   static std::string path = [] {
-    std::string d = temp_dir("hard_cache");
+    std::string d = temp_dir("hard_cache_" + std::to_string(getpid()));
     RunResult r = run(
         "records " + kCube +
         " --frames 0-3 --integrator trc --resolution 32x24 --spp 1 --set /ic/hemisphere_m=8 --set "

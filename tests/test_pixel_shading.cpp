@@ -166,6 +166,57 @@ TEST(PixelShading, AdaptiveSamplingLowersTheErrorOfAVisibleLampsEdges) {
     ASSERT_EQ(a1.beauty[i], a.beauty[i]) << "pixel " << i;
 }
 
+TEST(PixelShading, AnAdaptivePixelKeepsTheSamplesItHas) {
+  // The lamp's edges again, each noisy pixel taking twice its samples: the 8
+  // it has and 8 of its second sample set. Its error is then the mean of
+  // the two sets' errors, so it follows the first pass's error (correlation
+  // 1 / sqrt 2 for two sets of equal noise), where 16 fresh samples would
+  // not (0); and it adds 8 samples a pixel, not 16.
+  std::string dir = temp_dir("lamp_edges_kept");
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.3f))}});
+  b.node(
+      {{"mesh", b.mesh({-0.5f, 0.3f, -0.4f, -0.5f, 0.3f, 0.4f, 0.4f, 0.3f, 0.5f, 0.5f, 0.3f, -0.5f},
+                       {0, 1, 2, 0, 2, 3}, b.lambert(0, 20))}});
+  b.camera({0.03f, 2.f, 0.02f}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
+  b.write(dir);
+  std::string file = write_settings(
+      dir, {{"scene", "scene.gltf"}, {"resolution", {48, 48}}, {"path", {{"max_bounces", 1}}}});
+  std::vector<std::pair<std::string, Json>> sets = {
+      {"/integrator", "ic"}, {"/spp", 8}, {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
+  TestJob plain(file, sets);
+  plain.settings.set("/ic/adaptive_threshold", 0, "test");
+  sets.push_back({"/ic/adaptive_threshold", 0.1});
+  sets.push_back({"/ic/adaptive_factor", 2});
+  TestJob twice(file, sets);
+  TestJob ref(file, {{"/integrator", "path"}, {"/spp", 4096}});
+  FrameStats sp, st;
+  Film p = plain.render(&sp), a = twice.render(&st), r = ref.render();
+  double reshaded = stat(st, "adaptive_pixels");
+  EXPECT_EQ(stat(st, "adaptive_samples"), 8 * reshaded);
+  EXPECT_EQ(stat(sp, "adaptive_samples"), 0);
+  // The pixels whose value changed: re-shaded ones (a second set that
+  // repeated the first would change none). Not all of them: where the floor
+  // is black, a pixel's value is the lamp's share of its samples, and two
+  // stratified sets often count the same share.
+  std::vector<double> ep, ea;
+  for (size_t i = 0; i < a.pixel_count(); ++i) {
+    if (a.beauty[i] == p.beauty[i]) continue;
+    ep.push_back(double(p.beauty[i].x) - r.beauty[i].x);
+    ea.push_back(double(a.beauty[i].x) - r.beauty[i].x);
+  }
+  ASSERT_LE(double(ep.size()), reshaded);
+  ASSERT_GT(ep.size(), 20u);
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t k = 0; k < ep.size(); ++k)
+    sxy += ep[k] * ea[k], sxx += ep[k] * ep[k], syy += ea[k] * ea[k];
+  double corr = sxy / std::sqrt(sxx * syy);
+  std::printf("%zu pixels re-shaded: their error's correlation with the first pass's %.3f\n",
+              ep.size(), corr);
+  EXPECT_GT(corr, 0.4);
+  EXPECT_LT(corr, 0.95);  // not the first pass alone either
+}
+
 TEST(PixelShading, AdaptiveSamplesBringTheNoiseToTheThreshold) {
   // Noise falls as 1 / sqrt(samples): twice the threshold takes 4 times the
   // samples, not the cap; a pixel barely over it takes 2, one far over it the cap.
