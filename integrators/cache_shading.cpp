@@ -83,18 +83,18 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   const int K = p_.radiance ? hsh::count(p_.rc_order) : 0;
   strongest_.assign(size_t(W) * size_t(H), 0);
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
-  double trace_seconds = 0, gather_seconds = 0;
+  double trace_seconds = 0, gather_seconds = 0, resolve_seconds = 0;
   std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, widened{0}, adaptive{0},
       adaptive_added{0};
 
-  // Traces camera sample s of `count` of pixel (x, y), of its sample set
-  // `set`, into point i of g: direct light, traced glossy light, its
-  // G-buffer point.
+  // Traces camera sample s of `count` of pixel (x, y), after its first
+  // `skip` (an adaptive pixel's added samples), into point i of g: direct
+  // light, traced glossy light, its G-buffer point.
   auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i,
-                   int x, int y, int s, int count, uint32_t set, uint64_t& local,
+                   int x, int y, int s, int count, int skip, uint64_t& local,
                    uint64_t& local_dropped) {
     const int per_pixel = count / spp;  // 1, or an adaptive pixel's added multiple
-    Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel, set);
+    Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel, skip);
     float jx = sampler.next(), jy = sampler.next();
     Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
     Hit hit = ctx.accel->intersect(cam);
@@ -109,7 +109,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     // all its light points are one stratified set.
     auto light_stream = [&](int j) {
       Sampler ls =
-          camera_sampler(p_.path, ctx.frame, film.index(x, y), s * L + j, per_pixel * L, set);
+          camera_sampler(p_.path, ctx.frame, film.index(x, y), s * L + j, per_pixel * L, skip * L);
       ls.set_dimension(2);
       return ls;
     };
@@ -387,6 +387,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     gather_seconds += since(t0);
 
     // 3. Each pixel: the mean of its samples; a noisy one shaded again with more.
+    t0 = std::chrono::steady_clock::now();
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
       uint64_t local_uncovered = 0, local_widened = 0, local = 0, local_dropped = 0,
@@ -405,9 +406,9 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         int multiple = adaptive_multiple(err, p_.adaptive_threshold, p_.adaptive_factor);
         if (multiple <= 1) continue;
         // The pixel again with spp * multiple samples: the spp it has, and
-        // spp * (multiple - 1) of another of its sample sets (stratified in
-        // themselves, scrambled independently of the first), gathered by the
-        // octree (the same bits as the splat). Keeping the first samples
+        // the sequence's next spp * (multiple - 1) (with the first, its first
+        // spp * multiple points: one stratified set), gathered by the octree
+        // (the same bits as the splat). Keeping the first samples
         // saves their cost, and shrinks the bias of choosing pixels by their
         // noise by that share: the pixels left alone were chosen by it too.
         ++local_adaptive;
@@ -437,7 +438,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
           ashade[i] = SampleShade();
           aE[i] = Color(0), aw[i] = 0.f, astrong[i] = 0;
           if (p_.radiance) aG[i] = Color(0);
-          trace(ab, ashade, aF, i, x, y, s - spp, added, 1, local, local_dropped);
+          trace(ab, ashade, aF, i, x, y, s - spp, added, spp, local, local_dropped);
         }
         near.find(*store_, ab.p, ab.diffuse, size_t(spp), size_t(added));
         if (p_.radiance) near_glossy.find(*rstore_, ab.p, ab.glossy, size_t(spp), size_t(added));
@@ -468,6 +469,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       adaptive += local_adaptive;
       adaptive_added += local_added;
     });
+    resolve_seconds += since(t0);
     progress(double(y0 + h) / double(H));
   }
   // Each record's coverage (the pixels whose S(p) holds it, the paper's
@@ -533,6 +535,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("record_seconds", record_seconds_);
   stats.add("gather_seconds", gather_seconds);
   stats.add("shade_seconds", trace_seconds);
+  stats.add("resolve_seconds", resolve_seconds);
 }
 
 }  // namespace trc

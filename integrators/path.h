@@ -28,14 +28,13 @@ struct PathParams {
 // The stream of camera sample s of a pixel (every integrator's): dimensions
 // 1-2 jitter the pixel, then each bounce b takes pairs from 2 + 8 b on.
 // With `per_sample` > 1, stream s of the pixel's spp * per_sample (several
-// light samples per camera sample, one stratified set). `set` > 0 draws
-// another set of the pixel's, scrambled independently of set 0 (a noisy
-// pixel's added samples, which join the ones it already has).
+// light samples per camera sample, one stratified set). With `skip` > 0,
+// stream s of those that follow the pixel's first `skip` (a noisy pixel's
+// added samples, which join the ones it has as one sequence).
 inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int s,
-                              int per_sample = 1, uint32_t set = 0) {
-  return Sampler::camera(p.sampler, set ? hash_key(p.seed, 0x6164640000000000ull + set) : p.seed,
-                         p.same_samples_every_frame ? 0u : uint32_t(frame), pixel, uint32_t(s),
-                         uint32_t(p.spp * per_sample));
+                              int per_sample = 1, int skip = 0) {
+  return Sampler::camera(p.sampler, p.seed, p.same_samples_every_frame ? 0u : uint32_t(frame),
+                         pixel, uint32_t(s), uint32_t(p.spp * per_sample), uint32_t(skip));
 }
 
 void add_path_settings(SettingsRegistry& reg);

@@ -257,8 +257,8 @@ TEST(IrradianceCache, StatsReachTheExrMetadata) {
   EXPECT_EQ(img.attributes["trc/integrator"], "ic");
   EXPECT_GT(std::stod(img.attributes["trc/records_created"]), 0);
   EXPECT_GT(std::stod(img.attributes["trc/record_rays"]), 0);
-  for (const char* k :
-       {"trc/gbuffer_seconds", "trc/record_seconds", "trc/gather_seconds", "trc/shade_seconds"})
+  for (const char* k : {"trc/gbuffer_seconds", "trc/record_seconds", "trc/gather_seconds",
+                        "trc/shade_seconds", "trc/resolve_seconds", "trc/adaptive_samples"})
     EXPECT_TRUE(img.attributes.count(k)) << k;
   EXPECT_GE(img.channel("records.R"), 0);
 }

@@ -168,10 +168,10 @@ TEST(PixelShading, AdaptiveSamplingLowersTheErrorOfAVisibleLampsEdges) {
 
 TEST(PixelShading, AnAdaptivePixelKeepsTheSamplesItHas) {
   // The lamp's edges again, each noisy pixel taking twice its samples: the 8
-  // it has and 8 of its second sample set. Its error is then the mean of
-  // the two sets' errors, so it follows the first pass's error (correlation
-  // 1 / sqrt 2 for two sets of equal noise), where 16 fresh samples would
-  // not (0); and it adds 8 samples a pixel, not 16.
+  // it has and the sequence's next 8. Its error then follows the first
+  // pass's (0.44 here), where 16 samples drawn afresh do not (-0.27: the
+  // pixels were chosen for their first pass's error); and it adds 8
+  // samples a pixel, not 16.
   std::string dir = temp_dir("lamp_edges_kept");
   GltfBuilder b;
   b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.3f))}});
@@ -213,7 +213,7 @@ TEST(PixelShading, AnAdaptivePixelKeepsTheSamplesItHas) {
   double corr = sxy / std::sqrt(sxx * syy);
   std::printf("%zu pixels re-shaded: their error's correlation with the first pass's %.3f\n",
               ep.size(), corr);
-  EXPECT_GT(corr, 0.4);
+  EXPECT_GT(corr, 0.25);
   EXPECT_LT(corr, 0.95);  // not the first pass alone either
 }
 

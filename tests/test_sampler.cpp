@@ -5,6 +5,7 @@
 // samples (a fitted slope, not a time).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "gltf_builder.h"
@@ -75,6 +76,33 @@ TEST(SobolSampler, EveryPairOfAPixelsSamplesIsA02Net) {
                           << ny;
       }
     }
+}
+
+TEST(SobolSampler, AddedSamplesMakeOneNetWithThePixelsFirst) {
+  // A noisy pixel's 8 samples and the 24 it adds (skip 8): in every pair,
+  // together the points of its 32 as one set, so a (0,2)-net; the 24 alone
+  // are other points than the 8. Random streams: the added ones are new.
+  const uint32_t first = 8, added = 24, n = first + added;
+  for (uint32_t pair = 0; pair < 6; ++pair) {
+    std::vector<std::pair<float, float>> both, whole;
+    for (uint32_t s = 0; s < n; ++s) {
+      Sampler a = s < first
+                      ? Sampler::camera(SamplerKind::Sobol, 3, 5, 77, s, first)
+                      : Sampler::camera(SamplerKind::Sobol, 3, 5, 77, s - first, added, first);
+      Sampler w = Sampler::camera(SamplerKind::Sobol, 3, 5, 77, s, n);
+      a.set_dimension(2 * pair), w.set_dimension(2 * pair);
+      float u = a.next(), v = a.next();
+      both.push_back({u, v});
+      u = w.next(), v = w.next();
+      whole.push_back({u, v});
+    }
+    std::sort(both.begin(), both.end());
+    std::sort(whole.begin(), whole.end());
+    ASSERT_EQ(both, whole) << "pair " << pair;
+  }
+  Sampler r0 = Sampler::camera(SamplerKind::Random, 3, 5, 77, 0, first);
+  Sampler r1 = Sampler::camera(SamplerKind::Random, 3, 5, 77, 0, added, first);
+  EXPECT_NE(r0.next(), r1.next());
 }
 
 TEST(SobolSampler, ValuesAreUniformAcrossPixelsAndSamples) {

@@ -111,15 +111,20 @@ class Sampler {
   // Generic random stream for what is not a camera sample (records, light tables).
   explicit Sampler(uint64_t key) : base_(mix64(key)) {}
   // Camera sample `sample` of the `count` a pixel takes, of the given kind.
+  // With `skip` > 0, of the `count` that follow the pixel's first `skip`:
+  // sobol takes the sequence's points skip .. skip + count - 1 in every
+  // dimension pair, so the two sets together are its first skip + count
+  // points (a noisy pixel's added samples fill in between the ones it has).
   static Sampler camera(SamplerKind kind, uint64_t seed, uint32_t frame, uint64_t pixel,
-                        uint32_t sample, uint32_t count) {
-    Sampler s(seed, frame, pixel, sample);
+                        uint32_t sample, uint32_t count, uint32_t skip = 0) {
+    Sampler s(seed, frame, pixel, skip + sample);
     if (kind == SamplerKind::Sobol) {
       s.sobol_ = true;
       s.base_ =
           hash_key(hash_key(seed ^ 0x736f626f6cull, frame), pixel);  // "sobol": no sample index
       s.index_ = sample;
       s.count_ = count;
+      s.skip_ = skip;
     }
     return s;
   }
@@ -151,7 +156,7 @@ class Sampler {
   // Both values of dimension pair k (dimensions 2k+1, 2k+2) for this sample.
   void sobol_pair(uint32_t k, float* out) const {
     uint64_t h = mix64(base_ + 0x9e3779b97f4a7c15ull * (uint64_t(k) + 1));
-    uint32_t i = lds::permute(index_, count_, h * 0xd1342543de82ef95ull);
+    uint32_t i = skip_ + lds::permute(index_, count_, h * 0xd1342543de82ef95ull);
     // Van der Corput's point i is reverse_bits(i): scrambled in the reversed domain directly.
     uint32_t a = lds::reverse_bits(lds::laine_karras(i, uint32_t(h)));
     uint32_t b = lds::reverse_bits(lds::laine_karras(lds::sobol2_reversed(i), uint32_t(h >> 32)));
@@ -162,7 +167,7 @@ class Sampler {
   uint64_t base_;
   uint32_t dim_ = 0;
   bool sobol_ = false;
-  uint32_t index_ = 0, count_ = 1;
+  uint32_t index_ = 0, count_ = 1, skip_ = 0;
   uint32_t pending_dim_ = 0;  // dimension whose value is in pending_ (0: none)
   float pending_ = 0;
 };
