@@ -8,6 +8,35 @@ Color hemisphere_irradiance(const HemisphereSamples& s) {
   return sum * (kPi / float(s.M * s.N));
 }
 
+GridChange grid_change(const HemisphereSamples& before, const HemisphereSamples& after) {
+  GridChange g;
+  if (before.L.size() != after.L.size() || before.dist.size() != after.dist.size()) {
+    g.moved = hemisphere_irradiance(after) - hemisphere_irradiance(before);
+    g.moved_noise = Color(INFINITY);  // not comparable: all of it counts
+    return g;
+  }
+  double fixed[3] = {0, 0, 0}, moved[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+  for (size_t i = 0; i < after.L.size(); ++i) {
+    bool same = after.dist[i] == before.dist[i];  // both INFINITY for the sky
+    for (int c = 0; c < 3; ++c) {
+      double d = double(after.L[i][c]) - double(before.L[i][c]);
+      if (same) {
+        fixed[c] += d;
+      } else {
+        moved[c] += d;
+        sq[c] += d * d;
+      }
+    }
+  }
+  const double norm = kPi / double(after.M * after.N);
+  for (int c = 0; c < 3; ++c) {
+    g.fixed[c] = float(norm * fixed[c]);
+    g.moved[c] = float(norm * moved[c]);
+    g.moved_noise[c] = float(norm * std::sqrt(sq[c]));
+  }
+  return g;
+}
+
 HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s) {
   HemisphereIntegral out;
   const int M = s.M, N = s.N;

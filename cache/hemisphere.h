@@ -79,5 +79,15 @@ HemisphereIntegral integrate_hemisphere(const HemisphereSamples& s);
 HemisphereSamples coarse_grid(const HemisphereSamples& s);
 // Its E alone (the same sum, so the same bits), for the temporal ratio.
 Color hemisphere_irradiance(const HemisphereSamples& s);
+// hemisphere_irradiance(after) - hemisphere_irradiance(before) for two grids
+// of one record (the same size), split by cell: `fixed`, the cells whose hit
+// is where it was (the same distance: only its light changed), and `moved`,
+// the others (a mover left, came, or moved in it), with the standard error
+// of that part taking each such cell's change as an independent draw:
+// pi / (M N) sqrt(sum of (L_after - L_before)^2). Per channel.
+struct GridChange {
+  Color fixed{0}, moved{0}, moved_noise{0};
+};
+GridChange grid_change(const HemisphereSamples& before, const HemisphereSamples& after);
 
 }  // namespace trc

@@ -13,6 +13,7 @@
 #include <limits>
 #include <vector>
 
+#include "cache/hemisphere.h"
 #include "renderer/core/math.h"
 
 namespace trc {
@@ -44,6 +45,25 @@ inline float temporal_ratio(const Color& E0, const Color& E1) {
     if (std::abs(d) > std::abs(best)) best = d;
   }
   return 1.f + best;
+}
+
+// E1 with only the change beyond its own noise (issue 16): E0 plus the
+// change of the cells whose hit stayed (their light changed: a moving light,
+// a mover's shadow, all of it counts) plus, per channel, the change of the
+// cells where geometry moved if it exceeds z standard errors
+// (GridChange::moved_noise), else none of it. 66 small movers crossing a
+// few cells each way are the estimate's noise, not a change of the light; an
+// object that fills many cells changes them one way, so its change stays.
+// z = 0: E1 itself.
+inline Color significant_change(const Color& E0, const Color& E1, const GridChange& g, float z) {
+  if (!(z > 0.f)) return E1;
+  Color out = E1;
+  for (int c = 0; c < 3; ++c) {
+    float m = g.moved[c], noise = z * g.moved_noise[c];
+    if (!std::isfinite(E1[c]) || !std::isfinite(m) || !(std::abs(m) <= noise)) continue;
+    out[c] = E0[c] + g.fixed[c];  // the movers' part within its noise: none of it
+  }
+  return out;
 }
 
 // Temporal weight at `age` = t - t_K frames (infinite at age 0 or when tau = 1).

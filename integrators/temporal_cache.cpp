@@ -53,6 +53,14 @@ void add_trc_settings(SettingsRegistry& reg) {
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
        "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
        "up to delta_max"});
+  reg.add({"/trc/change_z", T::Number, 0,
+           "temporal cache: the part of an irradiance record's measured change of E that comes "
+           "from gather cells where geometry moved counts only beyond this many standard errors "
+           "(each such cell's change taken as independent; the cells whose hit stayed always "
+           "count): small movers crossing a few cells are the estimate's noise; 0 counts all of "
+           "it (the paper). 1 made spheres 10 % faster at the same error, flying_kite 12 % "
+           "faster with 2 % more indirect error (docs/benchmarks.md)",
+           0, 100});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
            "pass"});
@@ -62,6 +70,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   TemporalParams t;
   t.a_t = float(s.get_number("/trc/a_t"));
   t.delta_max = s.get_int("/trc/delta_max");
+  t.change_z = float(s.get_number("/trc/change_z"));
   std::string g = s.get_string("/trc/gradients");
   t.gradients = g == "none"           ? TemporalGradients::None
                 : g == "extrapolated" ? TemporalGradients::Extrapolated
@@ -116,13 +125,17 @@ IrradianceRecord TemporalCacheIntegrator::world_record(const FrameContext& ctx,
 
 Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const IrradianceRecord& r,
                                                const HemisphereSamples& hits, uint64_t key,
-                                               const FrameChange& change, bool moved) const {
-  if (!change.usable)
-    return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, nullptr, moved));
-  if (moved) return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change, true));
+                                               const FrameChange& change, bool moved,
+                                               GridChange* split) const {
+  auto of_grid = [&](const HemisphereSamples& g) {
+    if (split) *split = grid_change(hits, g);
+    return hemisphere_irradiance(g);
+  };
+  if (!change.usable) return of_grid(reproject_hits(next, r.p, r.n, hits, key, nullptr, moved));
+  if (moved) return of_grid(reproject_hits(next, r.p, r.n, hits, key, &change, true));
   for (int inst : hits.hit_instance)
     if (inst >= 0 && change.moved[size_t(inst)])
-      return hemisphere_irradiance(reproject_hits(next, r.p, r.n, hits, key, &change));
+      return of_grid(reproject_hits(next, r.p, r.n, hits, key, &change));
   // Every cell stays where it was: the same sum, with the direct light of the
   // hits a mover may have shadowed (or unshadowed) estimated again.
   // The further bounces in the ratio of the direct light, as reproject_hits.
@@ -146,7 +159,10 @@ Color TemporalCacheIntegrator::next_irradiance(const FrameContext& next, const I
     MovedHit m = with_further_bounces(at[c], hits.L[c], hits.direct[c], ratio);
     sum += m.valid ? with_direct(hits.L[c], hits.direct[c], m.direct) : hits.L[c];
   }
-  return sum * (kPi / float(hits.M * hits.N));
+  Color E1 = sum * (kPi / float(hits.M * hits.N));
+  if (split)
+    *split = GridChange{E1 - hemisphere_irradiance(hits), Color(0), Color(0)};  // no cell moved
+  return E1;
 }
 
 void TemporalCacheIntegrator::carry_secondary(const FrameContext& ctx, const FrameChange& change) {
@@ -372,6 +388,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // on spheres, where most records are estimated every frame, that made trc
   // 15 % faster at the same error (RMSE within 0.1 %; docs/benchmarks.md).
   std::vector<Color> next(pending.size()), now(pending.size());
+  std::vector<GridChange> split(pending.size());
   std::vector<HemisphereSamples> coarse(pending.size());
   auto te = std::chrono::steady_clock::now();
   FrameSnapshot now_state =
@@ -388,13 +405,17 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // Where the record is now: a riding record sees its hits from its new place.
     coarse[i] = coarse_grid(l.hits);
     next[i] = next_irradiance(ctx, (*store_)[pending[i]], coarse[i], record_key_of(l), change,
-                              moved[pending[i]] != 0);
+                              moved[pending[i]] != 0, &split[i]);
     now[i] = hemisphere_irradiance(coarse[i]);
   });
   frame_stats_.estimate_seconds = since(te);
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
-    const Color &E1 = next[i], &E0 = now[i];
+    const Color& E0 = now[i];
+    // With /trc/change_z, only the change beyond the estimate's own noise: on
+    // spheres 4 in 5 of the records whose change passed a_t had it within 2
+    // standard errors (66 small movers crossing a few cells each way).
+    const Color E1 = significant_change(E0, next[i], split[i], t_.change_z);
     l.tau = temporal_ratio(E0, E1);  // colour-aware: the largest channel change
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
     l.estimated = true;
@@ -612,7 +633,9 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     const FrameChange* c =
         change != since_birth.end() && change->second.usable ? &change->second : nullptr;
     const IrradianceRecord& r = (*store_)[due[i]];  // where it is now (riding or not)
-    E[i] = hemisphere_irradiance(reproject_hits(ctx, r.p, r.n, l.hits, l.key, c, l.instance >= 0));
+    HemisphereSamples g = reproject_hits(ctx, r.p, r.n, l.hits, l.key, c, l.instance >= 0);
+    E[i] = significant_change(l.check_E0, hemisphere_irradiance(g), grid_change(l.hits, g),
+                              t_.change_z);
   });
   for (size_t i = 0; i < due.size(); ++i) {
     Life& l = life_[due[i]];

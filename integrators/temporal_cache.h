@@ -50,6 +50,8 @@ struct TemporalParams {
   bool radiance = false;  // radiance records for glossy lobes, across frames (else traced, as ic)
   bool ride = true;       // irradiance records on animated instances move with them (else fixed)
   bool recheck = true;    // irradiance lives re-estimated at ages 2, 4, 8, ... (else one estimate)
+  float change_z =
+      0.f;  // the movers' part of a record's change counts beyond z std errors (0: all)
 };
 
 void add_trc_settings(SettingsRegistry& reg);
@@ -134,10 +136,11 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // mover is estimated again; otherwise estimate_next's reprojection. Equal to
   // hemisphere_irradiance(hits) bit for bit when nothing changed.
   // `r` is the record where it is at `next`; `moved`: it rode there from
-  // where its hits were gathered.
+  // where its hits were gathered. With `split`, also its change from
+  // hemisphere_irradiance(hits), split as grid_change splits it.
   Color next_irradiance(const FrameContext& next, const IrradianceRecord& r,
                         const HemisphereSamples& hits, uint64_t key, const FrameChange& change,
-                        bool moved = false) const;
+                        bool moved = false, GridChange* split = nullptr) const;
   // Whether the surface at a record's location is what the camera sees there
   // in the frame last prepared (the paper's occlusion query): else an ending
   // record is deleted, not replaced, and placement covers its pixels afresh.

@@ -117,3 +117,52 @@ TEST(Temporal, RecheckByHand) {
     EXPECT_EQ(r.next_check, 0) << total;
   }
 }
+
+namespace {
+// A 4 x 4 grid of radiance 1 everywhere, hits at distance 2.
+HemisphereSamples flat_grid() {
+  HemisphereSamples g;
+  g.resize(4, 4);
+  for (size_t i = 0; i < g.L.size(); ++i) g.L[i] = Color(1), g.dist[i] = 2.f;
+  return g;
+}
+}  // namespace
+
+TEST(Temporal, GridChangeSplitsTheCellsWhereGeometryMoved) {
+  HemisphereSamples a = flat_grid(), b = flat_grid();
+  const float cell = kPi / 16.f;       // one cell's share of E
+  b.L[0] = Color(3);                   // its light changed, the hit stayed
+  b.L[5] = Color(0), b.dist[5] = 1.f;  // a mover came: darker, nearer
+  b.L[6] = Color(2), b.dist[6] = 5.f;  // one left: the wall behind
+  GridChange g = grid_change(a, b);
+  EXPECT_NEAR(g.fixed.x, 2 * cell, 1e-6);
+  EXPECT_NEAR(g.moved.x, 0.f, 1e-6);                          // -1 + 1
+  EXPECT_NEAR(g.moved_noise.x, std::sqrt(2.f) * cell, 1e-6);  // sqrt(1 + 1)
+  EXPECT_NEAR((g.fixed + g.moved).y, hemisphere_irradiance(b).y - hemisphere_irradiance(a).y, 1e-6);
+  // Grids of different sizes: all of the change is the movers' and counts.
+  HemisphereSamples c;
+  c.resize(2, 2);
+  GridChange h = grid_change(a, c);
+  EXPECT_FALSE(std::isfinite(h.moved_noise.x));
+}
+
+TEST(Temporal, OnlyTheMoversChangeBeyondItsNoiseCounts) {
+  const Color E0(1), sigma(0.02f);
+  // Movers' change within 2 standard errors: none of it; the fixed cells' all of it.
+  GridChange noise{Color(0.01f), Color(0.03f, -0.03f, 0.f), sigma};
+  Color e = significant_change(E0, E0 + noise.fixed + noise.moved, noise, 2.f);
+  EXPECT_FLOAT_EQ(e.x, 1.01f);
+  EXPECT_FLOAT_EQ(e.y, 1.01f);
+  EXPECT_FLOAT_EQ(e.z, 1.01f);
+  EXPECT_FLOAT_EQ(temporal_ratio(E0, e), 1.01f);  // a life of 5 frames at a_t 0.05, not 1
+  // Beyond them (an object filling many cells one way): all of it.
+  GridChange big{Color(0), Color(-0.1f), sigma};
+  e = significant_change(E0, E0 + big.moved, big, 2.f);
+  EXPECT_FLOAT_EQ(e.x, 0.9f);
+  // z = 0 (the default, the paper): E1 itself; NaN passes through to temporal_ratio.
+  e = significant_change(E0, E0 + noise.fixed + noise.moved, noise, 0.f);
+  EXPECT_FLOAT_EQ(e.x, 1.04f);
+  e = significant_change(E0, Color(NAN), noise, 2.f);
+  EXPECT_TRUE(std::isnan(e.x));
+  EXPECT_TRUE(std::isinf(temporal_ratio(E0, e)));
+}
