@@ -60,7 +60,8 @@ inline Color significant_change(const Color& E0, const Color& E1, const GridChan
   Color out = E1;
   for (int c = 0; c < 3; ++c) {
     float m = g.moved[c], noise = z * g.moved_noise[c];
-    if (!std::isfinite(E1[c]) || !std::isfinite(m) || !(std::abs(m) <= noise)) continue;
+    if (m == 0.f || !std::isfinite(E1[c]) || !std::isfinite(m) || !(std::abs(m) <= noise))
+      continue;                   // (no mover's part: E1 exactly, not E0 + fixed up to rounding)
     out[c] = E0[c] + g.fixed[c];  // the movers' part within its noise: none of it
   }
   return out;

@@ -53,13 +53,13 @@ void add_trc_settings(SettingsRegistry& reg) {
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
        "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
        "up to delta_max"});
-  reg.add({"/trc/change_z", T::Number, 0,
+  reg.add({"/trc/change_z", T::Number, 1,
            "temporal cache: the part of an irradiance record's measured change of E that comes "
            "from gather cells where geometry moved counts only beyond this many standard errors "
            "(each such cell's change taken as independent; the cells whose hit stayed always "
            "count): small movers crossing a few cells are the estimate's noise; 0 counts all of "
-           "it (the paper). 1 made spheres 10 % faster at the same error, flying_kite 12 % "
-           "faster with 2 % more indirect error (docs/benchmarks.md)",
+           "it (the paper). 1 made spheres 11 % faster at the same error; 2, 22 % faster, and "
+           "flying_kite's indirect error 8 % worse (docs/benchmarks.md)",
            0, 100});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
@@ -412,7 +412,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
     const Color& E0 = now[i];
-    // With /trc/change_z, only the change beyond the estimate's own noise: on
+    // Only the change beyond the estimate's own noise (/trc/change_z): on
     // spheres 4 in 5 of the records whose change passed a_t had it within 2
     // standard errors (66 small movers crossing a few cells each way).
     const Color E1 = significant_change(E0, next[i], split[i], t_.change_z);

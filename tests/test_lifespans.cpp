@@ -159,3 +159,63 @@ TEST(Lifespans, RadianceRecordsAreReCheckedToo) {
     }
   }
 }
+
+TEST(Lifespans, SmallMoversCrossingCellsAreTheEstimatesNoise) {
+  // The floor under a lit plate, and 48 small dark tiles sliding across
+  // between them at one height, each 0.1 m a frame: a record on the floor
+  // sees a few cells darken and a few lighten each frame, about as many
+  // each way. /trc/change_z 1 counts that part of its change only beyond
+  // one standard error, so fewer lives end than by the paper's rule, and
+  // the moving light of the test above, where no geometry moves, gives
+  // the same lives bit for bit.
+  std::string dir = temp_dir("lifespans_tiles");
+  GltfBuilder b;
+  int grey = b.lambert(0.8f), dark = b.lambert(0.05f);
+  b.node({{"mesh", b.quad_y(1.f, 0.f, grey)}});
+  b.node({{"mesh", b.quad_y(2.f, 1.f, grey, true)}});
+  b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  b.doc["extensions"]["KHR_lights_punctual"]["lights"] =
+      Json::array({{{"type", "point"}, {"intensity", 3000.0}}});
+  b.node({{"translation", {0, 0.8, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  int tile = b.quad_y(0.06f, 0.f, dark, true);
+  for (int k = 0; k < 48; ++k) {  // rows of tiles 0.25 m apart, each row sliding its own way
+    int row = k / 6;
+    float z = -0.9f + 0.25f * float(row), x0 = -1.4f + 0.5f * float(k % 6) + 0.11f * float(row);
+    float y = 0.45f + 0.03f * float(k % 4), dx = row % 2 ? 1.5f : -1.5f;
+    int n = b.node({{"mesh", tile}, {"translation", {x0, y, z}}});
+    b.animate_translation(n, {0, 1.5f}, {x0, y, z, x0 + dx, y, z});
+  }
+  b.camera({0, 0.45f, 0}, 1.2f, {-0.7071068f, 0, 0, 0.7071068f});
+  b.write(dir);
+  std::string file =
+      write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}, {"resolution", {24, 18}}});
+  // Records made in frames 1-12, and the mean indirect light of the last frame.
+  auto made = [&](const std::string& scene, float z, double* mean = nullptr) {
+    auto s = sets(true);
+    s.push_back({"/trc/change_z", z});
+    Seq seq(scene, s);
+    int n = 0;
+    for (int f = 0; f <= 12; ++f) {
+      FrameStats st;
+      Film film = seq.frame(f, &st);
+      if (f > 0) n += int(stat(st, "records_created") + stat(st, "records_replaced"));
+      if (f == 12 && mean) {
+        *mean = 0;
+        for (const Color& c : film.indirect)
+          *mean += double(luminance(c)) / double(film.pixel_count());
+      }
+    }
+    return n;
+  };
+  double m_paper = 0, m_noise = 0;
+  int paper = made(file, 0.f, &m_paper), noise = made(file, 1.f, &m_noise);
+  std::printf(
+      "records made in frames 1-12: %d by the paper's rule, %d with change_z 1; mean indirect "
+      "at frame 12 %.5f and %.5f\n",
+      paper, noise, m_paper, m_noise);
+  EXPECT_GT(paper, 40);
+  EXPECT_LT(noise, 0.5 * paper);
+  EXPECT_NEAR(m_noise, m_paper, 0.02 * m_paper);  // what they lived through was noise
+  std::string light = starting_light("lifespans_z");
+  EXPECT_EQ(made(light, 0.f), made(light, 1.f));
+}

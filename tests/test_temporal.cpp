@@ -159,7 +159,7 @@ TEST(Temporal, OnlyTheMoversChangeBeyondItsNoiseCounts) {
   GridChange big{Color(0), Color(-0.1f), sigma};
   e = significant_change(E0, E0 + big.moved, big, 2.f);
   EXPECT_FLOAT_EQ(e.x, 0.9f);
-  // z = 0 (the default, the paper): E1 itself; NaN passes through to temporal_ratio.
+  // z = 0 (the paper): E1 itself; NaN passes through to temporal_ratio.
   e = significant_change(E0, E0 + noise.fixed + noise.moved, noise, 0.f);
   EXPECT_FLOAT_EQ(e.x, 1.04f);
   e = significant_change(E0, Color(NAN), noise, 2.f);

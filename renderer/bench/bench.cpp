@@ -441,6 +441,7 @@ json run_bench(const BenchOptions& o) {
         {{"/spp", p.ic_spp},
          {"/trc/ride", false},
          {"/trc/recheck", false},
+         {"/trc/change_z", 0},
          {"/trc/delta_max", bs.delta_max}});
     bool is_sweep = bs.name == p.sweep_scene;
     if (is_sweep) {
