@@ -12,12 +12,12 @@ GridChange grid_change(const HemisphereSamples& before, const HemisphereSamples&
   GridChange g;
   if (before.L.size() != after.L.size() || before.dist.size() != after.dist.size()) {
     g.moved = hemisphere_irradiance(after) - hemisphere_irradiance(before);
-    g.moved_noise = Color(INFINITY);  // not comparable: all of it counts
-    return g;
+    return g;  // not comparable cell by cell: no cell counted, so all of it counts
   }
   double fixed[3] = {0, 0, 0}, moved[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
   for (size_t i = 0; i < after.L.size(); ++i) {
     bool same = after.dist[i] == before.dist[i];  // both INFINITY for the sky
+    g.moved_cells += !same;
     for (int c = 0; c < 3; ++c) {
       double d = double(after.L[i][c]) - double(before.L[i][c]);
       if (same) {

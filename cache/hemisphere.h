@@ -87,6 +87,7 @@ Color hemisphere_irradiance(const HemisphereSamples& s);
 // pi / (M N) sqrt(sum of (L_after - L_before)^2). Per channel.
 struct GridChange {
   Color fixed{0}, moved{0}, moved_noise{0};
+  int moved_cells = 0;  // how many cells the moved part sums
 };
 GridChange grid_change(const HemisphereSamples& before, const HemisphereSamples& after);
 

@@ -54,9 +54,13 @@ inline float temporal_ratio(const Color& E0, const Color& E1) {
 // (GridChange::moved_noise), else none of it. 66 small movers crossing a
 // few cells each way are the estimate's noise, not a change of the light; an
 // object that fills many cells changes them one way, so its change stays.
-// z = 0: E1 itself.
+// z = 0: E1 itself. Nor is the test made on fewer than kMinMovedCells
+// cells: n cells' sum is at most sqrt(n) standard errors (Cauchy-Schwarz),
+// so with n <= z^2 any change would pass for noise (one bright mover
+// entering one cell); such a change counts whole.
+constexpr int kMinMovedCells = 8;
 inline Color significant_change(const Color& E0, const Color& E1, const GridChange& g, float z) {
-  if (!(z > 0.f)) return E1;
+  if (!(z > 0.f) || g.moved_cells < kMinMovedCells) return E1;
   Color out = E1;
   for (int c = 0; c < 3; ++c) {
     float m = g.moved[c], noise = z * g.moved_noise[c];

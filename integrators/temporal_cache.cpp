@@ -53,13 +53,14 @@ void add_trc_settings(SettingsRegistry& reg) {
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
        "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
        "up to delta_max"});
-  reg.add({"/trc/change_z", T::Number, 1,
+  reg.add({"/trc/change_z", T::Number, 0,
            "temporal cache: the part of an irradiance record's measured change of E that comes "
            "from gather cells where geometry moved counts only beyond this many standard errors "
            "(each such cell's change taken as independent; the cells whose hit stayed always "
-           "count): small movers crossing a few cells are the estimate's noise; 0 counts all of "
-           "it (the paper). 1 made spheres 11 % faster at the same error; 2, 22 % faster, and "
-           "flying_kite's indirect error 8 % worse (docs/benchmarks.md)",
+           "count; not on fewer than 8 such cells): small movers crossing a few cells are the "
+           "estimate's noise; 0 counts all of it (the paper). 1 made spheres' record pass 18 % "
+           "faster at the same error, but lags small movers whose net cover drifts (5 % in "
+           "Lifespans.SmallMoversCrossingCells...; docs/benchmarks.md)",
            0, 100});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
@@ -405,14 +406,14 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // Where the record is now: a riding record sees its hits from its new place.
     coarse[i] = coarse_grid(l.hits);
     next[i] = next_irradiance(ctx, (*store_)[pending[i]], coarse[i], record_key_of(l), change,
-                              moved[pending[i]] != 0, &split[i]);
+                              moved[pending[i]] != 0, t_.change_z > 0.f ? &split[i] : nullptr);
     now[i] = hemisphere_irradiance(coarse[i]);
   });
   frame_stats_.estimate_seconds = since(te);
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
     const Color& E0 = now[i];
-    // Only the change beyond the estimate's own noise (/trc/change_z): on
+    // With /trc/change_z, only the change beyond the estimate's own noise: on
     // spheres 4 in 5 of the records whose change passed a_t had it within 2
     // standard errors (66 small movers crossing a few cells each way).
     const Color E1 = significant_change(E0, next[i], split[i], t_.change_z);
@@ -634,8 +635,9 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
         change != since_birth.end() && change->second.usable ? &change->second : nullptr;
     const IrradianceRecord& r = (*store_)[due[i]];  // where it is now (riding or not)
     HemisphereSamples g = reproject_hits(ctx, r.p, r.n, l.hits, l.key, c, l.instance >= 0);
-    E[i] = significant_change(l.check_E0, hemisphere_irradiance(g), grid_change(l.hits, g),
-                              t_.change_z);
+    E[i] = t_.change_z > 0.f ? significant_change(l.check_E0, hemisphere_irradiance(g),
+                                                  grid_change(l.hits, g), t_.change_z)
+                             : hemisphere_irradiance(g);
   });
   for (size_t i = 0; i < due.size(); ++i) {
     Life& l = life_[due[i]];

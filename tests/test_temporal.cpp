@@ -138,27 +138,34 @@ TEST(Temporal, GridChangeSplitsTheCellsWhereGeometryMoved) {
   EXPECT_NEAR(g.fixed.x, 2 * cell, 1e-6);
   EXPECT_NEAR(g.moved.x, 0.f, 1e-6);                          // -1 + 1
   EXPECT_NEAR(g.moved_noise.x, std::sqrt(2.f) * cell, 1e-6);  // sqrt(1 + 1)
+  EXPECT_EQ(g.moved_cells, 2);
   EXPECT_NEAR((g.fixed + g.moved).y, hemisphere_irradiance(b).y - hemisphere_irradiance(a).y, 1e-6);
   // Grids of different sizes: all of the change is the movers' and counts.
   HemisphereSamples c;
   c.resize(2, 2);
   GridChange h = grid_change(a, c);
-  EXPECT_FALSE(std::isfinite(h.moved_noise.x));
+  EXPECT_EQ(h.moved_cells, 0);
+  Color E1 = hemisphere_irradiance(c);
+  EXPECT_EQ(significant_change(hemisphere_irradiance(a), E1, h, 2.f), E1);
 }
 
 TEST(Temporal, OnlyTheMoversChangeBeyondItsNoiseCounts) {
   const Color E0(1), sigma(0.02f);
   // Movers' change within 2 standard errors: none of it; the fixed cells' all of it.
-  GridChange noise{Color(0.01f), Color(0.03f, -0.03f, 0.f), sigma};
+  GridChange noise{Color(0.01f), Color(0.03f, -0.03f, 0.f), sigma, 40};
   Color e = significant_change(E0, E0 + noise.fixed + noise.moved, noise, 2.f);
   EXPECT_FLOAT_EQ(e.x, 1.01f);
   EXPECT_FLOAT_EQ(e.y, 1.01f);
   EXPECT_FLOAT_EQ(e.z, 1.01f);
   EXPECT_FLOAT_EQ(temporal_ratio(E0, e), 1.01f);  // a life of 5 frames at a_t 0.05, not 1
   // Beyond them (an object filling many cells one way): all of it.
-  GridChange big{Color(0), Color(-0.1f), sigma};
+  GridChange big{Color(0), Color(-0.1f), sigma, 40};
   e = significant_change(E0, E0 + big.moved, big, 2.f);
   EXPECT_FLOAT_EQ(e.x, 0.9f);
+  // Too few moved cells to tell (one bright mover entering one cell: its
+  // change is its own standard error): all of it counts.
+  GridChange one{Color(0), Color(0.03f), Color(0.03f), 1};
+  EXPECT_FLOAT_EQ(significant_change(E0, E0 + one.moved, one, 1.f).x, 1.03f);
   // z = 0 (the paper): E1 itself; NaN passes through to temporal_ratio.
   e = significant_change(E0, E0 + noise.fixed + noise.moved, noise, 0.f);
   EXPECT_FLOAT_EQ(e.x, 1.04f);
