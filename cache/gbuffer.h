@@ -44,6 +44,12 @@ struct GBuffer {
     diffuse.assign(count, 0);
   }
   size_t size() const { return p.size(); }
+  // Point j of this buffer becomes point i of `from` (every field above).
+  void copy_point(size_t j, const GBuffer& from, size_t i) {
+    p[j] = from.p[i], n[j] = from.n[i], ng[j] = from.ng[i], footprint[j] = from.footprint[i];
+    kd[j] = from.kd[i], diffuse[j] = from.diffuse[i], glossy[j] = from.glossy[i];
+    wo[j] = from.wo[i], material[j] = from.material[i], instance[j] = from.instance[i];
+  }
   size_t index(int x, int y, int s = 0) const {
     return (size_t(y - y0) * size_t(width) + size_t(x)) * size_t(spp) + size_t(s);
   }

@@ -10,10 +10,8 @@ Color hemisphere_irradiance(const HemisphereSamples& s) {
 
 GridChange grid_change(const HemisphereSamples& before, const HemisphereSamples& after) {
   GridChange g;
-  if (before.L.size() != after.L.size() || before.dist.size() != after.dist.size()) {
-    g.moved = hemisphere_irradiance(after) - hemisphere_irradiance(before);
-    return g;  // not comparable cell by cell: no cell counted, so all of it counts
-  }
+  if (before.L.size() != after.L.size() || before.dist.size() != after.dist.size())
+    return g;  // not comparable cell by cell: no cell counted, so all of the change counts
   double fixed[3] = {0, 0, 0}, moved[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
   for (size_t i = 0; i < after.L.size(); ++i) {
     bool same = after.dist[i] == before.dist[i];  // both INFINITY for the sky

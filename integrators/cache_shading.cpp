@@ -424,10 +424,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
         const size_t b = sb.index(x, y, 0);
         for (int s = 0; s < spp; ++s) {  // the samples the pixel has
           size_t i = b + size_t(s), j = size_t(s);
-          ab.p[j] = sb.p[i], ab.n[j] = sb.n[i], ab.ng[j] = sb.ng[i];
-          ab.footprint[j] = sb.footprint[i], ab.kd[j] = sb.kd[i];
-          ab.diffuse[j] = sb.diffuse[i], ab.glossy[j] = sb.glossy[i], ab.wo[j] = sb.wo[i];
-          ab.material[j] = sb.material[i], ab.instance[j] = sb.instance[i];
+          ab.copy_point(j, sb, i);
           ashade[j] = shade[i];
           aE[j] = E[i], aw[j] = weight[i], astrong[j] = strongest[i];
           if (p_.radiance) aG[j] = G[i];

@@ -36,6 +36,21 @@ std::string silhouette_scene() {
       dir, {{"scene", "scene.gltf"}, {"resolution", {32, 32}}, {"path", {{"max_bounces", 2}}}});
 }
 
+// A bright lamp quad hanging over a dark floor, seen from above at size x
+// size pixels, one bounce: the lamp's edge pixels are the noisy ones.
+std::string lamp_edges_scene(const std::string& name, int size) {
+  std::string dir = temp_dir(name);
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.3f))}});
+  b.node(
+      {{"mesh", b.mesh({-0.5f, 0.3f, -0.4f, -0.5f, 0.3f, 0.4f, 0.4f, 0.3f, 0.5f, 0.5f, 0.3f, -0.5f},
+                       {0, 1, 2, 0, 2, 3}, b.lambert(0, 20))}});
+  b.camera({0.03f, 2.f, 0.02f}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
+  b.write(dir);
+  return write_settings(
+      dir, {{"scene", "scene.gltf"}, {"resolution", {size, size}}, {"path", {{"max_bounces", 1}}}});
+}
+
 }  // namespace
 
 TEST(PixelShading, SilhouetteEdgesMatchThePathTracerPerSampleNotPerPixelCentre) {
@@ -127,16 +142,7 @@ TEST(PixelShading, AdaptiveSamplingLowersTheErrorOfAVisibleLampsEdges) {
   // A bright lamp seen against a dark floor: its edge pixels are the noisy
   // ones, and adaptive sampling re-shades them (and few others) with more
   // samples. Error against a 4096-spp path-traced reference.
-  std::string dir = temp_dir("lamp_edges");
-  GltfBuilder b;
-  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.3f))}});
-  b.node(
-      {{"mesh", b.mesh({-0.5f, 0.3f, -0.4f, -0.5f, 0.3f, 0.4f, 0.4f, 0.3f, 0.5f, 0.5f, 0.3f, -0.5f},
-                       {0, 1, 2, 0, 2, 3}, b.lambert(0, 20))}});
-  b.camera({0.03f, 2.f, 0.02f}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
-  b.write(dir);
-  std::string file = write_settings(
-      dir, {{"scene", "scene.gltf"}, {"resolution", {32, 32}}, {"path", {{"max_bounces", 1}}}});
+  std::string file = lamp_edges_scene("lamp_edges", 32);
   std::vector<std::pair<std::string, Json>> sets = {
       {"/integrator", "ic"}, {"/spp", 8}, {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
   TestJob plain(file, sets);
@@ -172,16 +178,7 @@ TEST(PixelShading, AnAdaptivePixelKeepsTheSamplesItHas) {
   // pass's (0.44 here), where 16 samples drawn afresh do not (-0.27: the
   // pixels were chosen for their first pass's error); and it adds 8
   // samples a pixel, not 16.
-  std::string dir = temp_dir("lamp_edges_kept");
-  GltfBuilder b;
-  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.3f))}});
-  b.node(
-      {{"mesh", b.mesh({-0.5f, 0.3f, -0.4f, -0.5f, 0.3f, 0.4f, 0.4f, 0.3f, 0.5f, 0.5f, 0.3f, -0.5f},
-                       {0, 1, 2, 0, 2, 3}, b.lambert(0, 20))}});
-  b.camera({0.03f, 2.f, 0.02f}, 0.9f, {-0.70710678f, 0, 0, 0.70710678f});
-  b.write(dir);
-  std::string file = write_settings(
-      dir, {{"scene", "scene.gltf"}, {"resolution", {48, 48}}, {"path", {{"max_bounces", 1}}}});
+  std::string file = lamp_edges_scene("lamp_edges_kept", 48);
   std::vector<std::pair<std::string, Json>> sets = {
       {"/integrator", "ic"}, {"/spp", 8}, {"/ic/hemisphere_m", 16}, {"/ic/hemisphere_n", 16}};
   TestJob plain(file, sets);
