@@ -22,6 +22,7 @@
 #include "integrators/irradiance_cache.h"
 #include "renderer/core/parallel.h"
 #include "renderer/core/warp.h"
+#include "renderer/render/direct.h"
 
 namespace trc {
 
@@ -44,6 +45,13 @@ constexpr uint64_t kGbufferEntryBytes = 160;
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
+
+// One worker's counters and scratch while it traces camera samples.
+struct SampleWork {
+  uint64_t rays = 0, dropped = 0;
+  uint64_t lobe_records = 0;  // glossy lobe samples whose hit took its further light from records
+  std::vector<std::pair<uint32_t, float>> scratch;
+};
 
 // What a camera sample carries besides its G-buffer point.
 struct SampleShade {
@@ -73,6 +81,36 @@ uint64_t IrradianceCacheIntegrator::working_bytes(const Job& job) const {
   return (pixels + strip + workers * adaptive) * kGbufferEntryBytes + workers * cells;
 }
 
+Color IrradianceCacheIntegrator::lobe_light(
+    const FrameContext& ctx, const Ray& ray, Sampler& s, uint64_t& rays, uint64_t& from_records,
+    std::vector<std::pair<uint32_t, float>>& scratch) const {
+  Hit hit = ctx.accel->intersect(ray);
+  ++rays;
+  const Environment* env = ctx.lights.environment();
+  // An escaped lobe sample sees the sky, which the pixel's direct light left out.
+  if (!hit.valid()) return env ? env->radiance(ray.d) : Color(0);
+  if (p_.lobe_records) {
+    // A diffuse hit's light beyond its direct light is kd E / pi, E its
+    // indirect irradiance: the records' where they cover the hit (Ward's
+    // weight, as for a pixel's samples), with the hit's direct light by
+    // light samples alone (no path goes on to find an emitter by the BSDF).
+    // A glossy hit, or one no record reaches, continues a path.
+    SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
+    if (is_black(sp.ks) && !is_black(sp.kd)) {
+      Interpolated e = interpolate(*store_, sp.p, sp.ns, scratch);
+      if (e.weight > 0.f) {
+        RayCount count;
+        s.set_dimension(2 + 8);  // the path's first bounce's light pair (path.cpp)
+        Color direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false);
+        rays += count.rays;
+        ++from_records;
+        return direct + mul(sp.kd, e.value) * kInvPi;
+      }
+    }
+  }
+  return full_.radiance(ctx, ray, 1, 0.f, s, rays, &hit).reflected();
+}
+
 void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                                              const ProgressFn& progress) {
   const int W = film.width, H = film.height, spp = p_.path.spp;
@@ -85,20 +123,23 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   std::vector<float> pixel_weight(size_t(W) * size_t(H), 0.f);  // debug view: first sample's
   double trace_seconds = 0, gather_seconds = 0, resolve_seconds = 0;
   std::atomic<uint64_t> rays{0}, dropped{0}, uncovered{0}, widened{0}, adaptive{0},
-      adaptive_added{0};
+      adaptive_added{0}, lobe_records{0};
 
-  // Traces camera sample s of `count` of pixel (x, y), after its first
-  // `skip` (an adaptive pixel's added samples), into point i of g: direct
-  // light, traced glossy light, its G-buffer point.
-  auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i,
-                   int x, int y, int s, int count, int skip, uint64_t& local,
-                   uint64_t& local_dropped) {
+  // Camera sample s of `count` of pixel (x, y), after its first `skip` (an
+  // adaptive pixel's added samples): its ray, and its stream past the jitter.
+  auto camera_ray = [&](int x, int y, int s, int count, int skip, Sampler& sampler) {
     const int per_pixel = count / spp;  // 1, or an adaptive pixel's added multiple
-    Sampler sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel, skip);
+    sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel, skip);
     float jx = sampler.next(), jy = sampler.next();
-    Ray cam = ctx.camera.generate(float(x) + jx, float(y) + jy);
-    Hit hit = ctx.accel->intersect(cam);
-    ++local;
+    return ctx.camera.generate(float(x) + jx, float(y) + jy);
+  };
+  // That sample, its ray traced to `hit`, into point i of g: direct light,
+  // traced glossy light, its G-buffer point.
+  auto shade_sample = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F,
+                          size_t i, int x, int y, int s, int count, int skip, Sampler& sampler,
+                          const Ray& cam, const Hit& hit, SampleWork& w) {
+    const int per_pixel = count / spp;
+    ++w.rays;
     if (!hit.valid()) {  // the background: the environment where it is visible
       const Environment* env = ctx.lights.environment();
       if (env && env->visible()) shade[i].direct = env->radiance(cam.d);
@@ -114,12 +155,12 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       return ls;
     };
     Sampler first_light = L > 1 ? light_stream(0) : sampler;
-    PathRadiance r = direct_.radiance(ctx, cam, 0, 0.f, first_light, local, &hit);
+    PathRadiance r = direct_.radiance(ctx, cam, 0, 0.f, first_light, w.rays, &hit);
     if (L > 1) {
       Color one = r.one_bounce;
       for (int j = 1; j < L; ++j) {
         Sampler ls = light_stream(j);
-        one += direct_.radiance(ctx, cam, 0, 0.f, ls, local, &hit).one_bounce;
+        one += direct_.radiance(ctx, cam, 0, 0.f, ls, w.rays, &hit).one_bounce;
       }
       r.one_bounce = one / float(L);
     }
@@ -128,7 +169,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     const PhongHshTable* tab = p_.radiance && sp.glossy() ? table(sp.exponent) : nullptr;
     Color gl(0);
     if (sp.glossy() && !is_black(sp.ks) && !tab) {
-      // The glossy lobe's indirect light, by one lobe sample and path continuation.
+      // The glossy lobe's indirect light, by one lobe sample.
       sampler.set_dimension(1000);
       V3f wo = -cam.d;
       Frame lobe(reflect(wo, sp.ns));
@@ -136,11 +177,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       V3f wi = lobe.to_world(warp::phong_lobe(sp.exponent, u1, u2));
       float cos_i = wi.dot(sp.ns);
       if (cos_i > 0.f && wi.dot(sp.ng) > 0.f) {
-        PathRadiance c = full_.radiance(ctx, spawn_ray(sp.p, sp.ng, wi), 1, 0.f, sampler, local);
-        // An escaped lobe sample sees the sky, which the pixel's direct light left out.
-        Color in = c.hit.valid()              ? c.reflected()
-                   : ctx.lights.environment() ? ctx.lights.environment()->radiance(wi)
-                                              : Color(0);
+        Color in =
+            lobe_light(ctx, spawn_ray(sp.p, sp.ng, wi), sampler, w.rays, w.lobe_records, w.scratch);
         gl = mul(sp.ks, in) * ((sp.exponent + 2.f) / (sp.exponent + 1.f) * cos_i);
       }
     }
@@ -148,7 +186,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     o.traced = gl;
     if (!finite(o.direct) || !finite(o.traced)) {
       o.state = SampleShade::Dropped;  // never let one NaN sample poison a pixel; counted, reported
-      ++local_dropped;
+      ++w.dropped;
       return;
     }
     o.state = SampleShade::Hit;
@@ -166,6 +204,32 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     g.material[i] = int(sp.material - ctx.scene->materials.data());
     g.glossy[i] = tab != nullptr;
     if (tab) tab->eval(Frame(sp.ns).to_local(g.wo[i]), &F[i * size_t(K)]);
+  };
+  // Samples first..first+n-1 of pixel (x, y) into points i0.. of g. A
+  // pixel's camera rays share an origin and nearly a direction: traced as
+  // 16-wide packets (/ic/packets) they cost less than one by one, and hit
+  // the same (tests/test_pixel_shading.cpp).
+  auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i0,
+                   int x, int y, int first, int n, int count, int skip, SampleWork& w) {
+    // Overwritten by camera_ray() before use.
+    Sampler samplers[16] = {Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
+                            Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
+                            Sampler(0), Sampler(0), Sampler(0), Sampler(0)};
+    Ray rays[16];
+    Hit hits[16];
+    for (int start = 0; start < n; start += 16) {
+      const int m = std::min(16, n - start);
+      for (int k = 0; k < m; ++k)
+        rays[k] = camera_ray(x, y, first + start + k, count, skip, samplers[k]);
+      if (p_.gather.packets) {
+        ctx.accel->intersect16(rays, m, hits);
+      } else {
+        for (int k = 0; k < m; ++k) hits[k] = ctx.accel->intersect(rays[k]);
+      }
+      for (int k = 0; k < m; ++k)
+        shade_sample(g, shade, F, i0 + size_t(start + k), x, y, first + start + k, count, skip,
+                     samplers[k], rays[k], hits[k], w);
+    }
   };
 
   // A glossy sample that no radiance record reaches: the records within
@@ -295,12 +359,11 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     auto t0 = std::chrono::steady_clock::now();
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
-      uint64_t local = 0, local_dropped = 0;
-      for (int x = 0; x < W; ++x)
-        for (int s = 0; s < spp; ++s)
-          trace(sb, shade, F, sb.index(x, y, s), x, y, s, spp, 0, local, local_dropped);
-      rays += local;
-      dropped += local_dropped;
+      SampleWork w;
+      for (int x = 0; x < W; ++x) trace(sb, shade, F, sb.index(x, y, 0), x, y, 0, spp, spp, 0, w);
+      rays += w.rays;
+      dropped += w.dropped;
+      lobe_records += w.lobe_records;
     });
     trace_seconds += since(t0);
 
@@ -390,8 +453,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     t0 = std::chrono::steady_clock::now();
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
-      uint64_t local_uncovered = 0, local_widened = 0, local = 0, local_dropped = 0,
-               local_adaptive = 0, local_added = 0;
+      uint64_t local_uncovered = 0, local_widened = 0, local_adaptive = 0, local_added = 0;
+      SampleWork w;
       std::vector<std::pair<uint32_t, float>> scratch;
       GBuffer ab;  // an adaptive pixel's samples
       std::vector<SampleShade> ashade;
@@ -435,8 +498,8 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
           ashade[i] = SampleShade();
           aE[i] = Color(0), aw[i] = 0.f, astrong[i] = 0;
           if (p_.radiance) aG[i] = Color(0);
-          trace(ab, ashade, aF, i, x, y, s - spp, added, spp, local, local_dropped);
         }
+        trace(ab, ashade, aF, size_t(spp), x, y, 0, added, added, spp, w);
         near.find(*store_, ab.p, ab.diffuse, size_t(spp), size_t(added));
         if (p_.radiance) near_glossy.find(*rstore_, ab.p, ab.glossy, size_t(spp), size_t(added));
         for (int s = spp; s < n; ++s) {
@@ -461,8 +524,9 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       }
       uncovered += local_uncovered;
       widened += local_widened;
-      rays += local;
-      dropped += local_dropped;
+      rays += w.rays;
+      dropped += w.dropped;
+      lobe_records += w.lobe_records;
       adaptive += local_adaptive;
       adaptive_added += local_added;
     });
@@ -508,6 +572,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   stats.add("widened_samples", double(widened));
   stats.add("adaptive_pixels", double(adaptive));
   stats.add("adaptive_samples", double(adaptive_added));  // camera samples the noisy pixels added
+  stats.add("lobe_samples_from_records", double(lobe_records));
   stats.add("record_rays", double(record_rays_));
   if (gpu_) stats.add("gpu_splats", double(gpu_->take_runs()));
   if (p_.secondary.on) {

@@ -55,7 +55,8 @@ void add_ic_settings(SettingsRegistry& reg) {
            "irradiance cache: largest influence radius a R, in pixels (>= min_radius_px)", 1e-3,
            1e4});
   reg.add({"/ic/packets", T::Bool, true,
-           "irradiance cache: trace gather rays as 16-wide Embree packets"});
+           "cache integrators: trace gather rays and each pixel's camera rays as 16-wide Embree "
+           "packets"});
   reg.add({"/ic/further_bounces",
            T::String,
            "path",
@@ -66,6 +67,17 @@ void add_ic_settings(SettingsRegistry& reg) {
            -INFINITY,
            INFINITY,
            {"path", "cache"}});
+  reg.add({"/ic/lobe_further",
+           T::String,
+           "records",
+           "cache integrators: a traced glossy lobe sample's hit (a camera sample's, where no "
+           "radiance record serves the lobe): the light it reflects beyond its direct light, "
+           "from the irradiance records (records: where one covers a diffuse hit, with Ward's "
+           "bias within /ic/a, else as path) or by one path traced on (path: unbiased, the "
+           "path tracer's transport)",
+           -INFINITY,
+           INFINITY,
+           {"records", "path"}});
   reg.add({"/ic/secondary_a", T::Number, 0.4,
            "secondary cache: accuracy a of its records (Ward's weight, as /ic/a)", 1e-6, 10});
   reg.add({"/ic/secondary_cells", T::Int, 16,
@@ -118,6 +130,7 @@ IcParams ic_params(const Settings& s, bool radiance) {
                          " > max_radius_px " + std::to_string(p.max_radius_px));
   p.debug_records = s.get_bool("/ic/debug_records");
   p.secondary.on = s.get_string("/ic/further_bounces") == "cache";
+  p.lobe_records = s.get_string("/ic/lobe_further") == "records";
   p.secondary.a = float(s.get_number("/ic/secondary_a"));
   p.secondary.M = p.secondary.N = s.get_int("/ic/secondary_cells");
   p.secondary.min_radius = float(s.get_number("/ic/secondary_min_radius"));

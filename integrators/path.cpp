@@ -17,6 +17,9 @@ void add_path_settings(SettingsRegistry& reg) {
            1024});
   reg.add({"/path/rr_start", T::Int, 3,
            "path tracer: bounces before Russian roulette may end a path", 0, 1024});
+  reg.add({"/path/packets", T::Bool, true,
+           "path tracer: trace each pixel's camera rays as 16-wide Embree packets (the same hits "
+           "as one ray at a time, except between coincident surfaces)"});
 }
 
 PathParams path_params(const Settings& s) {
@@ -24,6 +27,7 @@ PathParams path_params(const Settings& s) {
   p.spp = s.get_int("/spp");
   p.max_bounces = s.get_int("/path/max_bounces");
   p.rr_start = s.get_int("/path/rr_start");
+  p.packets = s.get_bool("/path/packets");
   p.seed = uint64_t(s.get_int("/seed"));
   p.same_samples_every_frame = s.get_bool("/sampler/same_every_frame");
   p.sampler = s.get_string("/sampler/kind") == "random" ? SamplerKind::Random : SamplerKind::Sobol;
@@ -118,8 +122,8 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
 }
 
 PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray, Sampler& sampler,
-                                 uint64_t& rays) const {
-  PathRadiance r = radiance(ctx, camera_ray, 0, 0.f, sampler, rays);
+                                 uint64_t& rays, const Hit* first_hit) const {
+  PathRadiance r = radiance(ctx, camera_ray, 0, 0.f, sampler, rays, first_hit);
   PathSample out;
   out.direct = r.emitted;  // the visible environment where the camera ray escapes
   if (!r.hit.valid()) return out;
@@ -140,6 +144,12 @@ void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStat
   parallel_for(tiles, [&](size_t tile) {
     int x0 = int(tile % size_t(tx)) * kTile, y0 = int(tile / size_t(tx)) * kTile;
     uint64_t local_rays = 0, local_dropped = 0;
+    // Overwritten per group of camera samples.
+    Sampler samplers[16] = {Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
+                            Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
+                            Sampler(0), Sampler(0), Sampler(0), Sampler(0)};
+    Ray rays16[16];
+    Hit hits16[16];
     for (int y = y0; y < std::min(y0 + kTile, film.height); ++y)
       for (int x = x0; x < std::min(x0 + kTile, film.width); ++x) {
         size_t pix = film.index(x, y);
@@ -147,21 +157,34 @@ void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStat
         V3f nrm(0);
         float depth = 0;
         int kept = 0;
-        for (int s = 0; s < p_.spp; ++s) {
-          Sampler sampler = camera_sampler(p_, ctx.frame, pix, s);
-          float jx = sampler.next(), jy = sampler.next();
-          Ray r = ctx.camera.generate(float(x) + jx, float(y) + jy);
-          PathSample ps = trace(ctx, r, sampler, local_rays);
-          if (!finite(ps.direct) || !finite(ps.indirect)) {
-            ++local_dropped;  // never let one NaN sample poison a pixel; counted, reported
-            continue;
+        // The pixel's camera rays in groups of 16: they share an origin and
+        // nearly a direction, so a packet traces them for less.
+        for (int start = 0; start < p_.spp; start += 16) {
+          const int m = std::min(16, p_.spp - start);
+          for (int k = 0; k < m; ++k) {
+            samplers[k] = camera_sampler(p_, ctx.frame, pix, start + k);
+            float jx = samplers[k].next(), jy = samplers[k].next();
+            rays16[k] = ctx.camera.generate(float(x) + jx, float(y) + jy);
           }
-          d += ps.direct;
-          ind += ps.indirect;
-          alb += ps.albedo;
-          nrm += ps.normal;
-          depth += ps.depth;
-          ++kept;
+          if (p_.packets) {
+            ctx.accel->intersect16(rays16, m, hits16);
+          } else {
+            for (int k = 0; k < m; ++k) hits16[k] = ctx.accel->intersect(rays16[k]);
+          }
+          local_rays += uint64_t(m);
+          for (int k = 0; k < m; ++k) {
+            PathSample ps = trace(ctx, rays16[k], samplers[k], local_rays, &hits16[k]);
+            if (!finite(ps.direct) || !finite(ps.indirect)) {
+              ++local_dropped;  // never let one NaN sample poison a pixel; counted, reported
+              continue;
+            }
+            d += ps.direct;
+            ind += ps.indirect;
+            alb += ps.albedo;
+            nrm += ps.normal;
+            depth += ps.depth;
+            ++kept;
+          }
         }
         float inv = kept ? 1.f / float(kept) : 0.f;
         film.direct[pix] = d * inv;

@@ -23,6 +23,7 @@ struct PathParams {
   // light sample, and BSDF rays from there that escape) is left out: a
   // cache's pixel, whose records carry the sky's light.
   bool environment_at_first_hit = true;
+  bool packets = true;  // /path/packets: a pixel's camera rays as 16-wide Embree packets
 };
 
 // The stream of camera sample s of a pixel (every integrator's): dimensions
@@ -80,8 +81,10 @@ class PathIntegrator : public Integrator {
   const PathParams& params() const { return p_; }
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
-  // Traces one path from the camera ray; exposed for tests.
-  PathSample trace(const FrameContext& ctx, const Ray& ray, Sampler& sampler, uint64_t& rays) const;
+  // Traces one path from the camera ray; exposed for tests. With `first_hit`,
+  // the ray's hit, already traced (a packet) and not counted again.
+  PathSample trace(const FrameContext& ctx, const Ray& ray, Sampler& sampler, uint64_t& rays,
+                   const Hit* first_hit = nullptr) const;
   // Radiance arriving along `ray`, whose first hit is scattering event number
   // `bounce` of the path (0: a camera ray's hit). `prev_pdf` is the solid-angle
   // pdf of the BSDF sample that made the ray (0: not a BSDF sample, emission

@@ -285,3 +285,30 @@ TEST(PixelShading, ExtraLightSamplesGoToLightsWithAnAreaAlone) {
   std::printf("floor's direct light, RMSE: %.5f with 1 light sample, %.5f with 4\n", e1, e4);
   EXPECT_LT(e4, 0.6 * e1);
 }
+
+TEST(PixelShading, CameraRaysAsPacketsHitWhatSingleRaysHit) {
+  // A pixel's camera samples go to Embree as 16-wide packets (/ic/packets,
+  // with the gathers' rays): on the silhouette scene, with its edge pixels
+  // and an adaptive pass (21 and 37 samples a pixel are not multiples of 16),
+  // the same pixels bit for bit as one ray at a time. Where two surfaces
+  // coincide (z-fighting) Embree's packet and single-ray traversals may
+  // report either: on japanese_interior 3 % of the camera rays did.
+  std::string file = silhouette_scene();
+  std::vector<std::pair<std::string, Json>> sets = {{"/integrator", "ic"},
+                                                    {"/spp", 21},
+                                                    {"/ic/adaptive_threshold", 0.02},
+                                                    {"/ic/hemisphere_m", 16},
+                                                    {"/ic/hemisphere_n", 16}};
+  TestJob packets(file, sets);
+  sets.push_back({"/ic/packets", false});
+  TestJob single(file, sets);
+  FrameStats sp, ss;
+  Film a = packets.render(&sp), b = single.render(&ss);
+  EXPECT_GT(stat(sp, "adaptive_pixels"), 10);
+  EXPECT_GT(sp.rays, 0u);
+  EXPECT_EQ(sp.rays, ss.rays);
+  for (size_t i = 0; i < a.pixel_count(); ++i) {
+    ASSERT_EQ(a.beauty[i], b.beauty[i]) << "pixel " << i;
+    ASSERT_EQ(a.depth[i], b.depth[i]) << "pixel " << i;
+  }
+}

@@ -33,6 +33,49 @@ std::vector<std::pair<std::string, Json>> small_rc() {
           {"/frames/end", 40}};
 }
 
+// The glossy back wall's interior pixels (albedo 0.65, and all 8 neighbours
+// too) of a glossy_box frame: an image's relative RMSE of indirect light there
+// against the reference r, and its mean over the reference's.
+struct WallError {
+  double rel = 0, mean_ratio = 0;
+  int pixels = 0;
+};
+WallError glossy_wall_error(const Film& f, const Film& r) {
+  double err = 0, mean = 0, mf = 0;
+  int n = 0;
+  for (int y = 1; y + 1 < r.height; ++y)
+    for (int x = 1; x + 1 < r.width; ++x) {
+      bool wall = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          wall = wall && std::abs(r.albedo[r.index(x + dx, y + dy)].x - 0.65f) < 1e-3f;
+      if (!wall) continue;
+      size_t i = r.index(x, y);
+      for (int c = 0; c < 3; ++c) {
+        err += std::pow(double(f.indirect[i][c]) - r.indirect[i][c], 2);
+        mean += r.indirect[i][c];
+        mf += f.indirect[i][c];
+      }
+      ++n;
+    }
+  WallError w;
+  w.pixels = n;
+  if (n == 0) return w;
+  w.rel = std::sqrt(err / (3 * n)) / (mean / (3 * n));
+  w.mean_ratio = mf / mean;
+  return w;
+}
+
+// The path tracer's frame 40 of glossy_box at small_rc()'s size, 2048 spp.
+Film glossy_reference() {
+  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})},
+                        {"/integrator", "path"},
+                        {"/spp", 2048},
+                        {"/frames/start", 40},
+                        {"/frames/end", 40}});
+  return ref.render();
+}
+
 }  // namespace
 
 TEST(RadianceCache, SplatAndOctreeGiveTheSameImage) {
@@ -81,12 +124,7 @@ TEST(RadianceCache, SamePixelsOnOneOrTwoThreads) {
 TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
   // The back wall is glossy (ks 0.6, e 20) over kd 0.05: its indirect light is
   // mostly the glossy lobe's. Compared on its interior pixels (albedo 0.65).
-  TestJob ref(kGlossy, {{"/resolution", Json::array({64, 48})},
-                        {"/integrator", "path"},
-                        {"/spp", 2048},
-                        {"/frames/start", 40},
-                        {"/frames/end", 40}});
-  Film r = ref.render();
+  Film r = glossy_reference();
   auto sets = small_rc();
   sets.push_back({"/ic/hemisphere_m", 64});
   sets.push_back({"/ic/hemisphere_n", 64});
@@ -94,40 +132,52 @@ TEST(RadianceCache, GlossyWallMatchesThePathTracer) {
   Film f = rc.render();
   auto sets_ic = sets;
   sets_ic[0] = {"/integrator", "ic"};  // the glossy lobe traced instead: the same transport
+  sets_ic.push_back({"/ic/lobe_further", "path"});
   TestJob ic(kGlossy, sets_ic);
   Film g = ic.render();
-  double err = 0, err_traced = 0, mean = 0;
-  int n = 0;
-  for (int y = 1; y + 1 < r.height; ++y)
-    for (int x = 1; x + 1 < r.width; ++x) {
-      bool wall = true;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          wall = wall && std::abs(r.albedo[r.index(x + dx, y + dy)].x - 0.65f) < 1e-3f;
-      if (!wall) continue;
-      size_t i = r.index(x, y);
-      for (int c = 0; c < 3; ++c) {
-        err += std::pow(double(f.indirect[i][c]) - r.indirect[i][c], 2);
-        err_traced += std::pow(double(g.indirect[i][c]) - r.indirect[i][c], 2);
-        mean += r.indirect[i][c];
-      }
-      ++n;
-    }
-  ASSERT_GT(n, 300);
-  mean /= 3 * n;
-  double rel = std::sqrt(err / (3 * n)) / mean, rel_traced = std::sqrt(err_traced / (3 * n)) / mean;
-  double mr = 0, mf = 0;
-  for (int y = 0; y < r.height; ++y)
-    for (int x = 0; x < r.width; ++x)
-      if (std::abs(r.albedo[r.index(x, y)].x - 0.65f) < 1e-3f)
-        mr += r.indirect[r.index(x, y)].x, mf += f.indirect[r.index(x, y)].x;
-  std::printf("glossy wall means: reference %.5f rc %.5f\n", mr, mf);
+  WallError e = glossy_wall_error(f, r), traced = glossy_wall_error(g, r);
+  ASSERT_GT(e.pixels, 300);
   std::printf(
-      "glossy wall: %d pixels, mean indirect %.4f, relative RMSE rc %.3f, traced lobe (2 spp) "
-      "%.3f\n",
-      n, mean, rel, rel_traced);
-  EXPECT_LT(rel, 0.25);
-  EXPECT_LT(rel, rel_traced);  // cheaper and better than 2 traced lobe samples per pixel
+      "glossy wall: %d pixels, relative RMSE rc %.3f (mean %.4f of the reference's), "
+      "traced lobe (2 spp) %.3f\n",
+      e.pixels, e.rel, e.mean_ratio, traced.rel);
+  EXPECT_LT(e.rel, 0.25);
+  EXPECT_LT(e.rel, traced.rel);  // cheaper and better than 2 traced lobe samples per pixel
+}
+
+TEST(RadianceCache, TracedLobeHitsTakeTheirFurtherLightFromTheRecords) {
+  // ic traces the glossy wall's lobe, one sample per camera sample. Where the
+  // sample's hit is diffuse and a record covers it, /ic/lobe_further
+  // "records" takes the hit's light beyond its direct light from the records
+  // instead of one more path. Against a 2048-spp path trace, on the wall's
+  // interior pixels, at 16 spp: the error falls by a quarter (0.167 against
+  // 0.227: no path noise) and the mean stays within the cache's bias (a =
+  // 0.2); the path version is the path tracer's transport, and takes nothing
+  // from the records.
+  Film r = glossy_reference();
+  auto sets = small_rc();
+  sets[0] = {"/integrator", "ic"};
+  sets[2] = {"/spp", 16};
+  TestJob cached(kGlossy, sets);
+  sets.push_back({"/ic/lobe_further", "path"});
+  TestJob path(kGlossy, sets);
+  FrameStats sc, sp;
+  Film c = cached.render(&sc), p = path.render(&sp);
+  WallError ec = glossy_wall_error(c, r), ep = glossy_wall_error(p, r);
+  ASSERT_GT(ec.pixels, 300);
+  std::printf(
+      "glossy wall, 16 spp: relative RMSE %.3f from the records (mean %.4f of the "
+      "reference's, %.0f lobe samples), %.3f by paths (mean %.4f)\n",
+      ec.rel, ec.mean_ratio, stat(sc, "lobe_samples_from_records"), ep.rel, ep.mean_ratio);
+  EXPECT_GT(stat(sc, "lobe_samples_from_records"), 10000);  // 16,589
+  EXPECT_EQ(stat(sp, "lobe_samples_from_records"), 0);
+  EXPECT_LT(ec.rel, 0.85 * ep.rel);
+  EXPECT_NEAR(ec.mean_ratio, 1.0, 0.03);
+  EXPECT_NEAR(ep.mean_ratio, 1.0, 0.03);
+  // The same pixels on one thread.
+  Film c1 = cached.render(nullptr, 1);
+  for (size_t i = 0; i < c.pixel_count(); ++i)
+    ASSERT_EQ(c1.beauty[i], c.beauty[i]) << "pixel " << i;
 }
 
 TEST(RadianceCache, CoefficientGradientsMatchFiniteDifferences) {

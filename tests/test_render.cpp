@@ -219,6 +219,27 @@ TEST(PathTracer, SquareAreaLightMatchesFormFactor) {
   EXPECT_LT(se, 0.005 * expected);
 }
 
+TEST(PathTracer, CameraRaysAsPacketsGiveTheSamePixels) {
+  // A pixel's camera rays go to Embree as 16-wide packets (/path/packets):
+  // 21 samples a pixel (a packet and a part one), the same bits as one ray
+  // at a time on cube_in_a_box's moving cube.
+  std::vector<std::pair<std::string, Json>> sets = {{"/resolution", Json::array({40, 30})},
+                                                    {"/spp", 21},
+                                                    {"/frames/start", 37},
+                                                    {"/frames/end", 37}};
+  const std::string file =
+      std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json";
+  Fixture packets(file, sets);
+  sets.push_back({"/path/packets", false});
+  Fixture single(file, sets);
+  Rendered a = render(packets), b = render(single);
+  for (size_t i = 0; i < a.film.pixel_count(); ++i) {
+    ASSERT_EQ(a.film.beauty[i], b.film.beauty[i]) << "pixel " << i;
+    ASSERT_EQ(a.film.depth[i], b.film.depth[i]) << "pixel " << i;
+  }
+  EXPECT_GT(a.mean_beauty, 0.01);
+}
+
 TEST(PathTracer, SamePixelsOnOneOrTwoThreads) {
   Fixture f(std::string(TRC_SOURCE_DIR) + "/scenes/cube_in_a_box/cube_in_a_box.trc.json",
             {{"/resolution", Json::array({40, 30})},
