@@ -89,19 +89,22 @@ Color IrradianceCacheIntegrator::lobe_light(
   const Environment* env = ctx.lights.environment();
   // An escaped lobe sample sees the sky, which the pixel's direct light left out.
   if (!hit.valid()) return env ? env->radiance(ray.d) : Color(0);
-  if (p_.lobe_records) {
+  if (p_.lobe_records && p_.path.max_bounces >= 1) {
     // A diffuse hit's light beyond its direct light is kd E / pi, E its
     // indirect irradiance: the records' where they cover the hit (Ward's
     // weight, as for a pixel's samples), with the hit's direct light by
-    // light samples alone (no path goes on to find an emitter by the BSDF).
-    // A glossy hit, or one no record reaches, continues a path.
+    // light samples alone (no path goes on to find an emitter by the BSDF)
+    // and without the sky's, which the records' E holds (their escaped rays
+    // see it). A glossy hit, or one no record reaches, continues a path.
+    // With no bounce allowed (0: direct light only) a path takes nothing here.
     SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
     if (is_black(sp.ks) && !is_black(sp.kd)) {
       Interpolated e = interpolate(*store_, sp.p, sp.ns, scratch);
       if (e.weight > 0.f) {
         RayCount count;
-        s.set_dimension(2 + 8);  // the path's first bounce's light pair (path.cpp)
-        Color direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false);
+        s.set_dimension(bounce_dimension(1));  // the pair a path's light sample takes here
+        Color direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false,
+                                    nullptr, false);
         rays += count.rays;
         ++from_records;
         return direct + mul(sp.kd, e.value) * kInvPi;
@@ -205,30 +208,30 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     g.glossy[i] = tab != nullptr;
     if (tab) tab->eval(Frame(sp.ns).to_local(g.wo[i]), &F[i * size_t(K)]);
   };
-  // Samples first..first+n-1 of pixel (x, y) into points i0.. of g. A
+  // All `count` samples of pixel (x, y) after its first `skip`, into points
+  // i0.. of g. A
   // pixel's camera rays share an origin and nearly a direction: traced as
   // 16-wide packets (/ic/packets) they cost less than one by one, and hit
   // the same (tests/test_pixel_shading.cpp).
   auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i0,
-                   int x, int y, int first, int n, int count, int skip, SampleWork& w) {
+                   int x, int y, int count, int skip, SampleWork& w) {
     // Overwritten by camera_ray() before use.
     Sampler samplers[16] = {Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
                             Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
                             Sampler(0), Sampler(0), Sampler(0), Sampler(0)};
     Ray rays[16];
     Hit hits[16];
-    for (int start = 0; start < n; start += 16) {
-      const int m = std::min(16, n - start);
-      for (int k = 0; k < m; ++k)
-        rays[k] = camera_ray(x, y, first + start + k, count, skip, samplers[k]);
+    for (int start = 0; start < count; start += 16) {
+      const int m = std::min(16, count - start);
+      for (int k = 0; k < m; ++k) rays[k] = camera_ray(x, y, start + k, count, skip, samplers[k]);
       if (p_.gather.packets) {
         ctx.accel->intersect16(rays, m, hits);
       } else {
         for (int k = 0; k < m; ++k) hits[k] = ctx.accel->intersect(rays[k]);
       }
       for (int k = 0; k < m; ++k)
-        shade_sample(g, shade, F, i0 + size_t(start + k), x, y, first + start + k, count, skip,
-                     samplers[k], rays[k], hits[k], w);
+        shade_sample(g, shade, F, i0 + size_t(start + k), x, y, start + k, count, skip, samplers[k],
+                     rays[k], hits[k], w);
     }
   };
 
@@ -360,7 +363,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     parallel_for(size_t(h), [&](size_t row) {
       int y = y0 + int(row);
       SampleWork w;
-      for (int x = 0; x < W; ++x) trace(sb, shade, F, sb.index(x, y, 0), x, y, 0, spp, spp, 0, w);
+      for (int x = 0; x < W; ++x) trace(sb, shade, F, sb.index(x, y, 0), x, y, spp, 0, w);
       rays += w.rays;
       dropped += w.dropped;
       lobe_records += w.lobe_records;
@@ -499,7 +502,7 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
           aE[i] = Color(0), aw[i] = 0.f, astrong[i] = 0;
           if (p_.radiance) aG[i] = Color(0);
         }
-        trace(ab, ashade, aF, size_t(spp), x, y, 0, added, added, spp, w);
+        trace(ab, ashade, aF, size_t(spp), x, y, added, spp, w);
         near.find(*store_, ab.p, ab.diffuse, size_t(spp), size_t(added));
         if (p_.radiance) near_glossy.find(*rstore_, ab.p, ab.glossy, size_t(spp), size_t(added));
         for (int s = spp; s < n; ++s) {

@@ -125,13 +125,13 @@ class IrradianceCacheIntegrator : public Integrator {
   IrradianceRecord secondary_record(const FrameContext& ctx, const V3f& p, const V3f& n,
                                     const V3f& ng, uint64_t key, uint64_t& rays,
                                     HemisphereSamples* keep = nullptr) const;
-  // A gather hit's light beyond its direct light, by the secondary cache.
   // The light a traced glossy lobe sample (a camera sample's) finds: what its
   // hit reflects toward it, without the hit's emission (the pixel's direct
   // light took that); with `lobe_records`, from the irradiance records where
   // they cover a diffuse hit (counted in from_records), else by a path.
   Color lobe_light(const FrameContext& ctx, const Ray& ray, Sampler& s, uint64_t& rays,
                    uint64_t& from_records, std::vector<std::pair<uint32_t, float>>& scratch) const;
+  // A gather hit's light beyond its direct light, by the secondary cache.
   Color further_bounces(const FrameContext& ctx, const SurfacePoint& sp, const V3f& wo,
                         SecondaryCache::View& view, size_t cell, Sampler& s, uint64_t& rays) const;
   std::vector<uint32_t> strongest_;  // per pixel, the heaviest irradiance record (debug views)

@@ -35,8 +35,6 @@ PathParams path_params(const Settings& s) {
 }
 
 namespace {
-constexpr uint32_t kDimsPerBounce =
-    8;  // pairs: light (pick + point), (lobe, roulette), direction, spare
 constexpr int kTile = 16;
 bool finite(const Color& c) {
   return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
@@ -92,7 +90,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       sink += mul(beta, le) * w;
     }
     if (bounce >= p_.max_bounces + 1) break;  // this hit only gathers emission
-    sampler.set_dimension(2 + kDimsPerBounce * uint32_t(bounce));
+    sampler.set_dimension(bounce_dimension(bounce));
     V3f wo = -ray.d;
     Bsdf bsdf = sp.bsdf();
     Color ld = first_light && bounce == first_bounce

@@ -26,8 +26,17 @@ struct PathParams {
   bool packets = true;  // /path/packets: a pixel's camera rays as 16-wide Embree packets
 };
 
+// Dimensions a path's scattering event takes from its sampler: pairs for the
+// light (pick + point), (lobe, roulette), the direction, and a spare.
+constexpr uint32_t kDimsPerBounce = 8;
+// Where event b's first pair (its light sample's) starts.
+constexpr uint32_t bounce_dimension(int b) {
+  return 2 + kDimsPerBounce * uint32_t(b);
+}
+
 // The stream of camera sample s of a pixel (every integrator's): dimensions
-// 1-2 jitter the pixel, then each bounce b takes pairs from 2 + 8 b on.
+// 1-2 jitter the pixel, then each bounce b takes pairs from
+// bounce_dimension(b) on.
 // With `per_sample` > 1, stream s of the pixel's spp * per_sample (several
 // light samples per camera sample, one stratified set). With `skip` > 0,
 // stream s of those that follow the pixel's first `skip` (a noisy pixel's

@@ -188,6 +188,49 @@ TEST(Environment, SkyAndLampTogetherAgreeAcrossIntegrators) {
   EXPECT_NEAR(mean[1] / mean[0], 1.0, 0.03);
 }
 
+TEST(Environment, TracedLobeHitsUnderASkyTakeItOnce) {
+  // A glossy floor (ks 0.5, e 20, no diffuse lobe) reflecting a diffuse
+  // sphere under a uniform sky, no lamp. ic traces the floor's lobe; where a
+  // lobe sample hits the sphere, /ic/lobe_further "records" takes the
+  // sphere's light from its records, whose E holds the sky, and its light
+  // samples leave the sky out; "path" traces on. The floor's pixels must
+  // agree: 0.1794 against 0.1793 (counting the sky at the hit twice made
+  // the first 0.1861, 3.8 % brighter).
+  std::string dir = temp_dir("env_lobe_sky");
+  GltfBuilder b;
+  int glossy = b.material(
+      {{"extras", {{"trc", {{"kd", {0, 0, 0}}, {"ks", {0.5, 0.5, 0.5}}, {"exponent", 20}}}}}});
+  b.node({{"mesh", b.quad_y(8, 0, glossy)}});
+  b.node(
+      {{"mesh", faceted_sphere(b, 0.6f, 24, 12, b.lambert(0.8f))}, {"translation", {0, 0.8, 0}}});
+  b.camera({0, 1.2f, 3.5f}, 0.8f, {-0.1305262f, 0, 0, 0.9914449f});
+  b.write(dir);
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"},
+                                       {"resolution", {32, 24}},
+                                       {"spp", 32},
+                                       {"environment", {{"kind", "uniform"}, {"visible", false}}}});
+  double mean[2] = {0, 0};
+  double from_records = 0;
+  int n = 0;
+  for (int k = 0; k < 2; ++k) {
+    TestJob j(s, {{"/integrator", "ic"}, {"/ic/lobe_further", k == 0 ? "records" : "path"}});
+    FrameStats st;
+    Film f = j.render(&st);
+    if (k == 0) from_records = test::stat(st, "lobe_samples_from_records");
+    n = 0;
+    for (size_t i = 0; i < f.pixel_count(); ++i)
+      if (f.albedo[i].x > 0.45f && f.albedo[i].x < 0.55f) mean[k] += f.beauty[i].x, ++n;  // floor
+    mean[k] /= double(std::max(n, 1));
+  }
+  std::printf(
+      "glossy floor under a sky: %d pixels, mean %.4f from the records, %.4f by paths "
+      "(%.0f lobe samples from the records)\n",
+      n, mean[0], mean[1], from_records);
+  EXPECT_GT(n, 200);
+  EXPECT_GT(from_records, 1000);
+  EXPECT_NEAR(mean[0] / mean[1], 1.0, 0.015);
+}
+
 TEST(Environment, SkippedCellsStayBlackWhenARidingRecordTurns) {
   // A cell the gather skipped below the true surface has no sky behind it:
   // reprojected for a record that moved, it stays 0 (it is not an escaped ray).
