@@ -254,7 +254,7 @@ Color IrradianceCacheIntegrator::further_bounces(const FrameContext& ctx, const 
     // The glossy lobe's further light by one path from a sample of that lobe
     // alone (the diffuse lobe's is the cache's). Its emission at the next hit
     // is the hit's direct light, already taken in full.
-    s.set_dimension(bounce_dimension(1) + 4);  // event 1's spare pair
+    s.set_dimension(bounce_dimension(1) + 4);  // event 1's direction pair
     float u1 = s.next(), u2 = s.next();
     V3f mirror = reflect(wo, sp.ns);
     V3f wi = Frame(mirror).to_world(warp::phong_lobe(sp.exponent, u1, u2));
