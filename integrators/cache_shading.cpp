@@ -51,6 +51,7 @@ struct SampleWork {
   uint64_t rays = 0, dropped = 0;
   uint64_t lobe_records = 0;  // glossy lobe samples whose hit took its further light from records
   std::vector<std::pair<uint32_t, float>> scratch;
+  CameraPacket packet;
 };
 
 // What a camera sample carries besides its G-buffer point.
@@ -89,29 +90,31 @@ Color IrradianceCacheIntegrator::lobe_light(
   const Environment* env = ctx.lights.environment();
   // An escaped lobe sample sees the sky, which the pixel's direct light left out.
   if (!hit.valid()) return env ? env->radiance(ray.d) : Color(0);
-  if (p_.lobe_records && p_.path.max_bounces >= 1) {
-    // A diffuse hit's light beyond its direct light is kd E / pi, E its
-    // indirect irradiance: the records' where they cover the hit (Ward's
-    // weight, as for a pixel's samples), with the hit's direct light by
-    // light samples alone (no path goes on to find an emitter by the BSDF)
-    // and without the sky's, which the records' E holds (their escaped rays
-    // see it). A glossy hit, or one no record reaches, continues a path.
-    // With no bounce allowed (0: direct light only) a path takes nothing here.
-    SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
-    if (is_black(sp.ks) && !is_black(sp.kd)) {
-      Interpolated e = interpolate(*store_, sp.p, sp.ns, scratch);
-      if (e.weight > 0.f) {
-        RayCount count;
-        s.set_dimension(bounce_dimension(1));  // the pair a path's light sample takes here
-        Color direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false,
-                                    nullptr, false);
-        rays += count.rays;
-        ++from_records;
-        return direct + mul(sp.kd, e.value) * kInvPi;
-      }
+  if (!p_.lobe_records || p_.path.max_bounces < 1)
+    return full_.radiance(ctx, ray, 1, 0.f, s, rays, &hit).reflected();
+  // A diffuse hit's light beyond its direct light is kd E / pi, E its
+  // indirect irradiance: the records' where they cover the hit (Ward's
+  // weight, as for a pixel's samples), with the hit's direct light by
+  // light samples alone (no path goes on to find an emitter by the BSDF)
+  // and without the sky's, which the records' E holds (their escaped rays
+  // see it). A glossy hit, or one no record reaches, continues a path.
+  // With no bounce allowed (0: direct light only) a path takes nothing here
+  // (the first branch).
+  SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
+  if (is_black(sp.ks) && !is_black(sp.kd)) {
+    Interpolated e = interpolate(*store_, sp.p, sp.ns, scratch);
+    if (e.weight > 0.f) {
+      RayCount count;
+      s.set_dimension(bounce_dimension(1));  // the pair a path's light sample takes here
+      Color direct = direct_light(*ctx.accel, ctx.lights, sp, sp.bsdf(), -ray.d, s, count, false,
+                                  nullptr, false);
+      rays += count.rays;
+      ++from_records;
+      return direct + mul(sp.kd, e.value) * kInvPi;
     }
   }
-  return full_.radiance(ctx, ray, 1, 0.f, s, rays, &hit).reflected();
+  // The path starts from the surface made here, not made again.
+  return full_.radiance(ctx, ray, 1, 0.f, s, rays, &hit, nullptr, &sp).reflected();
 }
 
 void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
@@ -129,19 +132,13 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
       adaptive_added{0}, lobe_records{0};
 
   // Camera sample s of `count` of pixel (x, y), after its first `skip` (an
-  // adaptive pixel's added samples): its ray, and its stream past the jitter.
-  auto camera_ray = [&](int x, int y, int s, int count, int skip, Sampler& sampler) {
-    const int per_pixel = count / spp;  // 1, or an adaptive pixel's added multiple
-    sampler = camera_sampler(p_.path, ctx.frame, film.index(x, y), s, per_pixel, skip);
-    float jx = sampler.next(), jy = sampler.next();
-    return ctx.camera.generate(float(x) + jx, float(y) + jy);
-  };
-  // That sample, its ray traced to `hit`, into point i of g: direct light,
-  // traced glossy light, its G-buffer point.
+  // adaptive pixel's added samples), its ray traced to `hit` and its stream
+  // past the jitter, into point i of g: direct light, traced glossy light,
+  // its G-buffer point.
   auto shade_sample = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F,
                           size_t i, int x, int y, int s, int count, int skip, Sampler& sampler,
                           const Ray& cam, const Hit& hit, SampleWork& w) {
-    const int per_pixel = count / spp;
+    const int per_pixel = count / spp;  // 1, or an adaptive pixel's added multiple
     ++w.rays;
     if (!hit.valid()) {  // the background: the environment where it is visible
       const Environment* env = ctx.lights.environment();
@@ -209,29 +206,16 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
     if (tab) tab->eval(Frame(sp.ns).to_local(g.wo[i]), &F[i * size_t(K)]);
   };
   // All `count` samples of pixel (x, y) after its first `skip`, into points
-  // i0.. of g. A
-  // pixel's camera rays share an origin and nearly a direction: traced as
-  // 16-wide packets (/ic/packets) they cost less than one by one, and hit
-  // the same (tests/test_pixel_shading.cpp).
+  // i0.. of g, as packets (/ic/packets; tests/test_pixel_shading.cpp).
   auto trace = [&](GBuffer& g, std::vector<SampleShade>& shade, std::vector<float>& F, size_t i0,
                    int x, int y, int count, int skip, SampleWork& w) {
-    // Overwritten by camera_ray() before use.
-    Sampler samplers[16] = {Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
-                            Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
-                            Sampler(0), Sampler(0), Sampler(0), Sampler(0)};
-    Ray rays[16];
-    Hit hits[16];
-    for (int start = 0; start < count; start += 16) {
-      const int m = std::min(16, count - start);
-      for (int k = 0; k < m; ++k) rays[k] = camera_ray(x, y, start + k, count, skip, samplers[k]);
-      if (p_.gather.packets) {
-        ctx.accel->intersect16(rays, m, hits);
-      } else {
-        for (int k = 0; k < m; ++k) hits[k] = ctx.accel->intersect(rays[k]);
-      }
+    for (int start = 0; start < count; start += CameraPacket::kSize) {
+      const int m = std::min(CameraPacket::kSize, count - start);
+      w.packet.trace(ctx, p_.path, film.index(x, y), x, y, start, m, count / spp, skip,
+                     p_.gather.packets);
       for (int k = 0; k < m; ++k)
-        shade_sample(g, shade, F, i0 + size_t(start + k), x, y, start + k, count, skip, samplers[k],
-                     rays[k], hits[k], w);
+        shade_sample(g, shade, F, i0 + size_t(start + k), x, y, start + k, count, skip,
+                     w.packet.sampler[k], w.packet.ray[k], w.packet.hit[k], w);
     }
   };
 

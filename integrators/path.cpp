@@ -44,7 +44,8 @@ bool finite(const Color& c) {
 PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_ray,
                                       int first_bounce, float prev_pdf, Sampler& sampler,
                                       uint64_t& rays, const Hit* first_hit,
-                                      FirstHitLight* first_light) const {
+                                      FirstHitLight* first_light,
+                                      const SurfacePoint* first_surface) const {
   PathRadiance out;
   RayCount count;
   Ray ray = first_ray;
@@ -76,7 +77,9 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       }
       break;
     }
-    SurfacePoint sp = make_surface(*ctx.scene, *ctx.accel, ray, hit);
+    SurfacePoint sp = bounce == first_bounce && first_hit && first_surface
+                          ? *first_surface
+                          : make_surface(*ctx.scene, *ctx.accel, ray, hit);
     if (bounce == first_bounce) {
       out.hit = hit;
       out.first = sp;
@@ -119,6 +122,20 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
   return out;
 }
 
+void CameraPacket::trace(const FrameContext& ctx, const PathParams& p, size_t pixel, int x, int y,
+                         int first, int n, int per_sample, int skip, bool packets) {
+  for (int k = 0; k < n; ++k) {
+    sampler[k] = camera_sampler(p, ctx.frame, pixel, first + k, per_sample, skip);
+    float jx = sampler[k].next(), jy = sampler[k].next();
+    ray[k] = ctx.camera.generate(float(x) + jx, float(y) + jy);
+  }
+  if (packets) {
+    ctx.accel->intersect16(ray, n, hit);
+  } else {
+    for (int k = 0; k < n; ++k) hit[k] = ctx.accel->intersect(ray[k]);
+  }
+}
+
 PathSample PathIntegrator::trace(const FrameContext& ctx, const Ray& camera_ray, Sampler& sampler,
                                  uint64_t& rays, const Hit* first_hit) const {
   PathRadiance r = radiance(ctx, camera_ray, 0, 0.f, sampler, rays, first_hit);
@@ -142,12 +159,7 @@ void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStat
   parallel_for(tiles, [&](size_t tile) {
     int x0 = int(tile % size_t(tx)) * kTile, y0 = int(tile / size_t(tx)) * kTile;
     uint64_t local_rays = 0, local_dropped = 0;
-    // Overwritten per group of camera samples.
-    Sampler samplers[16] = {Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
-                            Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
-                            Sampler(0), Sampler(0), Sampler(0), Sampler(0)};
-    Ray rays16[16];
-    Hit hits16[16];
+    CameraPacket packet;
     for (int y = y0; y < std::min(y0 + kTile, film.height); ++y)
       for (int x = x0; x < std::min(x0 + kTile, film.width); ++x) {
         size_t pix = film.index(x, y);
@@ -155,23 +167,13 @@ void PathIntegrator::render_frame(const FrameContext& ctx, Film& film, FrameStat
         V3f nrm(0);
         float depth = 0;
         int kept = 0;
-        // The pixel's camera rays in groups of 16: they share an origin and
-        // nearly a direction, so a packet traces them for less.
-        for (int start = 0; start < p_.spp; start += 16) {
-          const int m = std::min(16, p_.spp - start);
-          for (int k = 0; k < m; ++k) {
-            samplers[k] = camera_sampler(p_, ctx.frame, pix, start + k);
-            float jx = samplers[k].next(), jy = samplers[k].next();
-            rays16[k] = ctx.camera.generate(float(x) + jx, float(y) + jy);
-          }
-          if (p_.packets) {
-            ctx.accel->intersect16(rays16, m, hits16);
-          } else {
-            for (int k = 0; k < m; ++k) hits16[k] = ctx.accel->intersect(rays16[k]);
-          }
+        for (int start = 0; start < p_.spp; start += CameraPacket::kSize) {
+          const int m = std::min(CameraPacket::kSize, p_.spp - start);
+          packet.trace(ctx, p_, pix, x, y, start, m, 1, 0, p_.packets);
           local_rays += uint64_t(m);
           for (int k = 0; k < m; ++k) {
-            PathSample ps = trace(ctx, rays16[k], samplers[k], local_rays, &hits16[k]);
+            PathSample ps =
+                trace(ctx, packet.ray[k], packet.sampler[k], local_rays, &packet.hit[k]);
             if (!finite(ps.direct) || !finite(ps.indirect)) {
               ++local_dropped;  // never let one NaN sample poison a pixel; counted, reported
               continue;

@@ -50,6 +50,25 @@ inline Sampler camera_sampler(const PathParams& p, int frame, size_t pixel, int 
 void add_path_settings(SettingsRegistry& reg);
 PathParams path_params(const Settings& s);
 
+// Up to 16 camera samples of one pixel traced together. They share an origin
+// and nearly a direction, so an Embree packet traces them for less than one
+// ray at a time, and hits the same (except between coincident surfaces,
+// where Embree's traversals may report either).
+struct CameraPacket {
+  static constexpr int kSize = 16;
+  Sampler sampler[kSize] = {Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
+                            Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0), Sampler(0),
+                            Sampler(0), Sampler(0), Sampler(0), Sampler(0)};  // set by trace()
+  Ray ray[kSize];
+  Hit hit[kSize];
+  // Streams first..first+n-1 (n <= kSize) of pixel `pixel` at (x, y), as
+  // camera_sampler(p, frame, pixel, s, per_sample, skip) gives them: each
+  // one's ray and hit, its sampler left past the pixel jitter; as a packet
+  // or one ray at a time.
+  void trace(const FrameContext& ctx, const PathParams& p, size_t pixel, int x, int y, int first,
+             int n, int per_sample, int skip, bool packets);
+};
+
 // One camera path's radiance split as the film's AOVs.
 struct PathSample {
   Color direct{0}, indirect{0};
@@ -98,11 +117,13 @@ class PathIntegrator : public Integrator {
   // `bounce` of the path (0: a camera ray's hit). `prev_pdf` is the solid-angle
   // pdf of the BSDF sample that made the ray (0: not a BSDF sample, emission
   // unweighted). Bounce limits and roulette follow max_bounces and rr_start,
-  // counted from the camera; sampler dimensions are 2 + 8 per bounce. With
-  // `first_light`, the first hit's direct light is taken as it says.
+  // counted from the camera; sampler dimensions from bounce_dimension(). With
+  // `first_light`, the first hit's direct light is taken as it says. With
+  // `first_surface`, first_hit's surface, already made by the caller.
   PathRadiance radiance(const FrameContext& ctx, const Ray& ray, int bounce, float prev_pdf,
                         Sampler& sampler, uint64_t& rays, const Hit* first_hit = nullptr,
-                        FirstHitLight* first_light = nullptr) const;
+                        FirstHitLight* first_light = nullptr,
+                        const SurfacePoint* first_surface = nullptr) const;
 
  private:
   PathParams p_;
