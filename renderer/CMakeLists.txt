@@ -8,6 +8,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/generated/renderer/film/trc_ocio_config.h
   "// Generated from renderer/film/trc.ocio by CMake.\n#pragma once\nstatic const char kTrcOcioConfig[] = R\"trcocio(${TRC_OCIO_TEXT})trcocio\";\n")
 
 add_library(trc_renderer STATIC
+  core/allocator.cpp
   core/files.cpp
   core/log.cpp
   core/parallel.cpp

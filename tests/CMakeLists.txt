@@ -37,6 +37,7 @@ add_executable(trc_tests
   test_materials.cpp
   test_tangents.cpp
   test_gl_splat.cpp
+  test_allocator.cpp
 )
 target_link_libraries(trc_tests PRIVATE trc_fuzz_targets trc_integrators trc_farm trc_gpu trc_renderer GTest::gtest_main OpenGL::OpenGL OpenGL::EGL)
 target_compile_definitions(trc_tests PRIVATE

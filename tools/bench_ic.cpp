@@ -5,6 +5,7 @@
 //   trc_bench_ic SETTINGS [first_frame frames width height reference_spp]
 #include "integrators/irradiance_cache.h"
 #include "integrators/path.h"
+#include "renderer/core/allocator.h"
 #include "renderer/core/error.h"
 #include "tools/bench_common.h"
 
@@ -12,6 +13,7 @@ using namespace trc;
 using namespace trc::bench;
 
 int main(int argc, char** argv) {
+  trc::keep_freed_memory();
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: trc_bench_ic SETTINGS [first_frame frames width height reference_spp]\n");

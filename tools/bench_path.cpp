@@ -7,6 +7,7 @@
 
 #include "integrators/path.h"
 #include "integrators/registry.h"
+#include "renderer/core/allocator.h"
 #include "renderer/core/error.h"
 #include "renderer/core/parallel.h"
 #include "renderer/render/session.h"
@@ -21,6 +22,7 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  trc::keep_freed_memory();
   if (argc < 2) {
     std::fprintf(stderr, "usage: trc_bench_path SETTINGS [frame] [spp]\n");
     return 2;
@@ -69,8 +71,9 @@ int main(int argc, char** argv) {
       raw_best = std::min(raw_best, seconds_since(t0));
     }
     double pt_rate = double(pt_rays) / pt_best, raw_rate = double(rays.size()) / raw_best;
-    std::printf("scene %s, frame %d, %dx%d, %d spp, %d threads\n", job.scene.c_str(), frame, job.width,
-                job.height, pt.spp(), job.threads ? job.threads : ThreadLimit::hardware_threads());
+    std::printf("scene %s, frame %d, %dx%d, %d spp, %d threads\n", job.scene.c_str(), frame,
+                job.width, job.height, pt.spp(),
+                job.threads ? job.threads : ThreadLimit::hardware_threads());
     std::printf("%-28s %12s %10s %12s\n", "", "rays", "seconds", "Mrays/s");
     std::printf("%-28s %12llu %10.3f %12.2f\n", "path tracer (end to end)",
                 (unsigned long long)pt_rays, pt_best, pt_rate * 1e-6);

@@ -5,6 +5,7 @@
 //   trc_bench_rc [SETTINGS first_frame frames width height reference_spp]
 #include "integrators/irradiance_cache.h"
 #include "integrators/path.h"
+#include "renderer/core/allocator.h"
 #include "renderer/core/error.h"
 #include "tools/bench_common.h"
 
@@ -12,6 +13,7 @@ using namespace trc;
 using namespace trc::bench;
 
 int main(int argc, char** argv) {
+  trc::keep_freed_memory();
   std::string file = argc > 1 ? argv[1] : "scenes/glossy_box/glossy_box.trc.json";
   int first = argc > 2 ? std::atoi(argv[2]) : 100, count = argc > 3 ? std::atoi(argv[3]) : 2;
   int w = argc > 4 ? std::atoi(argv[4]) : 160, h = argc > 5 ? std::atoi(argv[5]) : 120;
@@ -23,14 +25,16 @@ int main(int argc, char** argv) {
     rs.set("/spp", ref_spp, "bench");
     PathIntegrator reference(path_params(rs));
     Run ref = b.run(reference);
-    // The glossy wall's interior: its albedo (kd + ks = 0.65) in the reference, with 3x3 neighbours.
+    // The glossy wall's interior: its albedo (kd + ks = 0.65) in the reference, with 3x3
+    // neighbours.
     const Film& r0 = ref.films[0];
     std::vector<char> wall(r0.pixel_count(), 0);
     for (int y = 1; y + 1 < r0.height; ++y)
       for (int x = 1; x + 1 < r0.width; ++x) {
         bool ok = true;
         for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) ok = ok && std::abs(r0.albedo[r0.index(x + dx, y + dy)].x - 0.65f) < 1e-3f;
+          for (int dx = -1; dx <= 1; ++dx)
+            ok = ok && std::abs(r0.albedo[r0.index(x + dx, y + dy)].x - 0.65f) < 1e-3f;
         wall[r0.index(x, y)] = ok;
       }
     double mean = mean_indirect(ref, wall);
@@ -44,7 +48,8 @@ int main(int argc, char** argv) {
       s.set("/spp", spp, "bench");
       PathIntegrator pt(path_params(s));
       Run r = b.run(pt);
-      rows.push_back({"path " + std::to_string(spp) + " spp", r.seconds, rmse_indirect(r, ref, wall), 0, 0});
+      rows.push_back(
+          {"path " + std::to_string(spp) + " spp", r.seconds, rmse_indirect(r, ref, wall), 0, 0});
       std::fprintf(stderr, "  %s\n", rows.back().name.c_str());
     }
     for (int bands : {3, 4, 6})
@@ -62,20 +67,21 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "  %s\n", name);
       }
     {
-      IrradianceCacheIntegrator ic(ic_params(b.base, false));  // glossy lobe traced, 1 sample per pixel sample
+      IrradianceCacheIntegrator ic(
+          ic_params(b.base, false));  // glossy lobe traced, 1 sample per pixel sample
       Run r = b.run(ic);
       rows.push_back({"ic (lobe traced)", r.seconds, rmse_indirect(r, ref, wall), 0, 0});
     }
-    std::printf("scene %s, frames %d-%d, %dx%d; reference: path tracer %d spp (%.1f s/frame)\n", file.c_str(), first,
-                first + count - 1, w, h, ref_spp, ref.seconds);
+    std::printf("scene %s, frames %d-%d, %dx%d; reference: path tracer %d spp (%.1f s/frame)\n",
+                file.c_str(), first, first + count - 1, w, h, ref_spp, ref.seconds);
     std::printf("glossy wall: %d pixels, mean indirect radiance %.5f\n\n",
                 int(std::count(wall.begin(), wall.end(), 1)), mean);
-    std::printf("| %-22s | %9s | %12s | %10s | %14s | %12s |\n", "integrator", "s/frame", "RMSE glossy", "relative",
-                "radiance recs", "bytes/record");
+    std::printf("| %-22s | %9s | %12s | %10s | %14s | %12s |\n", "integrator", "s/frame",
+                "RMSE glossy", "relative", "radiance recs", "bytes/record");
     std::printf("|---|---|---|---|---|---|\n");
     for (const Row& r : rows)
-      std::printf("| %-22s | %9.3f | %12.5f | %9.1f%% | %14.0f | %12.0f |\n", r.name.c_str(), r.seconds, r.rmse,
-                  100 * r.rmse / mean, r.records, r.bytes);
+      std::printf("| %-22s | %9.3f | %12.5f | %9.1f%% | %14.0f | %12.0f |\n", r.name.c_str(),
+                  r.seconds, r.rmse, 100 * r.rmse / mean, r.records, r.bytes);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "trc_bench_rc: %s\n", e.what());

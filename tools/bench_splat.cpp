@@ -19,6 +19,7 @@
 #include "cache/gl_splat.h"
 #include "cache/interpolation.h"
 #include "cache/splat.h"
+#include "renderer/core/allocator.h"
 #include "renderer/core/parallel.h"
 #include "renderer/gpu/gl_context.h"
 
@@ -101,6 +102,7 @@ RecordStore make_records(const Setup& s, int count, float a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  trc::keep_freed_memory();
   bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   std::unique_ptr<GlSplat> gpu;
   try {

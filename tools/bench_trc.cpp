@@ -10,6 +10,7 @@
 #include "integrators/path.h"
 #include "integrators/temporal_cache.h"
 #include "renderer/bench/estimate_error.h"
+#include "renderer/core/allocator.h"
 #include "renderer/core/error.h"
 #include "renderer/film/metrics.h"
 #include "tools/bench_common.h"
@@ -26,6 +27,7 @@ std::vector<std::vector<Color>> indirect(const Run& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  trc::keep_freed_memory();
   std::string file = argc > 1 ? argv[1] : "scenes/cube_in_a_box/cube_in_a_box.trc.json";
   int first = argc > 2 ? std::atoi(argv[2]) : 0, count = argc > 3 ? std::atoi(argv[3]) : 40;
   int w = argc > 4 ? std::atoi(argv[4]) : 160, h = argc > 5 ? std::atoi(argv[5]) : 120;
