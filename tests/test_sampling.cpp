@@ -2,9 +2,12 @@
 // sampled directions against the pdf that the same code reports.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <vector>
 
+#include "renderer/core/distribution.h"
 #include "renderer/core/sampler.h"
 #include "renderer/core/warp.h"
 #include "renderer/scene/bsdf.h"
@@ -198,4 +201,40 @@ TEST(Bsdf, NothingBelowTheSurface) {
   EXPECT_TRUE(is_black(b.eval(V3f(0, 0, 1), V3f(0, 0.6f, -0.8f))));
   EXPECT_EQ(b.pdf(V3f(0, 0, 1), V3f(0, 0.6f, -0.8f)), 0.f);
   EXPECT_EQ(b.sample(V3f(0, 0, -1), 0.5f, 0.5f, 0.5f).pdf, 0.f);  // viewer below
+}
+
+// The guide table answers exactly what the binary search over the whole CDF
+// answers: at random u, at every CDF value and its neighbours, at every
+// bucket's bounds, with runs of equal entries (zero-power lights) and one
+// entry that takes most of the range.
+TEST(CdfGuide, SameIndexAsTheBinarySearch) {
+  for (size_t n : {size_t(1), size_t(3), size_t(1000), size_t(2210), size_t(70000)}) {
+    std::vector<float> f(n);
+    Sampler s{uint64_t(n)};
+    for (size_t i = 0; i < n; ++i) f[i] = s.next() < 0.2f ? 0.f : s.next();
+    if (n > 3) f[n / 3] = float(n);  // one light with most of the power
+    std::vector<float> cdf(n);
+    double total = 0, acc = 0;
+    for (float v : f) total += v;
+    for (size_t i = 0; i < n; ++i) cdf[i] = float(acc += total > 0 ? f[i] / total : 1.0 / n);
+    cdf.back() = 1.f;
+    CdfGuide guide(cdf);
+    std::vector<float> us;
+    for (int i = 0; i < 20000; ++i) us.push_back(s.next());
+    for (float c : cdf)
+      for (float u : {c, std::nextafter(c, 0.f), std::nextafter(c, 1.f)}) us.push_back(u);
+    for (int k = 0; k <= 1 << 17; ++k) {
+      float b = float(k) / float(1 << 17);
+      us.push_back(b);
+      us.push_back(std::nextafter(b, 0.f));
+    }
+    for (float u : {0.f, -0.f, -1.f, 1.f, 2.f, 0x1.fffffep-1f, 1e-30f, NAN, INFINITY})
+      us.push_back(u);
+    size_t wrong = 0;
+    for (float u : us)
+      if (guide.upper_bound(cdf, u) !=
+          size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()))
+        ++wrong;
+    EXPECT_EQ(wrong, 0u) << n << " entries";
+  }
 }

@@ -4,9 +4,41 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace trc {
+
+// std::upper_bound(cdf, u) for a non-decreasing `cdf`, in expected constant
+// time, the same index bit for bit: G buckets (a power of two, about the
+// cdf's size) each hold where the answers for u in [k/G, (k+1)/G) lie. u G
+// and k / G are exact in float for a power-of-two G, so a bucket's bounds
+// hold exactly. A light pick over japanese_interior's 2,210 emitters was a
+// 12-step binary search of cache misses, 3 % of the shading pass.
+class CdfGuide {
+ public:
+  CdfGuide() = default;
+  explicit CdfGuide(const std::vector<float>& cdf) {
+    size_t g = 1;
+    while (g < cdf.size() && g < (size_t(1) << 16)) g <<= 1;
+    g_ = float(g);
+    first_.resize(g + 1);
+    for (size_t k = 0; k <= g; ++k)  // the first entry above the bucket's start
+      first_[k] = uint32_t(std::upper_bound(cdf.begin(), cdf.end(), float(k) / g_) - cdf.begin());
+  }
+  size_t upper_bound(const std::vector<float>& cdf, float u) const {
+    if (!(u >= 0.f && u < 1.f) || first_.empty())  // outside [0, 1), NaN: the plain search
+      return size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+    size_t k = size_t(u * g_);
+    // Entries before first_[k] are <= k / G <= u; entry first_[k + 1] is > (k + 1) / G > u.
+    auto lo = cdf.begin() + first_[k], hi = cdf.begin() + first_[k + 1];
+    return size_t(std::upper_bound(lo, hi, u) - cdf.begin());
+  }
+
+ private:
+  float g_ = 1.f;
+  std::vector<uint32_t> first_;
+};
 
 class Distribution1D {
  public:

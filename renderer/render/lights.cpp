@@ -65,6 +65,7 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
     cdf_[i] = float(acc);
   }
   if (!cdf_.empty()) cdf_.back() = 1.f;
+  guide_ = CdfGuide(cdf_);
 }
 
 int FrameLights::pick(float u, float& pmf_out, float* rescaled) const {
@@ -72,8 +73,7 @@ int FrameLights::pick(float u, float& pmf_out, float* rescaled) const {
     pmf_out = 0;
     return -1;
   }
-  size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
-  i = std::min(i, cdf_.size() - 1);
+  size_t i = std::min(guide_.upper_bound(cdf_, u), cdf_.size() - 1);
   pmf_out = pmf(int(i));
   if (rescaled) {
     float lo = i ? cdf_[i - 1] : 0.f;

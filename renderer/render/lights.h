@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "renderer/accel/accel.h"
+#include "renderer/core/distribution.h"
 #include "renderer/render/environment.h"
 #include "renderer/scene/scene.h"
 
@@ -68,6 +69,7 @@ class FrameLights {
   std::vector<WorldLight> punctual_;
   std::vector<Emitter> emitters_;
   std::vector<float> cdf_;  // normalized, cdf_.back() == 1
+  CdfGuide guide_;          // pick()'s search over cdf_
   std::vector<int> first_;  // per instance
   std::shared_ptr<const Environment> env_;
   const Scene* scene_ = nullptr;  // it outlives its frames
