@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <thread>
 #include <vector>
 
@@ -48,19 +50,28 @@ constexpr bool kSanitizerAllocator = false;
 constexpr bool kSanitizerAllocator = false;
 #endif
 
+// The measure in a process of its own (a re-executed test binary): earlier
+// tests' frees would have moved glibc's dynamic thresholds already.
+void measure_and_exit() {
+  // glibc's defaults: each frame faults most of its 4,600 pages in again
+  // (about 3,800 a frame here; fewer where transparent huge pages are
+  // always on), reported for the record only.
+  frame();
+  frame();
+  long before = faults_per_frame(4);
+  bool applied = trc::keep_freed_memory();
+  frame();  // the heaps grow to the frame's peak once
+  frame();
+  long after = faults_per_frame(8);
+  std::fprintf(stderr, "applied %d, faults a frame: %ld before, %ld after\n", int(applied), before,
+               after);
+  std::_Exit(applied && after < 50 ? 0 : 1);
+}
+
 }  // namespace
 
 TEST(Allocator, AFramesFreedBuffersServeTheNextWithoutPageFaults) {
   if (kSanitizerAllocator) GTEST_SKIP() << "AddressSanitizer's allocator takes no mallopt settings";
-  // glibc's defaults: each frame faults most of its 4,600 pages in again
-  // (about 3,800 a frame on Debian 12), so the measure below can fail.
-  frame();
-  frame();
-  long before = faults_per_frame(4);
-  EXPECT_GT(before, 1000);
-  ASSERT_TRUE(trc::keep_freed_memory());
-  frame();  // the heaps grow to the frame's peak once
-  frame();
-  long after = faults_per_frame(8);
-  EXPECT_LT(after, 50) << "before: " << before << " faults a frame";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(measure_and_exit(), testing::ExitedWithCode(0), "applied 1");
 }

@@ -208,7 +208,22 @@ TEST(Bsdf, NothingBelowTheSurface) {
 // bucket's bounds, with runs of equal entries (zero-power lights) and one
 // entry that takes most of the range.
 TEST(CdfGuide, SameIndexAsTheBinarySearch) {
-  for (size_t n : {size_t(1), size_t(3), size_t(1000), size_t(2210), size_t(70000)}) {
+  auto same_as_search = [](const std::vector<float>& cdf, const std::vector<float>& us) {
+    CdfGuide guide(cdf);
+    size_t wrong = 0;
+    for (float u : us)
+      if (guide.upper_bound(cdf, u) !=
+          size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()))
+        ++wrong;
+    return wrong;
+  };
+  // Entries exactly on bucket bounds (G = 8 here), in runs.
+  std::vector<float> on_bounds = {0.f, 0.25f, 0.25f, 0.5f, 0.5f, 0.625f, 0.75f, 1.f};
+  std::vector<float> grid;
+  for (int k = -1; k <= 65; ++k) grid.push_back(float(k) / 64.f);
+  EXPECT_EQ(same_as_search(on_bounds, grid), 0u);
+  for (size_t n : {size_t(1), size_t(3), size_t(1000), size_t(2210), size_t(65536), size_t(65537),
+                   size_t(70000)}) {
     std::vector<float> f(n);
     Sampler s{uint64_t(n)};
     for (size_t i = 0; i < n; ++i) f[i] = s.next() < 0.2f ? 0.f : s.next();
@@ -218,7 +233,6 @@ TEST(CdfGuide, SameIndexAsTheBinarySearch) {
     for (float v : f) total += v;
     for (size_t i = 0; i < n; ++i) cdf[i] = float(acc += total > 0 ? f[i] / total : 1.0 / n);
     cdf.back() = 1.f;
-    CdfGuide guide(cdf);
     std::vector<float> us;
     for (int i = 0; i < 20000; ++i) us.push_back(s.next());
     for (float c : cdf)
@@ -230,11 +244,6 @@ TEST(CdfGuide, SameIndexAsTheBinarySearch) {
     }
     for (float u : {0.f, -0.f, -1.f, 1.f, 2.f, 0x1.fffffep-1f, 1e-30f, NAN, INFINITY})
       us.push_back(u);
-    size_t wrong = 0;
-    for (float u : us)
-      if (guide.upper_bound(cdf, u) !=
-          size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()))
-        ++wrong;
-    EXPECT_EQ(wrong, 0u) << n << " entries";
+    EXPECT_EQ(same_as_search(cdf, us), 0u) << n << " entries";
   }
 }

@@ -10,7 +10,7 @@ namespace trc {
 
 bool keep_freed_memory() {
 #if defined(__GLIBC__)
-  constexpr int kMmapThreshold = 32 << 20;  // glibc refuses more (HEAP_MAX_SIZE / 2 on 64-bit)
+  constexpr int kMmapThreshold = 32 << 20;  // what glibc before 2.35 accepts at most
   constexpr int kTrimThreshold = 256 << 20;
   // Both: setting either one also stops glibc's dynamic adjustment of both.
   return mallopt(M_MMAP_THRESHOLD, kMmapThreshold) == 1 &&

@@ -5,18 +5,16 @@ namespace trc {
 
 // Keeps the memory a frame frees for the next frame, instead of handing it
 // back to the kernel. Every frame allocates and frees the same large buffers
-// (G-buffer strips, per-sample shading, a pixel's adaptive samples); glibc by
-// default maps each block over its (dynamic) mmap threshold with mmap of its
-// own and unmaps it on free, and trims the heaps' tops, so every frame
-// touched fresh pages again. Those page faults, serialised in the kernel,
-// were 29 % of `trc`'s shading pass on cube_in_a_box at 80x60 (3.70 s
-// against 2.62 s for 100 frames; 146,000 minor faults against 15,300).
-// Fixed thresholds: blocks up to 32 MiB (glibc's largest mmap threshold)
-// come from the heaps, and a heap keeps up to 256 MiB free at its top. The
-// cost is that a process holds its peak heap until it exits, which a
-// renderer reaches in its first frame anyway. Call once, first thing in
-// main(). Returns false where the allocator takes no such settings (not
-// glibc, or a sanitizer's allocator): nothing changes then.
+// (G-buffer strips, per-sample shading, adaptive pixels' samples); with
+// glibc's defaults each frame faulted their pages in again, serialised in
+// the kernel (docs/benchmarks.md: 29 % of trc's shading pass on a small
+// frame). Fixed thresholds: blocks up to 32 MiB (the ceiling of glibc's own
+// dynamic threshold) come from the heaps, and the heaps' tops keep up to
+// 256 MiB free. A worker thread's heap holds at most 64 MiB, and glibc
+// unmaps such a heap once it is empty, so a worker's larger peak still
+// faults. The cost: the process keeps its peak heap until it exits. Call
+// once, first in main(). False where the allocator takes no such settings
+// (not glibc): nothing changes then.
 bool keep_freed_memory();
 
 }  // namespace trc

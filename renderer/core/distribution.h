@@ -1,6 +1,7 @@
 // Piecewise-constant distributions for importance sampling (pure math), as
 // pbrt's Distribution1D/2D: a 1D one over [0, 1) from n non-negative values,
-// and a 2D one as a marginal over rows with a conditional per row.
+// and a 2D one as a marginal over rows with a conditional per row; and a
+// guide table that finds a CDF entry in a step or two.
 #pragma once
 
 #include <algorithm>
@@ -9,8 +10,9 @@
 
 namespace trc {
 
-// std::upper_bound(cdf, u) for a non-decreasing `cdf`, in expected constant
-// time, the same index bit for bit: G buckets (a power of two, about the
+// std::upper_bound(cdf, u) for a non-decreasing `cdf`, the same index bit for
+// bit, searching one bucket's entries (a step or two, unless many lights of
+// little power share a bucket): G buckets (a power of two, about the
 // cdf's size) each hold where the answers for u in [k/G, (k+1)/G) lie. u G
 // and k / G are exact in float for a power-of-two G, so a bucket's bounds
 // hold exactly. A light pick over japanese_interior's 2,210 emitters was a
