@@ -50,7 +50,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
   RayCount count;
   Ray ray = first_ray;
   Color beta(1);
-  V3f prev_ng(0, 0, 1);  // the geometric normal where the ray was sampled
+  ShadingOrigin prev{ray.o, V3f(0, 0, 1)};  // where the ray was sampled (with prev_pdf > 0)
   // Whether the direct light at scattering event b sampled the environment.
   auto env_sampled_at = [&](int b) { return p_.environment_at_first_hit || b != first_bounce; };
   for (int bounce = first_bounce;; ++bounce) {
@@ -72,7 +72,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
         if (env->visible()) sink += mul(beta, env->radiance(ray.d));
       } else if (bounce > first_bounce && !light_sampled_all && env_sampled_at(bounce - 1)) {
         float w =
-            prev_pdf > 0.f ? environment_mis_weight(ctx.lights, prev_ng, ray.d, prev_pdf) : 1.f;
+            prev_pdf > 0.f ? environment_mis_weight(ctx.lights, prev.ng, ray.d, prev_pdf) : 1.f;
         sink += mul(beta, env->radiance(ray.d)) * w;
       }
       break;
@@ -88,7 +88,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     if (!is_black(le) && !light_sampled_all) {
       float w = 1.f;
       if (prev_pdf > 0.f)  // found by BSDF sampling: the other half of direct_light()'s MIS
-        w = emitter_mis_weight(ctx.lights, sp, hit.t, ray.d, prev_pdf,
+        w = emitter_mis_weight(ctx.lights, prev, sp, hit.t, ray.d, prev_pdf,
                                bounce > first_bounce ? env_sampled_at(bounce - 1) : true);
       sink += mul(beta, le) * w;
     }
@@ -116,7 +116,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
     }
     ray = spawn_ray(sp.p, sp.ng, bs.wi);
     prev_pdf = bs.pdf;
-    prev_ng = sp.ng;
+    prev = {sp.p, sp.ng};
   }
   rays += count.rays;
   return out;

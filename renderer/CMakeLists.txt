@@ -34,6 +34,7 @@ add_library(trc_renderer STATIC
   render/surface.cpp
   render/environment.cpp
   render/lights.cpp
+  render/light_bvh.cpp
   render/direct.cpp
   render/frame_change.cpp
   render/session.cpp

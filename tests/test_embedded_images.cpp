@@ -252,8 +252,9 @@ TEST(EmissiveTexture, OnlyTheLitHalfEmitsAndIsSampled) {
   Session session(t.scene, t.job, t.settings);
   FrameContext ctx = session.frame(0);
   ASSERT_EQ(ctx.lights.emitters().size(), 4u);
-  EXPECT_EQ(ctx.lights.pmf(0) + ctx.lights.pmf(1), 0.f);
-  EXPECT_NEAR(ctx.lights.pmf(2) + ctx.lights.pmf(3), 1.f, 1e-6f);
+  const V3f q(0.2f, 0, 0.1f), up(0, 1, 0);  // a floor point under the lamp
+  EXPECT_EQ(ctx.lights.pmf(0, q, up) + ctx.lights.pmf(1, q, up), 0.f);
+  EXPECT_NEAR(ctx.lights.pmf(2, q, up) + ctx.lights.pmf(3, q, up), 1.f, 1e-6f);
   // The floor is lit as by the right half alone (with the factor over the
   // whole lamp it was twice as bright), and the lamp looks half black.
   Film a = t.render(), b = p.render();

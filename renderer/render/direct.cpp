@@ -60,7 +60,7 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   }
   if (pe > 0.f) u1 = std::min((u1 - pe) / (1.f - pe), 0x1.fffffep-1f);
   float pmf;
-  int e = lights.pick(u1, pmf, &u1);
+  int e = lights.pick(u1, sp.p, sp.ng, pmf, &u1);
   pmf *= 1.f - pe;
   if (e < 0 || pmf <= 0.f) return L;
   const Emitter& em = lights.emitters()[size_t(e)];
@@ -110,7 +110,7 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
   SurfacePoint e = make_surface(scene, accel, ray, hit);
   Color le = e.emission();
   if (is_black(le)) return L;
-  float w = emitter_mis_weight(lights, e, hit.t, ray.d, bs.pdf);
+  float w = emitter_mis_weight(lights, {sp.p, sp.ng}, e, hit.t, ray.d, bs.pdf);
   return L + mul(bs.f, le) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
 }
 
@@ -123,14 +123,15 @@ Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights&
   return direct_light_pair(scene, accel, lights, sp, sp.bsdf(), wo, sampler, count);
 }
 
-float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi,
-                  bool with_env) {
+float emitter_pdf(const FrameLights& lights, const ShadingOrigin& from, const SurfacePoint& hit,
+                  float t, const V3f& wi, bool with_env) {
   int e = lights.emitter_of(hit.instance, hit.prim);
   if (e < 0) return 0.f;
   const Emitter& em = lights.emitters()[size_t(e)];
   float cos_l = std::abs(wi.dot(em.n));
   if (cos_l <= 0.f || em.area <= 0.f) return 0.f;
-  return lights.pmf(e) * (1.f - lights.environment_fraction(with_env)) / em.area * t * t / cos_l;
+  return lights.pmf(e, from.p, from.ng) * (1.f - lights.environment_fraction(with_env)) / em.area *
+         t * t / cos_l;
 }
 
 }  // namespace trc

@@ -50,17 +50,24 @@ Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights&
                       const SurfacePoint& sp, const V3f& wo, Sampler& sampler, RayCount& count,
                       V3f* emitter_point);
 
-// Solid-angle pdf with which direct_light() (with `with_env` as given) would
-// have sampled the emitter point `hit` (distance t along unit direction wi
-// from the shading point).
-float emitter_pdf(const FrameLights& lights, const SurfacePoint& hit, float t, const V3f& wi,
-                  bool with_env = true);
+// Where a BSDF sample left from: the shading point and its geometric normal
+// (the light pick depends on both).
+struct ShadingOrigin {
+  V3f p, ng;
+};
+
+// Solid-angle pdf with which direct_light() at `from` (with `with_env` as
+// given) would have sampled the emitter point `hit` (distance t along unit
+// direction wi from the shading point).
+float emitter_pdf(const FrameLights& lights, const ShadingOrigin& from, const SurfacePoint& hit,
+                  float t, const V3f& wi, bool with_env = true);
 
 // MIS weight of emission at `hit` found by a BSDF sample of solid-angle pdf
 // `bsdf_pdf` (distance t along unit wi): the other half of direct_light()'s.
-inline float emitter_mis_weight(const FrameLights& lights, const SurfacePoint& hit, float t,
-                                const V3f& wi, float bsdf_pdf, bool with_env = true) {
-  return warp::power_heuristic(bsdf_pdf, emitter_pdf(lights, hit, t, wi, with_env));
+inline float emitter_mis_weight(const FrameLights& lights, const ShadingOrigin& from,
+                                const SurfacePoint& hit, float t, const V3f& wi, float bsdf_pdf,
+                                bool with_env = true) {
+  return warp::power_heuristic(bsdf_pdf, emitter_pdf(lights, from, hit, t, wi, with_env));
 }
 
 // MIS weight of the environment's radiance along unit wi, found by a BSDF

@@ -51,6 +51,18 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            "not change stays the same from frame to frame, so noise does not flicker; each frame "
            "alone is as "
            "accurate"});
+  reg.add({"/lights/pick",
+           T::String,
+           "power",
+           "how a shading point picks the emitter (emissive triangle) it samples: 'power' (in "
+           "proportion to power: the same pick at every point, so noise stays put from frame to "
+           "frame) or 'tree' (a tree of light bounds: in proportion to what each can send to that "
+           "point, near and facing it first; for many lights spread out, where it takes several "
+           "times fewer samples; it costs a walk of the tree per sample, and its picks move with "
+           "the point, so the noise flickers more)",
+           -INFINITY,
+           INFINITY,
+           {"tree", "power"}});
   reg.add(
       {"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0, 1024});
   reg.add({"/output/path", T::String, "out/frame.####.exr",
@@ -97,6 +109,7 @@ Job Job::from(const Settings& s) {
   j.integrator = s.get_string("/integrator");
   j.seed = uint64_t(s.get_int("/seed"));
   j.threads = s.get_int("/threads");
+  j.light_pick_tree = s.get_string("/lights/pick") == "tree";
   j.output = s.get_string("/output/path");
   size_t hashes = j.output.find('#');
   if (hashes == std::string::npos && j.frame_count() > 1)

@@ -5,8 +5,8 @@
 namespace trc {
 
 FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
-                         std::shared_ptr<const Environment> environment)
-    : env_(std::move(environment)), scene_(&scene) {
+                         std::shared_ptr<const Environment> environment, LightPick rule)
+    : rule_(rule), env_(std::move(environment)), scene_(&scene) {
   for (const PunctualLight& l : scene.lights) {
     const M44f& m = state.world[size_t(l.node)];
     WorldLight w;
@@ -21,6 +21,7 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
   first_.assign(scene.instances.size(), -1);
   double total = 0;
   std::vector<double> power;
+  std::vector<LightBounds> bounds;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const Mesh& mesh = scene.meshes[size_t(scene.instances[i].mesh)];
     const Material& mat = scene.materials[size_t(mesh.material)];
@@ -56,7 +57,23 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       double p = double(e.area) * luminance(e.radiance) * (e.two_sided ? 2 : 1);
       power.push_back(std::max(p, 0.0));
       total += power.back();
+      if (rule_ == LightPick::Tree) {
+        LightBounds b;
+        b.box.extendBy(e.p0);
+        b.box.extendBy(e.p0 + e.e1);
+        b.box.extendBy(e.p0 + e.e2);
+        b.w = e.n;
+        b.phi = float(power.back());
+        b.cos_o = 1.f;  // one normal
+        b.cos_e = 0.f;  // emits over the hemisphere about it
+        b.two_sided = e.two_sided;
+        bounds.push_back(b);
+      }
     }
+  }
+  if (rule_ == LightPick::Tree) {
+    tree_ = LightBvh(bounds);
+    return;
   }
   cdf_.resize(power.size());
   double acc = 0;
@@ -68,13 +85,14 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
   guide_ = CdfGuide(cdf_);
 }
 
-int FrameLights::pick(float u, float& pmf_out, float* rescaled) const {
+int FrameLights::pick(float u, const V3f& p, const V3f& ng, float& pmf_out, float* rescaled) const {
+  if (rule_ == LightPick::Tree) return tree_.pick(u, p, ng, pmf_out, rescaled);
   if (cdf_.empty()) {
     pmf_out = 0;
     return -1;
   }
   size_t i = std::min(guide_.upper_bound(cdf_, u), cdf_.size() - 1);
-  pmf_out = pmf(int(i));
+  pmf_out = cdf_[i] - (i ? cdf_[i - 1] : 0.f);
   if (rescaled) {
     float lo = i ? cdf_[i - 1] : 0.f;
     *rescaled = pmf_out > 0.f ? std::clamp((u - lo) / pmf_out, 0.f, 0x1.fffffep-1f) : 0.f;
@@ -82,8 +100,10 @@ int FrameLights::pick(float u, float& pmf_out, float* rescaled) const {
   return int(i);
 }
 
-float FrameLights::pmf(int e) const {
+float FrameLights::pmf(int e, const V3f& p, const V3f& ng) const {
+  if (rule_ == LightPick::Tree) return tree_.pmf(e, p, ng);
   size_t i = size_t(e);
+  if (i >= cdf_.size()) return 0.f;
   return cdf_[i] - (i ? cdf_[i - 1] : 0.f);
 }
 

@@ -9,6 +9,7 @@
 #include "renderer/accel/accel.h"
 #include "renderer/core/distribution.h"
 #include "renderer/render/environment.h"
+#include "renderer/render/light_bvh.h"
 #include "renderer/scene/scene.h"
 
 namespace trc {
@@ -35,21 +36,30 @@ struct Emitter {  // one emissive triangle
   uint32_t triangle = 0;
 };
 
+// How an emitter is picked for a shading point (/lights/pick): by power
+// alone, or by a tree of light bounds (near and facing emitters first).
+enum class LightPick { Power, Tree };
+
 class FrameLights {
  public:
   FrameLights() = default;
   FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
-              std::shared_ptr<const Environment> environment = nullptr);
+              std::shared_ptr<const Environment> environment = nullptr,
+              LightPick rule = LightPick::Power);
 
   const std::vector<WorldLight>& punctual() const { return punctual_; }
   const std::vector<Emitter>& emitters() const { return emitters_; }
-  // Picks an emitter with probability proportional to its power. With
-  // `rescaled`, u's position within the picked slot, in [0, 1): a fresh
-  // uniform number that keeps u's stratification.
-  int pick(float u, float& pmf, float* rescaled = nullptr) const;
+  // Picks an emitter for shading point p (geometric normal ng), by the
+  // rule: -1 when none can light p. With `rescaled`, u's position within
+  // the picked slot, in [0, 1): a fresh uniform number that keeps u's
+  // stratification.
+  int pick(float u, const V3f& p, const V3f& ng, float& pmf, float* rescaled = nullptr) const;
+  // The probability that pick() at (p, ng) returns `emitter` (the same float).
+  float pmf(int emitter, const V3f& p, const V3f& ng) const;
   // Emitted radiance of emitter e at barycentrics (b1, b2).
   Color radiance(const Emitter& e, const V2f& b) const;
-  float pmf(int emitter) const;
+  LightPick rule() const { return rule_; }
+  const LightBvh& tree() const { return tree_; }
   const Environment* environment() const { return env_.get(); }
   // The share of direct_light()'s one light sample that goes to the
   // environment (the rest picks an emitter): 0 without one (or `with_env`
@@ -57,7 +67,7 @@ class FrameLights {
   // depends on how much of it the scene lets in, which is not known here.
   float environment_fraction(bool with_env = true) const {
     if (!env_ || !with_env) return 0.f;
-    return cdf_.empty() ? 1.f : 0.5f;
+    return emitters_.empty() ? 1.f : 0.5f;
   }
   // Emitter index of triangle `prim` of `instance`, or -1.
   int emitter_of(int instance, int prim) const {
@@ -68,7 +78,9 @@ class FrameLights {
  private:
   std::vector<WorldLight> punctual_;
   std::vector<Emitter> emitters_;
-  std::vector<float> cdf_;  // normalized, cdf_.back() == 1
+  LightPick rule_ = LightPick::Power;
+  LightBvh tree_;           // LightPick::Tree
+  std::vector<float> cdf_;  // LightPick::Power: normalized, cdf_.back() == 1
   CdfGuide guide_;          // pick()'s search over cdf_
   std::vector<int> first_;  // per instance
   std::shared_ptr<const Environment> env_;
