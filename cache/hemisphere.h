@@ -49,6 +49,11 @@ struct HemisphereSamples {
   }
   size_t cell(int j, int k) const { return size_t(j) * size_t(N) + size_t(k); }
   size_t stream_cell(size_t c) const { return stream.empty() ? c : size_t(stream[c]); }
+  // Everything the grid holds: its cells and the kept hits.
+  size_t bytes() const {
+    return dir.capacity() * sizeof(V3f) + L.capacity() * sizeof(Color) +
+           dist.capacity() * sizeof(float) + hit_bytes();
+  }
   size_t hit_bytes() const {
     return hit_point.capacity() * sizeof(V3f) + hit_instance.capacity() * sizeof(int) +
            hit_prim.capacity() * sizeof(int) + hit_uv.capacity() * sizeof(V2f) +
@@ -56,6 +61,11 @@ struct HemisphereSamples {
            stream.capacity() * sizeof(uint32_t);
   }
 };
+
+// Bytes a cell takes with its hits kept (every vector of HemisphereSamples):
+// what a gather of M x N cells that keeps its hits allocates.
+constexpr size_t kKeptCellBytes = 3 * sizeof(V3f) + 2 * sizeof(Color) + sizeof(float) +
+                                  2 * sizeof(int) + sizeof(V2f) + sizeof(uint32_t);
 
 // Direction of cell (j, k) with jitter (u, v) in [0, 1)^2, local frame.
 inline V3f hemisphere_direction(int j, int k, int M, int N, float u, float v) {

@@ -455,6 +455,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   }
   std::vector<IrradianceRecord> fresh(replace.size());
   std::vector<HemisphereSamples> fresh_hits(replace.size());
+  hit_budget_.set_held(kept_hit_bytes());  // last frame's full grids are dropped or coarse by now
+  for (size_t i = 0; i < replace.size(); ++i) reserve_hits(ctx);
   in_batches(replace.size(), [&](size_t i) {
     const Life& l = life_[replace[i]];
     uint64_t local = 0;
@@ -526,6 +528,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   std::map<size_t, HemisphereSamples> stash;
   using P = Placement<RecordStore>;
   P::Make make = [&](size_t pixel, IrradianceRecord& out) {
+    reserve_hits(ctx);
     uint64_t local = 0;
     HemisphereSamples hs;
     uint64_t key = record_key(ctx, pixel);
@@ -607,6 +610,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   record_seconds_ = since(t0);
   last_frame_ = ctx.frame;
   prev_ = std::move(now_state);
+}
+
+uint64_t TemporalCacheIntegrator::kept_hit_bytes() const {
+  uint64_t b = 0;
+  for (const Life& l : life_) b += l.hits.bytes();
+  for (const RadianceLife& l : rlife_) b += l.hits.bytes();
+  return b;
 }
 
 void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapshot& now) {

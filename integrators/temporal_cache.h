@@ -34,6 +34,7 @@
 #include "cache/cache_file.h"
 #include "cache/record_motion.h"
 #include "cache/temporal.h"
+#include "integrators/hit_budget.h"
 #include "integrators/irradiance_cache.h"
 #include "renderer/render/frame_change.h"
 
@@ -69,6 +70,9 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   const std::vector<RecordVersion>& versions() const { return versions_; }
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
+  void set_memory_budget(uint64_t bytes, const std::string& origin) override {
+    hit_budget_.set_limit(bytes, origin);
+  }
 
   // What a record knows about time; per id, alongside the store.
   struct Life {
@@ -198,6 +202,15 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).
   void recheck(const FrameContext& ctx, const FrameSnapshot& now);
+  // The kept gather hits against the memory limit (hit_budget.h).
+  HitBudget hit_budget_;
+  uint64_t kept_hit_bytes() const;
+  // Before gathering a record that keeps its hits (delta_max > 1).
+  void reserve_hits(const FrameContext& ctx) {
+    if (t_.delta_max > 1)
+      hit_budget_.reserve(uint64_t(p_.gather.M) * uint64_t(p_.gather.N) * kKeptCellBytes,
+                          ctx.frame);
+  }
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;

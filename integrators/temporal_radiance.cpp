@@ -137,6 +137,8 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   }
   std::vector<RadianceRecord> fresh(replace.size());
   std::vector<HemisphereSamples> fresh_hits(replace.size());
+  hit_budget_.set_held(kept_hit_bytes());  // as for the irradiance records
+  for (size_t i = 0; i < replace.size(); ++i) reserve_hits(ctx);
   in_batches(replace.size(), [&](size_t i) {
     const RadianceLife& l = rlife_[replace[i]];
     uint64_t local = 0;
@@ -184,6 +186,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
   std::map<size_t, HemisphereSamples> stash;
   using Q = Placement<RadianceStore>;
   Q::Make make = [&](size_t pixel, RadianceRecord& out) {
+    reserve_hits(ctx);
     uint64_t local = 0;
     HemisphereSamples hs;
     uint64_t key = radiance_record_key(ctx, pixel);

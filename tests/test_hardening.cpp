@@ -372,6 +372,13 @@ TEST(Hardening, MemoryIsEstimatedAndRefusedBeforeAllocating) {
           d + "/f.####.exr")
           .rc,
       0);
+  // trc's kept gather hits, which grow with the records as they are placed:
+  // within the estimate up front, refused at the frame that would pass the limit.
+  RunResult r = run("render " + kCube + " --integrator trc --frames 0-1 --resolution 96x72" +
+                    " --set /limits/memory_gb=0.02 --output " + d + "/t.####.exr");
+  EXPECT_REFUSED(r, "frame 0: trc keeps each record's gather hits");
+  EXPECT_NE(r.log.find("memory estimate"), std::string::npos) << r.log;
+  EXPECT_FALSE(fs::exists(d + "/t.0000.exr"));
 }
 
 // ---- glTF ----

@@ -462,6 +462,61 @@ TEST(TemporalCache, HitBuffersAreFreedAndLongRunsDoNotGrow) {
   EXPECT_LE(tc.lives().size(), alive_max * 2);
 }
 
+// The kept gather hits are held to what /limits/memory_gb leaves: each
+// record reserves its grid (16 x 16 cells here) before it is gathered, and a
+// frame that would pass the budget stops with an error naming the setting.
+TEST(TemporalCache, KeptHitsStayWithinTheMemoryBudgetOrTheJobStops) {
+  const uint64_t per_record = 16 * 16 * kKeptCellBytes;
+  auto held = [](const TemporalCacheIntegrator& tc) {
+    uint64_t b = 0;
+    for (const auto& l : tc.lives()) b += l.hits.bytes();
+    return b;
+  };
+  // Unlimited: the peak of what is held after a frame, over 6 frames.
+  uint64_t peak = 0;
+  int first_records = 0;
+  {
+    Seq seq(kCube, small("trc"));
+    const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+    for (int f = 0; f < 6; ++f) {
+      seq.frame(f);
+      uint64_t h = held(tc);
+      if (f == 0) {
+        for (const auto& l : tc.lives()) first_records += l.hits.M == 16;
+        // Frame 0's grids are full: a record's reservation each, less the
+        // coarse grids' stream map (4 bytes a cell) that a full grid lacks.
+        EXPECT_LE(h, uint64_t(first_records) * per_record);
+        EXPECT_GE(h, uint64_t(first_records) * (per_record - 16 * 16 * 4));
+      }
+      peak = std::max(peak, h);
+    }
+  }
+  ASSERT_GT(first_records, 10);
+  // Enough for the peak (and the records placement made but discarded): the same run.
+  {
+    Seq seq(kCube, small("trc"));
+    seq.integrator->set_memory_budget(2 * peak, "job.json");
+    const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
+    for (int f = 0; f < 6; ++f) {
+      seq.frame(f);
+      EXPECT_LE(held(tc), 2 * peak);
+    }
+  }
+  // Half of frame 0's need: refused at frame 0, naming the setting.
+  {
+    Seq seq(kCube, small("trc"));
+    seq.integrator->set_memory_budget(uint64_t(first_records) * per_record / 2, "job.json");
+    try {
+      seq.frame(0);
+      ADD_FAILURE() << "frame 0 should need more than the budget";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where(), "/limits/memory_gb");
+      EXPECT_EQ(e.file(), "job.json");
+      EXPECT_NE(std::string(e.what()).find("frame 0"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(TemporalCache, ReprojectionSeesAnApproachingObjectGrow) {
   // A lit panel slides up to a record on the floor (its light rides with it,
   // so each of its points keeps its radiance): E(t+1) grows with the solid

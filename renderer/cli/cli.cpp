@@ -93,6 +93,7 @@ int cmd_records(const std::vector<std::string>& a) {
   // would make them: else its file would not serve that render.
   TemporalCacheIntegrator trc(ic_params(settings, settings.get_bool("/trc/radiance")), tp);
   Session session(scene, job, settings);
+  session.check_memory(trc);
   ThreadLimit limit(job.threads);
   log::info("record pass over frames " + std::to_string(job.frame_start) + "-" +
             std::to_string(job.frame_end) + " of " + job.scene);

@@ -58,6 +58,9 @@ class Integrator {
   // Bytes a frame needs beyond the film (G-buffers, per-pixel tables), for
   // the memory estimate checked before a job starts; records are not counted.
   virtual uint64_t working_bytes(const Job& /*job*/) const { return 0; }
+  // The bytes /limits/memory_gb leaves after that estimate, for what grows
+  // while the job runs (trc's kept gather hits); `origin`: the settings file.
+  virtual void set_memory_budget(uint64_t /*bytes*/, const std::string& /*origin*/) {}
 };
 
 }  // namespace trc

@@ -80,7 +80,9 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
   reg.add(
       {"/limits/memory_gb", T::Number, 0,
        "memory a render may use, in GiB (0 = 80% of this machine's physical memory): a job whose "
-       "estimate (film, EXR buffer, G-buffers) is above it is refused before anything is allocated",
+       "estimate (film, EXR buffer, G-buffers) is above it is refused before anything is "
+       "allocated; trc's kept gather hits are held to what it leaves (the frame that would pass "
+       "it stops the job)",
        0, 1e6});
   add_environment_settings(reg);
   reg.add({"/output/resume", T::Bool, false,

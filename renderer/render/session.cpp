@@ -120,7 +120,17 @@ uint64_t Session::memory_estimate(const Integrator& integrator) const {
          (environment_ ? environment_->bytes() : 0);
 }
 
-void Session::check_job(const Integrator& integrator, const std::vector<int>& todo) const {
+void Session::check_job(Integrator& integrator, const std::vector<int>& todo) const {
+  check_memory(integrator);
+  // Every output can be written, before any frame (or record pass) is rendered.
+  for (int f : todo) {
+    check_output_path(job_.frame_path(f), kExrMagic, job_.settings_file, "/output/path");
+    if (job_.preview)
+      check_output_path(job_.preview_path(f), kPngMagic, job_.settings_file, "/output/preview");
+  }
+}
+
+void Session::check_memory(Integrator& integrator) const {
   uint64_t need = memory_estimate(integrator), limit = job_.memory_limit_bytes();
   auto gib = [](uint64_t b) {
     std::ostringstream o;
@@ -134,12 +144,7 @@ void Session::check_job(const Integrator& integrator, const std::vector<int>& to
                          std::to_string(integrator.spp()) + " spp needs about " + gib(need) +
                          ", more than " + gib(limit) + " (/limits/memory_gb)");
   log::info("memory estimate " + gib(need) + " of " + gib(limit) + " (/limits/memory_gb)");
-  // Every output can be written, before any frame (or record pass) is rendered.
-  for (int f : todo) {
-    check_output_path(job_.frame_path(f), kExrMagic, job_.settings_file, "/output/path");
-    if (job_.preview)
-      check_output_path(job_.preview_path(f), kPngMagic, job_.settings_file, "/output/preview");
-  }
+  integrator.set_memory_budget(limit - need, job_.settings_file);
 }
 
 int Session::run(Integrator& integrator, bool plain_progress) {

@@ -30,7 +30,11 @@ class Session {
   uint64_t memory_estimate(const Integrator& integrator) const;
   // Before any work: the memory estimate against /limits/memory_gb, and every
   // frame's outputs writable and replaceable. InputError naming the setting.
-  void check_job(const Integrator& integrator, const std::vector<int>& todo) const;
+  // The integrator is given what the limit leaves (set_memory_budget).
+  void check_job(Integrator& integrator, const std::vector<int>& todo) const;
+  // The estimate against /limits/memory_gb alone (InputError above it); the
+  // integrator is given what the limit leaves. For a pass that writes no frames.
+  void check_memory(Integrator& integrator) const;
 
   // A frame's EXR and PNG preview: both encoded and written before either is
   // published; RenderError (and nothing written) on a non-finite pixel or a failed write.
