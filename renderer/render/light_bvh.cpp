@@ -2,11 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "renderer/core/sampler.h"
 
 namespace trc {
 namespace {
 
 constexpr int kBuckets = 12;
+// The walk's first levels take the rescaled u (a pixel's stratified values
+// stay stratified over the tree's top); deeper ones a hash of u. Rescaling
+// all the way, a change of a child's share near the root by e moves the
+// final number by e over the pick's probability, so as the camera moved a
+// sample landed on another triangle every frame: japanese_interior's trc
+// flicker was 0.00448 against the power pick's 0.00357. With a hash (the
+// same value every frame, as u is), a deep level's choice changes only for
+// the samples within e of its split. Measured (docs/benchmarks.md), levels
+// rescaled: all, japanese_interior flicker 0.00448, RMSE 0.00759, 64 lamps
+// RMSE 0.0355; 6: 0.00386, 0.00776, 0.0358; 3: 0.00380, 0.00776, 0.0666
+// (the lamps' choice among near ones lost its stratification).
+constexpr int kRescaledLevels = 6;
 // Past this depth splits are by count, so a trail fits in 64 bits (32 + log2 n).
 constexpr int kSahDepth = 32;
 
@@ -166,7 +181,11 @@ int LightBvh::pick(float u, const V3f& p, const V3f& n, float& pmf, float* resca
   if (nodes_.empty()) return -1;
   float prob = 1.f;
   size_t i = 0;
-  for (;;) {
+  uint32_t bits;
+  std::memcpy(&bits, &u, 4);
+  for (int level = 0;; ++level) {
+    if (level >= kRescaledLevels)
+      u = float(mix64(hash_key(bits, uint64_t(level))) >> 40) * 0x1p-24f;
     const Node& node = nodes_[i];
     if (node.leaf) {
       // A lone emitter is the root: it too must be able to light p.

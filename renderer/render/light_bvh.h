@@ -23,9 +23,10 @@ class LightBvh {
 
   bool empty() const { return nodes_.empty(); }
   // An emitter for point p (geometric normal n), with its probability; -1
-  // when none can light p. With `rescaled`, u's position within the picked
-  // emitter's share, in [0, 1): a fresh uniform number that keeps u's
-  // stratification.
+  // when none can light p. With `rescaled`, a fresh uniform number in
+  // [0, 1) for the point on the emitter: u's position within its share at
+  // the last level (the first levels rescale u, deeper ones hash it: see
+  // kRescaledLevels), so the same u gives the same number.
   int pick(float u, const V3f& p, const V3f& n, float& pmf, float* rescaled = nullptr) const;
   // The probability that pick() at (p, n) returns `emitter`: the same
   // products, so the same float for the same inputs.
