@@ -109,6 +109,12 @@ Color SecondaryCache::irradiance(View& v, const V3f& p, const V3f& n, const V3f&
   return r.E;
 }
 
+uint64_t SecondaryCache::hit_bytes() const {
+  uint64_t b = 0;
+  for (const SecondaryLife& l : lives_) b += l.hits.bytes();
+  return b;
+}
+
 void SecondaryCache::submit(View&& v) {
   std::lock_guard<std::mutex> lock(mutex_);
   pending_.push_back(std::move(v));

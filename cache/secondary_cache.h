@@ -72,6 +72,8 @@ class SecondaryCache {
   using Keep = std::function<bool(const IrradianceRecord&, const SecondaryLife&)>;
   void carry(const Imath::Box3f& scene_bounds, const Keep& keep);
   bool keeps_hits() const { return keep_hits_; }
+  // What the records' kept hits hold (the shared store's; not a view's).
+  uint64_t hit_bytes() const;
   size_t size() const { return store_ ? store_->size() : 0; }
   // World-space radius clamps (the parameters' fractions of the diagonal).
   float min_radius() const { return r_min_; }

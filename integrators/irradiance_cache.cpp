@@ -273,6 +273,9 @@ IrradianceRecord IrradianceCacheIntegrator::secondary_record(const FrameContext&
                                                              const V3f& n, const V3f& ng,
                                                              uint64_t key, uint64_t& rays,
                                                              HemisphereSamples* keep) const {
+  if (keep)
+    hit_budget_.reserve(uint64_t(p_.secondary.M) * uint64_t(p_.secondary.N) * kKeptCellBytes,
+                        ctx.frame);
   uint64_t shade_rays = 0;
   // Its hits are scattering event 2: their emission and the sky seen from the
   // record are event 1's direct light, which that hit took explicitly. Kept

@@ -33,6 +33,7 @@
 #include "cache/record_store.h"
 #include "cache/secondary_cache.h"
 #include "cache/splat.h"
+#include "integrators/hit_budget.h"
 #include "integrators/path.h"
 
 namespace trc {
@@ -65,6 +66,9 @@ class IrradianceCacheIntegrator : public Integrator {
   std::string name() const override { return p_.radiance ? "rc" : "ic"; }
   int spp() const override { return p_.path.spp; }
   uint64_t working_bytes(const Job& job) const override;
+  void set_memory_budget(uint64_t bytes, const std::string& origin) override {
+    hit_budget_.set_limit(bytes, origin);
+  }
   void prepare_frame(const FrameContext& ctx) override;
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
@@ -111,6 +115,9 @@ class IrradianceCacheIntegrator : public Integrator {
   // With IcParams::secondary.on: emptied each frame (trc carries it over);
   // commit() after each parallel batch of records (cache/secondary_cache.h).
   mutable SecondaryCache secondary_;
+  // trc's kept gather hits against the memory limit (hit_budget.h): its
+  // records reserve there, and so do secondary records that keep hits.
+  mutable HitBudget hit_budget_;
   void reset_secondary(const FrameContext& ctx, bool keep_hits = false);
   static Imath::Box3f scene_bounds(const FrameContext& ctx);
   // A gather hit (scattering event `bounce`) shaded by path continuation;

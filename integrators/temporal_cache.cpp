@@ -431,6 +431,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       l.next_check = 2;
     } else {
       l.hits = HemisphereSamples();
+      coarse[i] = HemisphereSamples();  // not held through this frame's gathers
     }
     ++frame_stats_.estimated;
   }
@@ -616,7 +617,7 @@ uint64_t TemporalCacheIntegrator::kept_hit_bytes() const {
   uint64_t b = 0;
   for (const Life& l : life_) b += l.hits.bytes();
   for (const RadianceLife& l : rlife_) b += l.hits.bytes();
-  return b;
+  return b + secondary_.hit_bytes();
 }
 
 void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapshot& now) {

@@ -34,7 +34,6 @@
 #include "cache/cache_file.h"
 #include "cache/record_motion.h"
 #include "cache/temporal.h"
-#include "integrators/hit_budget.h"
 #include "integrators/irradiance_cache.h"
 #include "renderer/render/frame_change.h"
 
@@ -70,10 +69,6 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   const std::vector<RecordVersion>& versions() const { return versions_; }
   void render_frame(const FrameContext& ctx, Film& film, FrameStats& stats,
                     const ProgressFn& progress) override;
-  void set_memory_budget(uint64_t bytes, const std::string& origin) override {
-    hit_budget_.set_limit(bytes, origin);
-  }
-
   // What a record knows about time; per id, alongside the store.
   struct Life {
     int32_t born = 0;  // t_K
@@ -202,8 +197,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).
   void recheck(const FrameContext& ctx, const FrameSnapshot& now);
-  // The kept gather hits against the memory limit (hit_budget.h).
-  HitBudget hit_budget_;
+  // What the kept gather hits hold: the records', the radiance records' and
+  // the secondary cache's.
   uint64_t kept_hit_bytes() const;
   // Before gathering a record that keeps its hits (delta_max > 1).
   void reserve_hits(const FrameContext& ctx) {

@@ -373,9 +373,15 @@ TEST(Hardening, MemoryIsEstimatedAndRefusedBeforeAllocating) {
           .rc,
       0);
   // trc's kept gather hits, which grow with the records as they are placed:
-  // within the estimate up front, refused at the frame that would pass the limit.
+  // within the estimate up front, refused at the frame that would pass the
+  // limit. The limit is the estimate (which grows with the machine's
+  // threads) plus 4 MiB, a dozen records' hits.
+  Seq seq(kCube, {{"/integrator", "trc"}, {"/resolution", Json::array({96, 72})}});
+  double limit_gb = double(seq.session->memory_estimate(*seq.integrator) + (4u << 20)) /
+                    double(uint64_t(1) << 30);
   RunResult r = run("render " + kCube + " --integrator trc --frames 0-1 --resolution 96x72" +
-                    " --set /limits/memory_gb=0.02 --output " + d + "/t.####.exr");
+                    " --set /limits/memory_gb=" + std::to_string(limit_gb) + " --output " + d +
+                    "/t.####.exr");
   EXPECT_REFUSED(r, "frame 0: trc keeps each record's gather hits");
   EXPECT_NE(r.log.find("memory estimate"), std::string::npos) << r.log;
   EXPECT_FALSE(fs::exists(d + "/t.0000.exr"));

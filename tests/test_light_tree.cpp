@@ -158,6 +158,9 @@ TEST(LightTree, ConeUnionHoldsBothCones) {
     DirectionCone a{random_unit(s), std::cos(kPi * s.next() * s.next())};
     DirectionCone b{random_unit(s), std::cos(kPi * s.next() * s.next())};
     if (k % 10 == 0) b.w = a.w;  // nested cones
+    // Axes nearly parallel or nearly opposite: their cross product is mostly rounding.
+    if (k % 10 == 1) b.w = normalize_or(a.w + 1e-4f * random_unit(s), a.w);
+    if (k % 10 == 2) b.w = normalize_or(-a.w + 1e-4f * random_unit(s), -a.w);
     DirectionCone u = cone_union(a, b);
     EXPECT_NEAR(u.w.length(), 1.f, 1e-5f);
     // Every direction on each cone's rim (the farthest from the union's axis).
@@ -169,7 +172,7 @@ TEST(LightTree, ConeUnionHoldsBothCones) {
       for (int j = 0; j < 64; ++j) {
         float phi = 2.f * kPi * float(j) / 64.f;
         V3f d = c.w * c.cos_theta + (t * std::cos(phi) + bt * std::sin(phi)) * sin_c;
-        EXPECT_GE(d.dot(u.w), u.cos_theta - 1e-5f) << "cone " << k;
+        EXPECT_GE(d.dot(u.w), u.cos_theta - 1e-6f) << "cone " << k;
       }
     }
   }

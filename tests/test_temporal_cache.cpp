@@ -492,14 +492,16 @@ TEST(TemporalCache, KeptHitsStayWithinTheMemoryBudgetOrTheJobStops) {
     }
   }
   ASSERT_GT(first_records, 10);
-  // Enough for the peak (and the records placement made but discarded): the same run.
+  // A quarter above the peak (the records placement made and discarded
+  // reserve too) runs all 6 frames: the reservations restart each frame from
+  // what is held (6 frames' reservations added up would pass it).
   {
     Seq seq(kCube, small("trc"));
-    seq.integrator->set_memory_budget(2 * peak, "job.json");
+    seq.integrator->set_memory_budget(peak + peak / 4, "job.json");
     const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
     for (int f = 0; f < 6; ++f) {
-      seq.frame(f);
-      EXPECT_LE(held(tc), 2 * peak);
+      EXPECT_NO_THROW(seq.frame(f)) << "frame " << f;
+      EXPECT_LE(held(tc), peak + peak / 4);
     }
   }
   // Half of frame 0's need: refused at frame 0, naming the setting.

@@ -147,10 +147,17 @@ LightBvh::Node LightBvh::pack(const LightBounds& b) {
   return n;
 }
 
-// trc::importance() for the emitters' bounds (cos_e = 0: each one-sided
-// triangle emits over its hemisphere), with one square root for the
-// distance and the branches that skip the cone algebra when p is inside a
-// cone. The same function in pick() and pmf(), so both give the same float.
+// How much light a node's emitters may send to point p of geometric normal
+// n (a reflecting surface: only its front side receives), after pbrt-v4's
+// LightBounds::Importance, for triangles (cos_e = 0: each emits over its
+// hemisphere). A bound's shape, not a value: power times the largest cosine
+// at the emitters (the angle from the normals' cone to p, less the box's
+// spread seen from p) and at p (from n to the box, less that spread), over
+// the squared distance to the box's centre (at least its squared
+// half-diagonal: a point in the box gets no infinite weight). Zero only
+// where neither cosine can be positive. The same function in pick() and
+// pmf() (compiled without FMA contraction: CMakeLists.txt), so both give
+// the same float.
 float LightBvh::importance(const Node& b, const V3f& p, const V3f& n) {
   V3f v = p - b.c;  // centre to p
   float d2 = v.length2();
