@@ -25,10 +25,8 @@ class HitBudget {
     limit_ = bytes;
     origin_ = std::move(origin);
   }
-  uint64_t limit() const { return limit_; }
   // What the kept hits hold now (at a frame's start, once last frame's were dropped).
   void set_held(uint64_t bytes) { held_ = bytes; }
-  uint64_t held() const { return held_; }
   // Before gathering a record whose hits take `bytes`; safe from worker threads.
   void reserve(uint64_t bytes, int frame) {
     uint64_t now = held_.fetch_add(bytes) + bytes;

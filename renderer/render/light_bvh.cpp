@@ -59,7 +59,7 @@ int bucket_of(const LightBounds& b, const Imath::Box3f& cbox, int axis) {
 
 LightBvh::LightBvh(const std::vector<LightBounds>& emitters) {
   trail_.assign(emitters.size(), 0);
-  trail_len_.assign(emitters.size(), -1);
+  in_tree_.assign(emitters.size(), 0);
   std::vector<std::pair<int, LightBounds>> items;
   for (size_t i = 0; i < emitters.size(); ++i) {
     const LightBounds& b = emitters[i];
@@ -80,7 +80,7 @@ int LightBvh::build(std::vector<std::pair<int, LightBounds>>& items, size_t begi
     leaf.leaf = 1;
     nodes_.push_back(leaf);
     trail_[size_t(leaf.index)] = trail;
-    trail_len_[size_t(leaf.index)] = int8_t(depth);
+    in_tree_[size_t(leaf.index)] = 1;
     return n;
   }
   LightBounds all;
@@ -137,7 +137,7 @@ int LightBvh::build(std::vector<std::pair<int, LightBounds>>& items, size_t begi
 
 LightBvh::Node LightBvh::pack(const LightBounds& b) {
   Node n;
-  n.c = (b.box.min + b.box.max) * 0.5f;
+  n.c = centroid(b);
   n.r = (b.box.max - b.box.min).length() * 0.5f;
   n.w = b.w;
   n.cos_o = b.cos_o;
@@ -219,8 +219,7 @@ int LightBvh::pick(float u, const V3f& p, const V3f& n, float& pmf, float* resca
 }
 
 float LightBvh::pmf(int emitter, const V3f& p, const V3f& n) const {
-  if (emitter < 0 || size_t(emitter) >= trail_len_.size() || trail_len_[size_t(emitter)] < 0)
-    return 0.f;
+  if (emitter < 0 || size_t(emitter) >= in_tree_.size() || !in_tree_[size_t(emitter)]) return 0.f;
   uint64_t trail = trail_[size_t(emitter)];
   float prob = 1.f;
   size_t i = 0;

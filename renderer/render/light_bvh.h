@@ -31,7 +31,6 @@ class LightBvh {
   // The probability that pick() at (p, n) returns `emitter`: the same
   // products, so the same float for the same inputs.
   float pmf(int emitter, const V3f& p, const V3f& n) const;
-  size_t node_count() const { return nodes_.size(); }
   int depth() const { return depth_; }
 
  private:
@@ -51,8 +50,8 @@ class LightBvh {
             uint64_t trail, int depth);
 
   std::vector<Node> nodes_;
-  std::vector<uint64_t> trail_;    // per emitter: the children taken from the root, LSB first
-  std::vector<int8_t> trail_len_;  // per emitter: -1 when not in the tree
+  std::vector<uint64_t> trail_;   // per emitter: the children taken from the root, LSB first
+  std::vector<uint8_t> in_tree_;  // per emitter: 0 when never picked (no power)
   int depth_ = 0;
 };
 

@@ -58,8 +58,6 @@ class FrameLights {
   float pmf(int emitter, const V3f& p, const V3f& ng) const;
   // Emitted radiance of emitter e at barycentrics (b1, b2).
   Color radiance(const Emitter& e, const V2f& b) const;
-  LightPick rule() const { return rule_; }
-  const LightBvh& tree() const { return tree_; }
   const Environment* environment() const { return env_.get(); }
   // The share of direct_light()'s one light sample that goes to the
   // environment (the rest picks an emitter): 0 without one (or `with_env`
