@@ -35,6 +35,7 @@ add_library(trc_renderer STATIC
   render/environment.cpp
   render/lights.cpp
   render/light_bvh.cpp
+  render/emitter_pairs.cpp
   render/direct.cpp
   render/frame_change.cpp
   render/session.cpp

@@ -13,6 +13,7 @@
 #include "integrators/registry.h"
 #include "renderer/core/error.h"
 #include "renderer/core/parallel.h"
+#include "renderer/core/sampler.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
 
@@ -69,6 +70,28 @@ inline double stat(const FrameStats& s, const std::string& name) {
   for (const auto& [k, v] : s.numbers)
     if (k == name) return v;
   return -1;
+}
+
+// The mean of a film's beauty luminance, and its RMSE against another's.
+inline double mean_luminance(const Film& f) {
+  double s = 0;
+  for (size_t i = 0; i < f.pixel_count(); ++i) s += luminance(f.beauty[i]);
+  return s / double(f.pixel_count());
+}
+inline double rmse_luminance(const Film& a, const Film& ref) {
+  double s = 0;
+  for (size_t i = 0; i < a.pixel_count(); ++i) {
+    double d = luminance(a.beauty[i]) - luminance(ref.beauty[i]);
+    s += d * d;
+  }
+  return std::sqrt(s / double(a.pixel_count()));
+}
+
+// A uniform direction on the unit sphere from two of s's numbers.
+inline V3f random_unit(Sampler& s) {
+  float z = 1.f - 2.f * s.next(), phi = 2.f * kPi * s.next();
+  float r = std::sqrt(std::max(0.f, 1.f - z * z));
+  return V3f(r * std::cos(phi), r * std::sin(phi), z);
 }
 
 // Pixels away from silhouettes: depth's second differences vanish (planes),

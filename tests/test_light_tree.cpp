@@ -18,15 +18,12 @@ namespace trc {
 namespace {
 
 using test::GltfBuilder;
+using test::mean_luminance;
+using test::random_unit;
+using test::rmse_luminance;
 using test::temp_dir;
 using test::TestJob;
 using test::write_settings;
-
-V3f random_unit(Sampler& s) {
-  float z = 1.f - 2.f * s.next(), phi = 2.f * kPi * s.next();
-  float r = std::sqrt(std::max(0.f, 1.f - z * z));
-  return V3f(r * std::cos(phi), r * std::sin(phi), z);
-}
 
 struct Tri {
   V3f a, b, c, n;
@@ -214,31 +211,17 @@ std::string many_lamps_scene(const std::string& dir) {
                         "lamps.json");
 }
 
-double mean_of(const Film& f) {
-  double s = 0;
-  for (size_t i = 0; i < f.pixel_count(); ++i) s += luminance(f.beauty[i]);
-  return s / double(f.pixel_count());
-}
-double rmse(const Film& a, const Film& ref) {
-  double s = 0;
-  for (size_t i = 0; i < a.pixel_count(); ++i) {
-    double d = luminance(a.beauty[i]) - luminance(ref.beauty[i]);
-    s += d * d;
-  }
-  return std::sqrt(s / double(a.pixel_count()));
-}
-
 TEST(LightTree, ManyLampsSameMeanFarLessNoiseThanThePowerPick) {
   std::string file = many_lamps_scene(temp_dir("light_tree"));
   Film ref = TestJob(file, {{"/lights/pick", "tree"}, {"/spp", 1024}}).render();
   Film tree = TestJob(file, {{"/lights/pick", "tree"}}).render();
-  Film power = TestJob(file, {}).render();  // the default
-  Film power_long = TestJob(file, {{"/spp", 1024}}).render();
+  Film power = TestJob(file, {{"/lights/pick", "power"}}).render();
+  Film power_long = TestJob(file, {{"/lights/pick", "power"}, {"/spp", 1024}}).render();
   // The same light (the floor's mean, 576 pixels x 1024 samples each).
-  EXPECT_NEAR(mean_of(power_long) / mean_of(ref), 1.0, 0.01);
-  EXPECT_NEAR(mean_of(tree) / mean_of(ref), 1.0, 0.03);
+  EXPECT_NEAR(mean_luminance(power_long) / mean_luminance(ref), 1.0, 0.01);
+  EXPECT_NEAR(mean_luminance(tree) / mean_luminance(ref), 1.0, 0.03);
   // At 4 spp the power pick's error is several times the tree's.
-  double rt = rmse(tree, ref), rp = rmse(power, ref);
+  double rt = rmse_luminance(tree, ref), rp = rmse_luminance(power, ref);
   // A pure function of the point: the same pixels on one thread.
   Film one = TestJob(file, {{"/lights/pick", "tree"}}).render(nullptr, 1);
   for (size_t i = 0; i < one.pixel_count(); ++i) ASSERT_EQ(one.beauty[i], tree.beauty[i]);

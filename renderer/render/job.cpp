@@ -53,16 +53,20 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            "accurate"});
   reg.add({"/lights/pick",
            T::String,
-           "power",
-           "how a shading point picks the emitter (emissive triangle) it samples: 'power' (in "
-           "proportion to power: the same pick at every point, so noise stays put from frame to "
-           "frame) or 'tree' (a tree of light bounds: in proportion to what each can send to that "
-           "point, near and facing it first; for many lights spread out, where it takes several "
-           "times fewer samples; it costs a walk of the tree per sample, and its picks move with "
-           "the point, so the noise flickers more)",
+           "facing",
+           "how a shading point picks the emitter (emissive triangle) it samples: 'facing' (in "
+           "proportion to power, but a one-sided emitter drawn for a point that sees its back "
+           "gives the sample to its partner, the triangle of its mesh facing most nearly the "
+           "other way: a closed lamp's far side to its near side; the picks change only where a "
+           "point crosses a triangle's plane, so noise stays put from frame to frame), 'power' "
+           "(in proportion to power alone: the same pick at every point) or 'tree' (a tree of "
+           "light bounds: in proportion to what each can send to that point, near and facing it "
+           "first; for many lights spread out, where it takes several times fewer samples; it "
+           "costs a walk of the tree per sample, and its picks move with the point, so the noise "
+           "flickers more)",
            -INFINITY,
            INFINITY,
-           {"tree", "power"}});
+           {"tree", "facing", "power"}});
   reg.add(
       {"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0, 1024});
   reg.add({"/output/path", T::String, "out/frame.####.exr",
@@ -111,7 +115,7 @@ Job Job::from(const Settings& s) {
   j.integrator = s.get_string("/integrator");
   j.seed = uint64_t(s.get_int("/seed"));
   j.threads = s.get_int("/threads");
-  j.light_pick_tree = s.get_string("/lights/pick") == "tree";
+  j.light_pick = s.get_string("/lights/pick");
   j.output = s.get_string("/output/path");
   size_t hashes = j.output.find('#');
   if (hashes == std::string::npos && j.frame_count() > 1)

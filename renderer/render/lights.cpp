@@ -2,7 +2,14 @@
 
 #include <algorithm>
 
+#include "renderer/render/emitter_pairs.h"
+
 namespace trc {
+
+LightPick light_pick(const std::string& name) {
+  if (name == "tree") return LightPick::Tree;
+  return name == "facing" ? LightPick::Facing : LightPick::Power;
+}
 
 FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
                          std::shared_ptr<const Environment> environment, LightPick rule)
@@ -22,6 +29,7 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
   double total = 0;
   std::vector<double> power;
   std::vector<LightBounds> bounds;
+  std::vector<PairCandidate> pairing;  // Facing
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const Mesh& mesh = scene.meshes[size_t(scene.instances[i].mesh)];
     const Material& mat = scene.materials[size_t(mesh.material)];
@@ -57,6 +65,13 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       double p = double(e.area) * luminance(e.radiance) * (e.two_sided ? 2 : 1);
       power.push_back(std::max(p, 0.0));
       total += power.back();
+      if (rule_ == LightPick::Facing) {
+        // The normal in the mesh's own space: the pairs stay as the mesh moves.
+        const V3f& a = mesh.positions[mesh.indices[3 * t]];
+        V3f on = (mesh.positions[mesh.indices[3 * t + 1]] - a)
+                     .cross(mesh.positions[mesh.indices[3 * t + 2]] - a);
+        pairing.push_back({normalize_or(on, V3f(0, 0, 1)), int(i), !e.two_sided && p > 0});
+      }
       if (rule_ == LightPick::Tree) {
         LightBounds b;
         b.box.extendBy(e.p0);
@@ -83,6 +98,7 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
   }
   if (!cdf_.empty()) cdf_.back() = 1.f;
   guide_ = CdfGuide(cdf_);
+  if (rule_ == LightPick::Facing) partner_ = facing_partners(pairing);
 }
 
 int FrameLights::pick(float u, const V3f& p, const V3f& ng, float& pmf_out, float* rescaled) const {
@@ -92,11 +108,17 @@ int FrameLights::pick(float u, const V3f& p, const V3f& ng, float& pmf_out, floa
     return -1;
   }
   size_t i = std::min(guide_.upper_bound(cdf_, u), cdf_.size() - 1);
-  pmf_out = cdf_[i] - (i ? cdf_[i - 1] : 0.f);
+  float drawn = slot(i);
   if (rescaled) {
     float lo = i ? cdf_[i - 1] : 0.f;
-    *rescaled = pmf_out > 0.f ? std::clamp((u - lo) / pmf_out, 0.f, 0x1.fffffep-1f) : 0.f;
+    *rescaled = drawn > 0.f ? std::clamp((u - lo) / drawn, 0.f, 0x1.fffffep-1f) : 0.f;
   }
+  if (rule_ == LightPick::Facing) {
+    size_t t = redirects(i, p) ? size_t(partner_[i]) : i;
+    pmf_out = facing_pmf(t, p);
+    return int(t);
+  }
+  pmf_out = drawn;
   return int(i);
 }
 
@@ -104,7 +126,7 @@ float FrameLights::pmf(int e, const V3f& p, const V3f& ng) const {
   if (rule_ == LightPick::Tree) return tree_.pmf(e, p, ng);
   size_t i = size_t(e);
   if (i >= cdf_.size()) return 0.f;
-  return cdf_[i] - (i ? cdf_[i - 1] : 0.f);
+  return rule_ == LightPick::Facing ? facing_pmf(i, p) : slot(i);
 }
 
 Color FrameLights::radiance(const Emitter& e, const V2f& b) const {

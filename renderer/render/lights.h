@@ -37,15 +37,20 @@ struct Emitter {  // one emissive triangle
 };
 
 // How an emitter is picked for a shading point (/lights/pick): by power
-// alone, or by a tree of light bounds (near and facing emitters first).
-enum class LightPick { Power, Tree };
+// alone (the same pick at every point),
+// by power with a one-sided emitter's back-facing picks given to its
+// partner (emitter_pairs.h), or by a tree of light bounds (near and facing
+// emitters first).
+enum class LightPick { Power, Facing, Tree };
+// The rule named by /lights/pick ("power", "facing" or "tree"; the settings check the name).
+LightPick light_pick(const std::string& name);
 
 class FrameLights {
  public:
   FrameLights() = default;
   FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
               std::shared_ptr<const Environment> environment = nullptr,
-              LightPick rule = LightPick::Power);
+              LightPick rule = LightPick::Facing);
 
   const std::vector<WorldLight>& punctual() const { return punctual_; }
   const std::vector<Emitter>& emitters() const { return emitters_; }
@@ -76,13 +81,28 @@ class FrameLights {
  private:
   std::vector<WorldLight> punctual_;
   std::vector<Emitter> emitters_;
-  LightPick rule_ = LightPick::Power;
-  LightBvh tree_;           // LightPick::Tree
-  std::vector<float> cdf_;  // LightPick::Power: normalized, cdf_.back() == 1
-  CdfGuide guide_;          // pick()'s search over cdf_
-  std::vector<int> first_;  // per instance
+  LightPick rule_ = LightPick::Facing;
+  LightBvh tree_;             // LightPick::Tree
+  std::vector<float> cdf_;    // Power and Facing: normalized, cdf_.back() == 1
+  std::vector<int> partner_;  // Facing: facing_partners(), per emitter (-1: none)
+  CdfGuide guide_;            // pick()'s search over cdf_
+  std::vector<int> first_;    // per instance
   std::shared_ptr<const Environment> env_;
   const Scene* scene_ = nullptr;  // it outlives its frames
+
+  float slot(size_t i) const { return cdf_[i] - (i ? cdf_[i - 1] : 0.f); }
+  // Facing: whether a draw of emitter i at p goes to its partner (p sees i's back).
+  bool redirects(size_t i, const V3f& p) const {
+    const Emitter& e = emitters_[i];
+    return partner_[i] >= 0 && (p - e.p0).dot(e.n) <= 0.f;
+  }
+  // Facing: the probability of returning i at p: its own draws that stay,
+  // and its partner's that come to it.
+  float facing_pmf(size_t i, const V3f& p) const {
+    int m = partner_[i];
+    return (redirects(i, p) ? 0.f : slot(i)) +
+           (m >= 0 && redirects(size_t(m), p) ? slot(size_t(m)) : 0.f);
+  }
 };
 
 // Spot attenuation as glTF's KHR_lights_punctual recommends (smooth, squared).

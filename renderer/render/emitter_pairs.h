@@ -1,0 +1,36 @@
+// Partners for one-sided emitters (/lights/pick "facing"): each emissive
+// triangle of a mesh is paired with one of the same mesh that faces most
+// nearly the other way (a lamp's far side with its near side). A power pick
+// that draws an emitter whose back the shading point sees gives the sample
+// to its partner instead, which then likely faces the point: on a closed
+// one-sided lamp (an emissive sphere) a far point wastes almost no sample,
+// where the power pick wastes half. The redirect depends on the point only
+// through which side of a plane it is on, so a pixel's picks stay the same
+// from frame to frame as the point moves (unlike a tree's, whose
+// probabilities move with it), and the noise does not flicker more.
+#pragma once
+
+#include <vector>
+
+#include "renderer/core/math.h"
+
+namespace trc {
+
+// One emitter as the pairing sees it: its normal in its mesh's own space (so
+// that the pairs do not change as the mesh moves), its group (its instance:
+// pairs never cross), and whether it can take part (one-sided, power > 0).
+struct PairCandidate {
+  V3f n;
+  int group = 0;
+  bool pairable = false;
+};
+
+// partner[i]: the emitter paired with i, or -1. An involution (partner of
+// partner is i), deterministic (emitters taken in index order; ties to the
+// lower index); a pair's normals are more than 60 degrees past
+// perpendicular (dot < -0.5). Near O(n): normals are bucketed on a cube map,
+// and each emitter looks at a bounded number of candidates in the bucket of
+// its opposite direction and its neighbours.
+std::vector<int> facing_partners(const std::vector<PairCandidate>& emitters);
+
+}  // namespace trc
