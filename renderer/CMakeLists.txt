@@ -40,9 +40,10 @@ add_library(trc_renderer STATIC
   render/frame_change.cpp
   render/session.cpp
 )
-# pick() and pmf() of the light tree must compute the same floats: no FMA
-# contraction that could differ between two inlined copies.
-set_source_files_properties(render/light_bvh.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# pick() and pmf() of the light tree and of the facing pick must compute the
+# same floats: no FMA contraction that could differ between two inlined copies.
+set_source_files_properties(render/light_bvh.cpp render/lights.cpp PROPERTIES COMPILE_OPTIONS
+                                                                       -ffp-contract=off)
 target_include_directories(trc_renderer PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(trc_renderer
   PUBLIC Imath::Imath nlohmann_json::nlohmann_json

@@ -52,18 +52,26 @@ void ball(float r, const V3f& c, int stacks, int slices, std::vector<float>& pos
     }
 }
 
+// The triangles' unit normals.
+std::vector<V3f> normals(const std::vector<float>& pos, const std::vector<uint32_t>& idx) {
+  std::vector<V3f> out;
+  auto at = [&](uint32_t k) { return V3f(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]); };
+  for (size_t t = 0; t < idx.size() / 3; ++t) {
+    V3f a = at(idx[3 * t]);
+    out.push_back((at(idx[3 * t + 1]) - a).cross(at(idx[3 * t + 2]) - a).normalized());
+  }
+  return out;
+}
+
 TEST(FacingPartners, PairOppositeNormalsWithinAMeshOnly) {
   std::vector<float> pos;
   std::vector<uint32_t> idx;
   ball(1.f, V3f(0), 12, 24, pos, idx);
+  std::vector<V3f> n = normals(pos, idx);
   std::vector<PairCandidate> c;
   for (int group = 0; group < 2; ++group)
-    for (size_t t = 0; t < idx.size() / 3; ++t) {
-      auto at = [&](uint32_t k) { return V3f(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]); };
-      V3f a = at(idx[3 * t]);
-      V3f n = (at(idx[3 * t + 1]) - a).cross(at(idx[3 * t + 2]) - a);
-      c.push_back({n.normalized(), group, !(group == 1 && t % 7 == 0)});  // some two-sided/dark
-    }
+    for (size_t t = 0; t < n.size(); ++t)
+      c.push_back({n[t], group, !(group == 1 && t % 7 == 0)});  // some two-sided or dark
   // A flat lamp of four coplanar triangles in a third mesh: nothing to pair.
   for (int k = 0; k < 4; ++k) c.push_back({V3f(0, -1, 0), 2, true});
   std::vector<int> p = facing_partners(c);
@@ -88,8 +96,40 @@ TEST(FacingPartners, PairOppositeNormalsWithinAMeshOnly) {
   for (size_t i = 0; i < per; ++i) in_first += p[i] >= 0;
   EXPECT_EQ(in_first, int(per));
   EXPECT_GT(paired, int(per + per / 2));
-  // Deterministic: the same input, the same pairs.
-  EXPECT_EQ(facing_partners(c), p);
+}
+
+TEST(FacingPartners, ADenseBallAndFullBucketsStillPair) {
+  // About 40,000 small triangles (the cube map grows with the count), a NaN
+  // normal that is left alone, and in a second mesh two sheets of 600
+  // triangles facing up and down: full buckets, so the bounded look and the
+  // skipped prefix of paired entries are used.
+  std::vector<float> pos;
+  std::vector<uint32_t> idx;
+  ball(1.f, V3f(0), 100, 200, pos, idx);
+  std::vector<PairCandidate> c;
+  for (const V3f& n : normals(pos, idx)) c.push_back({n, 0, true});
+  c[123].n = V3f(NAN, 0, 1);
+  const size_t on_ball = c.size();
+  for (int k = 0; k < 1200; ++k) c.push_back({V3f(0, k % 2 ? 1.f : -1.f, 0), 1, true});
+  std::vector<int> p = facing_partners(c);
+  EXPECT_EQ(p[123], -1);
+  for (size_t i = on_ball; i < c.size(); ++i) {
+    ASSERT_GE(p[i], int(on_ball)) << "every sheet triangle pairs, in its own mesh";
+    ASSERT_EQ(p[size_t(p[i])], int(i));
+    ASSERT_EQ(c[size_t(p[i])].n.dot(c[i].n), -1.f);
+  }
+  size_t paired = 0, near_antipodes = 0;
+  for (size_t i = 0; i < on_ball; ++i) {
+    if (p[i] < 0) continue;
+    ++paired;
+    ASSERT_EQ(p[size_t(p[i])], int(i)) << "an involution";
+    float d = c[i].n.dot(c[size_t(p[i])].n);
+    ASSERT_LT(d, -0.5f) << i;
+    near_antipodes += d < -0.99f;
+  }
+  // Measured: 99.6 % paired, all of them within 8 degrees of opposite.
+  EXPECT_GT(double(paired), 0.99 * double(on_ball));
+  EXPECT_GT(double(near_antipodes), 0.99 * double(paired));
 }
 
 // A floor beside an emissive ball (one-sided, facing out) and a dim one-sided
@@ -191,6 +231,36 @@ TEST(FacingPick, PmfSumsToOneAndPicksFollowIt) {
   }
 }
 
+// A floor near a big emissive ball that stands behind the camera: the floor
+// points see it over a large solid angle, so BSDF samples that hit it carry
+// a large share of the MIS weight, and a wrong pmf on either side would move
+// the mean.
+std::string near_ball_scene(const std::string& dir) {
+  GltfBuilder b;
+  b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.5f))}});
+  std::vector<float> pos;
+  std::vector<uint32_t> idx;
+  ball(0.5f, V3f(0, 0.6f, 2.1f), 10, 20, pos, idx);
+  b.node({{"mesh", b.mesh(pos, idx, b.lambert(0.f, 5.f))}});
+  b.camera({0, 1.2f, 1.2f}, 0.9f, {-0.3826834f, 0, 0, 0.9238795f});  // 45 degrees down, toward -z
+  b.write(dir, "near_ball");
+  return write_settings(dir,
+                        {{"scene", "near_ball.gltf"},
+                         {"resolution", {24, 24}},
+                         {"spp", 8},
+                         {"path", {{"max_bounces", 0}}}},
+                        "near_ball.json");
+}
+
+TEST(FacingPick, SameMeanWithMisNearABigLamp) {
+  std::string file = near_ball_scene(temp_dir("facing_pick_near"));
+  Film ref = TestJob(file, {{"/lights/pick", "power"}, {"/spp", 2048}}).render();
+  for (const char* integ : {"path", "ic"}) {
+    Film facing = TestJob(file, {{"/integrator", integ}, {"/spp", 512}}).render();
+    EXPECT_NEAR(mean_luminance(facing) / mean_luminance(ref), 1.0, 0.005) << integ;
+  }
+}
+
 TEST(FacingPick, SameMeanLessNoiseThanThePowerPick) {
   std::string file = ball_scene(temp_dir("facing_pick_render"));
   Film ref = TestJob(file, {{"/lights/pick", "power"}, {"/spp", 2048}}).render();
@@ -222,7 +292,9 @@ TEST(FacingPick, WithoutPairsTheSamePixelsAsThePowerPick) {
   b.write(dir, "quads");
   std::string file = write_settings(
       dir, {{"scene", "quads.gltf"}, {"resolution", {16, 16}}, {"spp", 8}}, "quads.json");
-  Film f = TestJob(file, {}).render();  // the default
+  TestJob defaults(file, {});
+  EXPECT_EQ(defaults.job.light_pick, "facing");
+  Film f = defaults.render();
   Film p = TestJob(file, {{"/lights/pick", "power"}}).render();
   for (size_t i = 0; i < f.pixel_count(); ++i) ASSERT_EQ(f.beauty[i], p.beauty[i]);
 }

@@ -56,8 +56,10 @@ class FrameLights {
   const std::vector<Emitter>& emitters() const { return emitters_; }
   // Picks an emitter for shading point p (geometric normal ng), by the
   // rule: -1 when none can light p. With `rescaled`, u's position within
-  // the picked slot, in [0, 1): a fresh uniform number that keeps u's
-  // stratification.
+  // the drawn slot, in [0, 1): a fresh uniform number that keeps u's
+  // stratification (with `facing`, the slot drawn before any redirect: the
+  // emitter returned is a function of it and p, so the number stays uniform
+  // given the emitter).
   int pick(float u, const V3f& p, const V3f& ng, float& pmf, float* rescaled = nullptr) const;
   // The probability that pick() at (p, ng) returns `emitter` (the same float).
   float pmf(int emitter, const V3f& p, const V3f& ng) const;
