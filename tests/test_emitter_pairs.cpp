@@ -234,7 +234,8 @@ TEST(FacingPick, PmfSumsToOneAndPicksFollowIt) {
 // A floor near a big emissive ball that stands behind the camera: the floor
 // points see it over a large solid angle, so BSDF samples that hit it carry
 // a large share of the MIS weight, and a wrong pmf on either side would move
-// the mean.
+// the mean (with the BSDF side's pmf replaced by the power slot, this test
+// fails and the far-floor one below does not: tried).
 std::string near_ball_scene(const std::string& dir) {
   GltfBuilder b;
   b.node({{"mesh", b.quad_y(6, 0, b.lambert(0.5f))}});
