@@ -132,6 +132,24 @@ TEST(FacingPartners, ADenseBallAndFullBucketsStillPair) {
   EXPECT_GT(double(near_antipodes), 0.99 * double(paired));
 }
 
+TEST(FacingPartners, ACacheReusesPairsUntilTheCandidatesChange) {
+  std::vector<float> pos;
+  std::vector<uint32_t> idx;
+  ball(1.f, V3f(0), 8, 16, pos, idx);
+  std::vector<PairCandidate> c;
+  for (const V3f& n : normals(pos, idx)) c.push_back({n, 0, true});
+  PairCache cache;
+  std::vector<int> first = cache.partners(c);
+  EXPECT_EQ(first, facing_partners(c));
+  EXPECT_EQ(cache.partners(c), first);
+  EXPECT_EQ(cache.builds(), 1);
+  c[5].pairable = false;  // a triangle's power went to zero
+  std::vector<int> second = cache.partners(c);
+  EXPECT_EQ(cache.builds(), 2);
+  EXPECT_EQ(second[5], -1);
+  EXPECT_EQ(second, facing_partners(c));
+}
+
 // A floor beside an emissive ball (one-sided, facing out) and a dim one-sided
 // quad lamp high above; the camera looks down at the floor, and sees neither
 // lamp's front (their edges' pixel noise would hide the light's).

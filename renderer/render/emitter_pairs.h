@@ -23,6 +23,9 @@ struct PairCandidate {
   V3f n;
   int group = 0;
   bool pairable = false;
+  bool operator==(const PairCandidate& o) const {
+    return n == o.n && group == o.group && pairable == o.pairable;
+  }
 };
 
 // partner[i]: the emitter paired with i, or -1. An involution (partner of
@@ -33,5 +36,26 @@ struct PairCandidate {
 // and each emitter looks at a bounded number of candidates in the bucket of
 // its opposite direction and its neighbours.
 std::vector<int> facing_partners(const std::vector<PairCandidate>& emitters);
+
+// A session's pairs, made once: FrameLights is built every frame, but the
+// candidates (mesh-space normals, instances, which have power) change only
+// when a lamp's power does. Pairs again whenever the candidates differ.
+class PairCache {
+ public:
+  const std::vector<int>& partners(const std::vector<PairCandidate>& c) {
+    if (builds_ == 0 || c != candidates_) {
+      candidates_ = c;
+      partners_ = facing_partners(c);
+      ++builds_;
+    }
+    return partners_;
+  }
+  int builds() const { return builds_; }
+
+ private:
+  std::vector<PairCandidate> candidates_;
+  std::vector<int> partners_;
+  int builds_ = 0;
+};
 
 }  // namespace trc

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 
-#include "renderer/render/emitter_pairs.h"
-
 namespace trc {
 
 LightPick light_pick(const std::string& name) {
@@ -12,7 +10,8 @@ LightPick light_pick(const std::string& name) {
 }
 
 FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
-                         std::shared_ptr<const Environment> environment, LightPick rule)
+                         std::shared_ptr<const Environment> environment, LightPick rule,
+                         PairCache* pairs)
     : rule_(rule), env_(std::move(environment)), scene_(&scene) {
   for (const PunctualLight& l : scene.lights) {
     const M44f& m = state.world[size_t(l.node)];
@@ -98,7 +97,8 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
   }
   if (!cdf_.empty()) cdf_.back() = 1.f;
   guide_ = CdfGuide(cdf_);
-  if (rule_ == LightPick::Facing) partner_ = facing_partners(pairing);
+  if (rule_ == LightPick::Facing)
+    partner_ = pairs ? pairs->partners(pairing) : facing_partners(pairing);
 }
 
 int FrameLights::pick(float u, const V3f& p, const V3f& ng, float& pmf_out, float* rescaled) const {

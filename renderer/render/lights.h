@@ -8,6 +8,7 @@
 
 #include "renderer/accel/accel.h"
 #include "renderer/core/distribution.h"
+#include "renderer/render/emitter_pairs.h"
 #include "renderer/render/environment.h"
 #include "renderer/render/light_bvh.h"
 #include "renderer/scene/scene.h"
@@ -37,10 +38,9 @@ struct Emitter {  // one emissive triangle
 };
 
 // How an emitter is picked for a shading point (/lights/pick): by power
-// alone (the same pick at every point),
-// by power with a one-sided emitter's back-facing picks given to its
-// partner (emitter_pairs.h), or by a tree of light bounds (near and facing
-// emitters first).
+// alone (the same pick at every point), by power with a one-sided
+// emitter's back-facing picks given to its partner (emitter_pairs.h), or by
+// a tree of light bounds (near and facing emitters first).
 enum class LightPick { Power, Facing, Tree };
 // The rule named by /lights/pick ("power", "facing" or "tree"; the settings check the name).
 LightPick light_pick(const std::string& name);
@@ -50,7 +50,7 @@ class FrameLights {
   FrameLights() = default;
   FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
               std::shared_ptr<const Environment> environment = nullptr,
-              LightPick rule = LightPick::Facing);
+              LightPick rule = LightPick::Facing, PairCache* pairs = nullptr);
 
   const std::vector<WorldLight>& punctual() const { return punctual_; }
   const std::vector<Emitter>& emitters() const { return emitters_; }

@@ -51,7 +51,8 @@ FrameContext Session::frame(int frame) {
   scene_.check_bounds(ctx.state, "at frame " + std::to_string(frame));
   accel_->update(ctx.state);
   ctx.camera = Camera(*camera_, ctx.state.world[size_t(camera_->node)], job_.width, job_.height);
-  ctx.lights = FrameLights(scene_, ctx.state, *accel_, environment_, light_pick(job_.light_pick));
+  ctx.lights =
+      FrameLights(scene_, ctx.state, *accel_, environment_, light_pick(job_.light_pick), &pairs_);
   return ctx;
 }
 

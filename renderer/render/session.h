@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "renderer/core/progress.h"
+#include "renderer/render/emitter_pairs.h"
 #include "renderer/render/integrator.h"
 #include "renderer/render/settings.h"
 
@@ -50,6 +51,7 @@ class Session {
   std::unique_ptr<Accel> accel_;
   const CameraDesc* camera_;
   std::shared_ptr<const Environment> environment_;
+  PairCache pairs_;  // the facing pick's pairs, made once for the session's frames
 };
 
 }  // namespace trc
