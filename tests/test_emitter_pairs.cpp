@@ -288,7 +288,8 @@ TEST(FacingPick, SameMeanLessNoiseThanThePowerPick) {
     Film power = TestJob(file, {{"/lights/pick", "power"}, {"/integrator", integ}}).render();
     Film facing_long =
         TestJob(file, {{"/lights/pick", "facing"}, {"/integrator", integ}, {"/spp", 256}}).render();
-    // The same light: MIS included, since the BSDF side asks the same pmf.
+    // The same light (far from the ball the BSDF side's MIS weight is small:
+    // SameMeanWithMisNearABigLamp tests that side).
     EXPECT_NEAR(mean_luminance(facing_long) / mean_luminance(ref), 1.0, 0.01) << integ;
     double rf = rmse_luminance(facing, ref), rp = rmse_luminance(power, ref);
     // Measured: 0.0233 against 0.0336 (path), 0.0044 against 0.0105 (ic).

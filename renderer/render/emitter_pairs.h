@@ -32,9 +32,9 @@ struct PairCandidate {
 // partner is i), deterministic (emitters taken in index order; ties to the
 // lower index); a pair's normals are within 60 degrees of opposite (dot <
 // -0.5); an emitter whose normal is not finite is left alone. Near O(n):
-// normals are bucketed on a cube map,
-// and each emitter looks at a bounded number of candidates in the bucket of
-// its opposite direction and its neighbours.
+// normals are bucketed on a cube map, and each emitter looks at a bounded
+// number of candidates in the bucket of its opposite direction and its
+// neighbours.
 std::vector<int> facing_partners(const std::vector<PairCandidate>& emitters);
 
 // A session's pairs, made once: FrameLights is built every frame, but the
