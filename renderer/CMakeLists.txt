@@ -13,6 +13,7 @@ add_library(trc_renderer STATIC
   core/log.cpp
   core/parallel.cpp
   core/progress.cpp
+  core/spherical_triangle.cpp
   scene/animation.cpp
   scene/scene.cpp
   scene/deform.cpp
@@ -40,10 +41,12 @@ add_library(trc_renderer STATIC
   render/frame_change.cpp
   render/session.cpp
 )
-# pick() and pmf() of the light tree and of the facing pick must compute the
-# same floats: no FMA contraction that could differ between two inlined copies.
-set_source_files_properties(render/light_bvh.cpp render/lights.cpp PROPERTIES COMPILE_OPTIONS
-                                                                       -ffp-contract=off)
+# pick() and pmf() of the light tree and of the facing pick, and direct
+# light's two sides' choice of solid angle or area, must compute the same
+# floats: no FMA contraction that could differ between two inlined copies.
+set_source_files_properties(render/light_bvh.cpp render/lights.cpp render/direct.cpp
+                                                 core/spherical_triangle.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(trc_renderer PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(trc_renderer
   PUBLIC Imath::Imath nlohmann_json::nlohmann_json

@@ -7,6 +7,7 @@ add_executable(trc_tests
   test_sampler.cpp
   test_light_tree.cpp
   test_emitter_pairs.cpp
+  test_light_sampling.cpp
   test_pixel_shading.cpp
   test_gltf_loader.cpp
   test_loader_errors.cpp

@@ -260,6 +260,10 @@ TEST(PixelShading, ExtraLightSamplesGoToLightsWithAnAreaAlone) {
   b.write(dir);
   std::string lamp = write_settings(
       dir, {{"scene", "scene.gltf"}, {"resolution", {32, 32}}, {"path", {{"max_bounces", 0}}}});
+  // By area: sampled by solid angle, one light sample already has the four's
+  // error here (measured 0.0203 against 0.0197; by area 0.0408 against
+  // 0.0209), so the stratification would not show.
+  sets.push_back({"/lights/sampling", "area"});
   TestJob l1(lamp, sets), l4(lamp, sets), ref(lamp, {{"/integrator", "path"}, {"/spp", 4096}});
   l1.settings.set("/ic/light_samples", 1, "test");
   l4.settings.set("/ic/light_samples", 4, "test");

@@ -381,10 +381,12 @@ json run_bench(const BenchOptions& o) {
       // The same random numbers every frame: the reference's noise is then
       // still where the scene is, and stays out of the flicker metric.
       rs.push_back({"/sampler/same_every_frame", true});
-      // One light pick for every reference, whatever the product's default:
-      // any pick converges to the same image, and this one keeps the
-      // references made before a change of default valid under their keys.
+      // One light pick and one way to place the light point for every
+      // reference, whatever the product's defaults: any converges to the
+      // same image, and these keep the references made before a change of
+      // default valid under their keys.
       rs.push_back({"/lights/pick", "power"});
+      rs.push_back({"/lights/sampling", "area"});
       run_job(file, rs, pattern, true, o.threads);
       write_text_file(dir + "/key.txt",
                       file + " frames " + std::to_string(first) + "-" + std::to_string(last) + " " +

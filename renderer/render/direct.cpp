@@ -1,8 +1,51 @@
 #include "renderer/render/direct.h"
 
+#include "renderer/core/spherical_triangle.h"
 #include "renderer/core/warp.h"
 
 namespace trc {
+
+namespace {
+
+constexpr float kSolidAngleReaches = 2.f;
+
+// The solid angle emitter em fills at p when direct light samples it by
+// solid angle there, else 0 (sampled by area). Both sides of the MIS pair
+// ask this with the same point, so they make the same choice.
+float spherical_solid_angle(const FrameLights& lights, const Emitter& em, const V3f& p) {
+  if (lights.sampling() != EmitterSampling::SolidAngle) return 0.f;
+  // Far from the triangle against its size, its area pdf hardly varies over
+  // it, and sampling by area costs less (by solid angle everywhere: path
+  // tracing cube_in_a_box a third slower at the same error): only points
+  // within two reaches of its bounding sphere take the solid angle.
+  float gap = (p - em.centre).length() - em.reach;
+  if (gap > kSolidAngleReaches * em.reach) return 0.f;
+  float omega = spherical_triangle_solid_angle(p, em.p0, em.p0 + em.e1, em.p0 + em.e2);
+  return omega >= kMinSphericalSolidAngle && omega <= kMaxSphericalSolidAngle ? omega : 0.f;
+}
+
+// Barycentrics (of e1, e2) where the ray from p along unit w meets emitter
+// em's plane (Moller-Trumbore), pulled into the triangle: w came from its
+// solid angle, so only rounding puts it outside.
+V2f plane_barycentrics(const Emitter& em, const V3f& p, const V3f& w) {
+  V3f pv = w.cross(em.e2);
+  float det = em.e1.dot(pv);
+  if (det == 0.f) return V2f(1.f / 3.f);
+  V3f tv = p - em.p0;
+  float b1 = tv.dot(pv) / det;
+  float b2 = w.dot(tv.cross(em.e1)) / det;
+  if (!std::isfinite(b1) || !std::isfinite(b2)) return V2f(1.f / 3.f);
+  b1 = std::max(b1, 0.f);
+  b2 = std::max(b2, 0.f);
+  float sum = b1 + b2;
+  if (sum > 1.f) {
+    b1 /= sum;
+    b2 /= sum;
+  }
+  return V2f(b1, b2);
+}
+
+}  // namespace
 
 Color direct_light(const Accel& accel, const FrameLights& lights, const SurfacePoint& sp,
                    const Bsdf& bsdf, const V3f& wo, Sampler& sampler, RayCount& count, bool mis,
@@ -64,7 +107,16 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   pmf *= 1.f - pe;
   if (e < 0 || pmf <= 0.f) return L;
   const Emitter& em = lights.emitters()[size_t(e)];
-  V2f b = warp::uniform_triangle(u1, u2);
+  float omega = spherical_solid_angle(lights, em, sp.p);
+  V2f b;
+  if (omega > 0.f) {
+    if (!em.two_sided && (sp.p - em.p0).dot(em.n) <= 0.f) return L;  // its back
+    b = plane_barycentrics(
+        em, sp.p,
+        sample_spherical_triangle(sp.p, em.p0, em.p0 + em.e1, em.p0 + em.e2, omega, u1, u2));
+  } else {
+    b = warp::uniform_triangle(u1, u2);
+  }
   V3f q = em.p0 + b.x * em.e1 + b.y * em.e2;
   if (emitter_point) *emitter_point = q;
   V3f d = q - sp.p;
@@ -77,7 +129,7 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   if (cos_l <= 0.f || wi.dot(sp.ng) <= 0.f) return L;
   Color f = bsdf.eval(wo, wi);
   if (is_black(f)) return L;
-  float pdf = pmf / em.area * dist2 / cos_l;
+  float pdf = omega > 0.f ? pmf / omega : pmf / em.area * dist2 / cos_l;
   // The emitter's side of the shadow ray: offset along its normal toward p.
   V3f nq = em.n.dot(-wi) >= 0.f ? em.n : -em.n;
   ++count.rays;
@@ -130,8 +182,9 @@ float emitter_pdf(const FrameLights& lights, const ShadingOrigin& from, const Su
   const Emitter& em = lights.emitters()[size_t(e)];
   float cos_l = std::abs(wi.dot(em.n));
   if (cos_l <= 0.f || em.area <= 0.f) return 0.f;
-  return lights.pmf(e, from.p, from.ng) * (1.f - lights.environment_fraction(with_env)) / em.area *
-         t * t / cos_l;
+  float pmf = lights.pmf(e, from.p, from.ng) * (1.f - lights.environment_fraction(with_env));
+  float omega = spherical_solid_angle(lights, em, from.p);
+  return omega > 0.f ? pmf / omega : pmf / em.area * t * t / cos_l;
 }
 
 }  // namespace trc

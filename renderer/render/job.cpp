@@ -67,6 +67,18 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            -INFINITY,
            INFINITY,
            {"tree", "facing", "power"}});
+  reg.add({"/lights/sampling",
+           T::String,
+           "solid_angle",
+           "where a light sample lands on the picked emitter triangle: 'solid_angle' (uniformly "
+           "over the directions it fills as seen from the shading point, so a point close to a "
+           "big lamp gets no spikes from its near edge or grazing parts; points farther from a "
+           "triangle than twice its size, and triangles under 3e-4 sr, sample its area, where "
+           "the two hardly differ and area costs less) or 'area' (uniformly over its surface, "
+           "for comparison)",
+           -INFINITY,
+           INFINITY,
+           {"solid_angle", "area"}});
   reg.add(
       {"/threads", T::Int, 0, "worker threads (0 = all cores); never changes the pixels", 0, 1024});
   reg.add({"/output/path", T::String, "out/frame.####.exr",
@@ -116,6 +128,7 @@ Job Job::from(const Settings& s) {
   j.seed = uint64_t(s.get_int("/seed"));
   j.threads = s.get_int("/threads");
   j.light_pick = s.get_string("/lights/pick");
+  j.light_sampling = s.get_string("/lights/sampling");
   j.output = s.get_string("/output/path");
   size_t hashes = j.output.find('#');
   if (hashes == std::string::npos && j.frame_count() > 1)

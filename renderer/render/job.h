@@ -22,6 +22,7 @@ struct Job {
   uint64_t seed = 0;
   int threads = 0;
   std::string light_pick = "facing";  // /lights/pick: "facing", "power" or "tree"
+  std::string light_sampling = "solid_angle";  // /lights/sampling: "solid_angle" or "area"
   std::string output;                 // path pattern with a run of '#' for the frame number
   bool half = true;                   // EXR pixel type
   bool preview = true;                // PNG beside each EXR

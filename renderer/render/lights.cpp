@@ -9,10 +9,14 @@ LightPick light_pick(const std::string& name) {
   return name == "facing" ? LightPick::Facing : LightPick::Power;
 }
 
+EmitterSampling emitter_sampling(const std::string& name) {
+  return name == "area" ? EmitterSampling::Area : EmitterSampling::SolidAngle;
+}
+
 FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
                          std::shared_ptr<const Environment> environment, LightPick rule,
-                         PairCache* pairs)
-    : rule_(rule), env_(std::move(environment)), scene_(&scene) {
+                         PairCache* pairs, EmitterSampling sampling)
+    : rule_(rule), sampling_(sampling), env_(std::move(environment)), scene_(&scene) {
   for (const PunctualLight& l : scene.lights) {
     const M44f& m = state.world[size_t(l.node)];
     WorldLight w;
@@ -43,6 +47,9 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       V3f c = accel.winding(int(i)) * e.e1.cross(e.e2);
       e.area = 0.5f * c.length();
       e.n = normalize_or(c, V3f(0, 0, 1));
+      e.centre = e.p0 + (e.e1 + e.e2) / 3.f;
+      e.reach = std::max({(e.p0 - e.centre).length(), (e.p0 + e.e1 - e.centre).length(),
+                          (e.p0 + e.e2 - e.centre).length()});
       e.radiance = mat.emission;
       e.two_sided = mat.double_sided;
       if (mat.mask) {

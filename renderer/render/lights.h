@@ -27,6 +27,8 @@ struct Emitter {  // one emissive triangle
   V3f p0, e1, e2;
   V3f n;  // unit front normal
   float area;
+  V3f centre;   // the vertices' mean
+  float reach;  // the farthest vertex from centre (a bound for the solid angle test)
   Color
       radiance;  // its mean radiance (with an emissive texture: the factor times the texels' mean)
   bool two_sided;
@@ -45,12 +47,22 @@ enum class LightPick { Power, Facing, Tree };
 // The rule named by /lights/pick ("power", "facing" or "tree"; the settings check the name).
 LightPick light_pick(const std::string& name);
 
+// How direct light places its point on the picked emitter (/lights/sampling):
+// uniformly in the solid angle the triangle subtends at the shading point
+// (no 1/r^2 or emitter-cosine spikes near a big lamp; a small or far
+// triangle falls back to its area, spherical_triangle.h), or uniformly over
+// its area (for comparison).
+enum class EmitterSampling { SolidAngle, Area };
+// The rule named by /lights/sampling ("solid_angle" or "area").
+EmitterSampling emitter_sampling(const std::string& name);
+
 class FrameLights {
  public:
   FrameLights() = default;
   FrameLights(const Scene& scene, const SceneState& state, const Accel& accel,
               std::shared_ptr<const Environment> environment = nullptr,
-              LightPick rule = LightPick::Facing, PairCache* pairs = nullptr);
+              LightPick rule = LightPick::Facing, PairCache* pairs = nullptr,
+              EmitterSampling sampling = EmitterSampling::SolidAngle);
 
   const std::vector<WorldLight>& punctual() const { return punctual_; }
   const std::vector<Emitter>& emitters() const { return emitters_; }
@@ -65,6 +77,7 @@ class FrameLights {
   float pmf(int emitter, const V3f& p, const V3f& ng) const;
   // Emitted radiance of emitter e at barycentrics (b1, b2).
   Color radiance(const Emitter& e, const V2f& b) const;
+  EmitterSampling sampling() const { return sampling_; }
   const Environment* environment() const { return env_.get(); }
   // The share of direct_light()'s one light sample that goes to the
   // environment (the rest picks an emitter): 0 without one (or `with_env`
@@ -84,6 +97,7 @@ class FrameLights {
   std::vector<WorldLight> punctual_;
   std::vector<Emitter> emitters_;
   LightPick rule_ = LightPick::Facing;
+  EmitterSampling sampling_ = EmitterSampling::SolidAngle;
   LightBvh tree_;             // LightPick::Tree
   std::vector<float> cdf_;    // Power and Facing: normalized, cdf_.back() == 1
   std::vector<int> partner_;  // Facing: facing_partners(), per emitter (-1: none)

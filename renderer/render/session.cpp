@@ -52,7 +52,8 @@ FrameContext Session::frame(int frame) {
   accel_->update(ctx.state);
   ctx.camera = Camera(*camera_, ctx.state.world[size_t(camera_->node)], job_.width, job_.height);
   ctx.lights =
-      FrameLights(scene_, ctx.state, *accel_, environment_, light_pick(job_.light_pick), &pairs_);
+      FrameLights(scene_, ctx.state, *accel_, environment_, light_pick(job_.light_pick), &pairs_,
+                  emitter_sampling(job_.light_sampling));
   return ctx;
 }
 
