@@ -14,6 +14,9 @@ constexpr float kSolidAngleReaches = 2.f;
 // ask this with the same point, so they make the same choice.
 float spherical_solid_angle(const FrameLights& lights, const Emitter& em, const V3f& p) {
   if (lights.sampling() != EmitterSampling::SolidAngle) return 0.f;
+  // A one-sided triangle's back sends nothing: the area sample finds that
+  // as before (and reports its point).
+  if (!em.two_sided && !((p - em.p0).dot(em.n) > 0.f)) return 0.f;
   // Far from the triangle against its size, its area pdf hardly varies over
   // it, and sampling by area costs less (by solid angle everywhere: path
   // tracing cube_in_a_box a third slower at the same error): only points
@@ -110,7 +113,6 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
   float omega = spherical_solid_angle(lights, em, sp.p);
   V2f b;
   if (omega > 0.f) {
-    if (!em.two_sided && (sp.p - em.p0).dot(em.n) <= 0.f) return L;  // its back
     b = plane_barycentrics(
         em, sp.p,
         sample_spherical_triangle(sp.p, em.p0, em.p0 + em.e1, em.p0 + em.e2, omega, u1, u2));
