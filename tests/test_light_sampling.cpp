@@ -62,7 +62,8 @@ TEST(SphericalTriangle, DirectionsAreUniformOverItsSolidAngle) {
   for (const View& view : {View{V3f(0.1f, 0.05f, 0.2f), "just above it (near 2 pi)"},
                            View{V3f(0.2f, 1.f, 0.1f), "above it"},
                            View{V3f(2.5f, 0.15f, 0.3f), "grazing, from beside it"},
-                           View{V3f(-0.4f, -0.3f, 0.0f), "below, near a corner"}}) {
+                           View{V3f(-0.4f, -0.3f, 0.0f), "below, near a corner"},
+                           View{V3f(0.3f, 20.f, 0.2f), "far (about 1e-3 sr)"}}) {
     float omega = spherical_triangle_solid_angle(view.p, v0, v0 + e1, v0 + e2);
     ASSERT_GT(omega, kMinSphericalSolidAngle) << view.what;
     ASSERT_LT(omega, kMaxSphericalSolidAngle) << view.what;
@@ -128,10 +129,21 @@ TEST(SphericalTriangle, DirectionsAreUniformOverItsSolidAngle) {
 // A floor beside a low, wide lamp facing down: the floor near the lamp sees
 // it close and at grazing angles, where sampling by area puts most samples
 // on the far part and few on the near edge that gives most of the light.
-std::string low_lamp_scene(const std::string& dir, float lamp_height, float camera_height = 3.f) {
+std::string low_lamp_scene(const std::string& dir, float lamp_height, float camera_height = 3.f,
+                           bool two_sided_up = false) {
   GltfBuilder b;
   b.node({{"mesh", b.quad_y(2.5f, 0, b.lambert(0.5f))}});
-  b.node({{"mesh", b.quad_y(0.5f, lamp_height, b.lambert(0.f, 10.f), true)}});
+  if (two_sided_up) {
+    // Facing up, two-sided: the floor sees its back, which emits too.
+    int m = b.material(
+        {{"doubleSided", true},
+         {"extras", {{"trc", {{"kd", {0, 0, 0}}}}}},
+         {"emissiveFactor", {1, 1, 1}},
+         {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.f}}}}}});
+    b.node({{"mesh", b.quad_y(0.5f, lamp_height, m)}});
+  } else {
+    b.node({{"mesh", b.quad_y(0.5f, lamp_height, b.lambert(0.f, 10.f), true)}});
+  }
   b.camera({0.0f, camera_height, 0.0f}, 1.0f, {-0.7071068f, 0, 0, 0.7071068f});  // straight down
   b.write(dir, "low_lamp");
   return write_settings(dir,
@@ -158,6 +170,18 @@ TEST(SolidAngleSampling, SameMeanLessNoiseThanAreaSamplingNearALamp) {
     Film one = TestJob(file, {{"/integrator", integ}}).render(nullptr, 1);
     for (size_t i = 0; i < one.pixel_count(); ++i) ASSERT_EQ(one.beauty[i], sa.beauty[i]);
   }
+}
+
+TEST(SolidAngleSampling, ATwoSidedLampSeenFromBehindSameMean) {
+  // The floor sees the lamp's back: sampled by solid angle from either side.
+  std::string file = low_lamp_scene(temp_dir("solid_angle_two_sided"), 0.25f, 3.f, true);
+  Film ref = TestJob(file, {{"/lights/sampling", "area"}, {"/spp", 4096}}).render();
+  Film sa = TestJob(file, {{"/spp", 512}}).render();
+  EXPECT_GT(mean_luminance(ref), 0.01);
+  EXPECT_NEAR(mean_luminance(sa) / mean_luminance(ref), 1.0, 0.005);
+  Film sa8 = TestJob(file, {}).render(),
+       area8 = TestJob(file, {{"/lights/sampling", "area"}}).render();
+  EXPECT_LT(rmse_luminance(sa8, ref), 0.7 * rmse_luminance(area8, ref));
 }
 
 TEST(SolidAngleSampling, AFarLampKeepsTheAreaSamples) {

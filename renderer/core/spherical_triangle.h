@@ -10,8 +10,8 @@ namespace trc {
 
 // Solid angle of triangle (v0, v1, v2) seen from p, in steradians (Van
 // Oosterom and Strackee's formula: stable for small triangles, where the
-// angle sum's excess cancels in float). 0 when p lies on its plane or on
-// a vertex.
+// angle sum's excess cancels in float). 0 when p lies on its plane outside
+// the triangle or on a vertex; 2 pi on its plane inside it.
 float spherical_triangle_solid_angle(const V3f& p, const V3f& v0, const V3f& v1, const V3f& v2);
 
 // A unit direction from p, uniform in solid angle over the triangle, from
@@ -23,9 +23,9 @@ float spherical_triangle_solid_angle(const V3f& p, const V3f& v0, const V3f& v1,
 V3f sample_spherical_triangle(const V3f& p, const V3f& v0, const V3f& v1, const V3f& v2,
                               float solid_angle, float u1, float u2);
 
-// Below this solid angle the triangle's angles are too near their flat sum
-// for float (their excess over pi is the area), and the area pdf hardly
-// varies over so small a triangle: direct light samples its area instead.
+// Below this solid angle Arvo's map loses its precision in float (it
+// subtracts nearly equal cosines), and the area pdf hardly varies over so
+// small a triangle: direct light samples its area instead.
 // Above kMaxSphericalSolidAngle the point lies almost on the triangle, where
 // the angles themselves lose precision. pbrt-v4 draws the same two lines.
 constexpr float kMinSphericalSolidAngle = 3e-4f;

@@ -88,7 +88,8 @@ Color direct_light(const Accel& accel, const FrameLights& lights, const SurfaceP
 
   // One 2D pair for the environment and the whole emitter set: the first
   // value picks one and, rescaled within its slot, places the point with the
-  // second, so a pixel's stratified pairs stay stratified over the lamp's area.
+  // second, so a pixel's stratified pairs stay stratified over the lamp (its
+  // area, or its solid angle: both maps are continuous).
   float u1 = sampler.next(), u2 = sampler.next();
   float pe = lights.environment_fraction(with_env);
   if (u1 < pe) {
@@ -185,6 +186,7 @@ float emitter_pdf(const FrameLights& lights, const ShadingOrigin& from, const Su
   float cos_l = std::abs(wi.dot(em.n));
   if (cos_l <= 0.f || em.area <= 0.f) return 0.f;
   float pmf = lights.pmf(e, from.p, from.ng) * (1.f - lights.environment_fraction(with_env));
+  if (!(pmf > 0.f)) return 0.f;
   float omega = spherical_solid_angle(lights, em, from.p);
   return omega > 0.f ? pmf / omega : pmf / em.area * t * t / cos_l;
 }

@@ -73,7 +73,8 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            "where a light sample lands on the picked emitter triangle: 'solid_angle' (uniformly "
            "over the directions it fills as seen from the shading point, so a point close to a "
            "big lamp gets no spikes from its near edge or grazing parts; points farther from a "
-           "triangle than twice its size, and triangles under 3e-4 sr, sample its area, where "
+           "triangle's bounding sphere than two reaches (about its size), triangles under 3e-4 sr, "
+           "and points almost on one (over 6.22 sr) sample its area, where "
            "the two hardly differ and area costs less) or 'area' (uniformly over its surface, "
            "for comparison)",
            -INFINITY,
