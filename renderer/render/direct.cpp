@@ -7,8 +7,6 @@ namespace trc {
 
 namespace {
 
-constexpr float kSolidAngleReaches = 2.f;
-
 // The solid angle emitter em fills at p when direct light samples it by
 // solid angle there, else 0 (sampled by area). Both sides of the MIS pair
 // ask this with the same point, so they make the same choice.
@@ -20,9 +18,9 @@ float spherical_solid_angle(const FrameLights& lights, const Emitter& em, const 
   // Far from the triangle against its size, its area pdf hardly varies over
   // it, and sampling by area costs less (by solid angle everywhere: path
   // tracing cube_in_a_box a third slower at the same error): only points
-  // within two reaches of its bounding sphere take the solid angle.
-  float gap = (p - em.centre).length() - em.reach;
-  if (gap > kSolidAngleReaches * em.reach) return 0.f;
+  // within two reaches of its bounding sphere take the solid angle (a
+  // squared distance: no square root for the far points, the most).
+  if ((p - em.centre).length2() > em.solid_angle_gate2) return 0.f;
   float omega = spherical_triangle_solid_angle(p, em.p0, em.p0 + em.e1, em.p0 + em.e2);
   return omega >= kMinSphericalSolidAngle && omega <= kMaxSphericalSolidAngle ? omega : 0.f;
 }

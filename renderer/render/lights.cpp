@@ -48,8 +48,9 @@ FrameLights::FrameLights(const Scene& scene, const SceneState& state, const Acce
       e.area = 0.5f * c.length();
       e.n = normalize_or(c, V3f(0, 0, 1));
       e.centre = e.p0 + (e.e1 + e.e2) / 3.f;
-      e.reach = std::max({(e.p0 - e.centre).length(), (e.p0 + e.e1 - e.centre).length(),
-                          (e.p0 + e.e2 - e.centre).length()});
+      float reach2 = std::max({(e.p0 - e.centre).length2(), (e.p0 + e.e1 - e.centre).length2(),
+                               (e.p0 + e.e2 - e.centre).length2()});
+      e.solid_angle_gate2 = 9.f * reach2;
       e.radiance = mat.emission;
       e.two_sided = mat.double_sided;
       if (mat.mask) {

@@ -27,8 +27,11 @@ struct Emitter {  // one emissive triangle
   V3f p0, e1, e2;
   V3f n;  // unit front normal
   float area;
-  V3f centre;   // the vertices' mean
-  float reach;  // the farthest vertex from centre (a bound for the solid angle test)
+  V3f centre;  // the vertices' mean
+  // Direct light samples the triangle by solid angle only from points
+  // closer to centre than this, squared: three reaches (the farthest
+  // vertex's distance from centre), i.e. two beyond its bounding sphere.
+  float solid_angle_gate2;
   Color
       radiance;  // its mean radiance (with an emissive texture: the factor times the texels' mean)
   bool two_sided;
