@@ -709,17 +709,23 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
   last_frame_ = -2;
   range_first_ = first;
   range_last_ = last;
+  pass_frames_.clear();
   FrameContext ctx;
   for (int f = first; f <= last; ++f) {
     ctx = frame_at(f);
     // Before the pass's work: its file can be written, and replaces only a cache file.
     if (f == first && !t_.cache_out.empty() && ctx.job)
       check_output_path(t_.cache_out, kCacheMagic, ctx.job->settings_file, "/trc/cache_file");
+    auto t0 = std::chrono::steady_clock::now();
     advance(ctx);
     count_coverage(ctx);
+    pass_frames_[f] = {frame_stats_, rstats_, since(t0), record_rays_};
   }
-  if (last >= first && store_ && t_.gradients == TemporalGradients::Interpolated)
+  if (last >= first && store_ && t_.gradients == TemporalGradients::Interpolated) {
+    auto t0 = std::chrono::steady_clock::now();
     close_at_range_end(ctx);
+    pass_frames_[last].seconds += since(t0);  // the last frame's lives gathered again
+  }
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
   for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);
   if (!t_.cache_out.empty() && last >= first)
@@ -747,6 +753,7 @@ void TemporalCacheIntegrator::begin_sequence(const std::vector<int>& frames,
       bad("made with other radiance settings (/trc/radiance, /rc/a, /rc/bands)");
     range_first_ = h["frames"][0].get<int>();
     range_last_ = h["frames"][1].get<int>();
+    pass_frames_.clear();  // another process's pass: its figures are not known here
     for (int f : frames)
       if (f < range_first_ || f > range_last_)
         bad("covers frames " + std::to_string(range_first_) + "-" + std::to_string(range_last_) +
@@ -800,6 +807,27 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
   placement_ = PlacementStats();
   placement_.created = frame_stats_.created;
   if (p_.radiance) load_radiance_versions(ctx);
+  // The record keeping the pass did at this frame (the counts above are the
+  // versions', which the pass's records become).
+  auto it = pass_frames_.find(ctx.frame);
+  pass_now_ = it != pass_frames_.end() ? it->second : PassFrame();
+  const Keeping& k = pass_now_.keeping;
+  frame_stats_.deleted = k.deleted;
+  frame_stats_.estimated = k.estimated;
+  frame_stats_.rechecks = k.rechecks;
+  frame_stats_.recheck_ended = k.recheck_ended;
+  frame_stats_.recheck_seconds = k.recheck_seconds;
+  frame_stats_.recheck_hit_bytes = k.recheck_hit_bytes;
+  frame_stats_.hit_bytes_peak = k.hit_bytes_peak;
+  frame_stats_.estimate_seconds = k.estimate_seconds;
+  if (p_.radiance) {
+    const RadianceKeeping& r = pass_now_.radiance;
+    rstats_.deleted = r.deleted;
+    rstats_.estimated = r.estimated;
+    rstats_.rechecks = r.rechecks;
+    rstats_.recheck_ended = r.recheck_ended;
+    rstats_.hit_bytes_peak = r.hit_bytes_peak;
+  }
   record_seconds_ = since(t0) - gbuffer_seconds_;
   record_rays_ = 0;
 }
@@ -834,6 +862,13 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   stats.add("recheck_hit_bytes", double(frame_stats_.recheck_hit_bytes));
   stats.add("estimate_seconds", frame_stats_.estimate_seconds);
   stats.add("reprojection_hit_bytes", double(frame_stats_.hit_bytes_peak));
+  if (shading_from_versions_) {
+    // Interpolated mode: the record pass's own cost at this frame (0 when its
+    // versions came from a cache file); record_seconds and record_rays are
+    // the shading pass's, which only loads the versions.
+    stats.add("record_pass_seconds", pass_now_.seconds);
+    stats.add("record_pass_rays", double(pass_now_.rays));
+  }
   if (p_.radiance) {
     stats.add("radiance_records_replaced", rstats_.replaced);
     stats.add("radiance_records_deleted", rstats_.deleted);

@@ -185,7 +185,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::vector<RadianceLife> rlife_;
   std::vector<RadianceVersion> rversions_;
   std::vector<int64_t> ropen_;
-  struct {
+  struct RadianceKeeping {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
     int rechecks = 0, recheck_ended = 0;
     size_t hit_bytes_peak = 0;
@@ -209,7 +209,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;
-  struct {
+  struct Keeping {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
     int riding = 0;                       // records alive on animated instances, moved with them
     int rechecks = 0, recheck_ended = 0;  // re-estimates at ages 2, 4, 8...; lives they ended
@@ -218,6 +218,17 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     size_t hit_bytes_peak = 0;
     double estimate_seconds = 0;
   } frame_stats_;
+  // Interpolated mode: what the record pass did at each frame, reported with
+  // that frame's shading (the shading pass itself only loads versions). Kept
+  // only when this process ran the pass; a cache file read in has none.
+  struct PassFrame {
+    Keeping keeping;
+    RadianceKeeping radiance;
+    double seconds = 0;  // the pass's wall time at this frame (the G-buffer included)
+    uint64_t rays = 0;
+  };
+  std::map<int, PassFrame> pass_frames_;
+  PassFrame pass_now_;  // the frame being shaded's, or zeros
 };
 
 }  // namespace trc

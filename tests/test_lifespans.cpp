@@ -221,3 +221,57 @@ TEST(Lifespans, SmallMoversCrossingCellsAreTheEstimatesNoise) {
   std::string light = starting_light("lifespans_z");
   EXPECT_EQ(made(light, 0.f), made(light, 1.f));
 }
+
+TEST(Lifespans, TheRecordPassReportsItsKeepingWithEachFrame) {
+  // Interpolated mode (the default) keeps records in a pass over the whole
+  // range before shading. Each shaded frame reports what that pass did at
+  // it: the same estimates, re-checks and ends of life as extrapolated
+  // mode's one pass, frame by frame, and the pass's time and rays. A cache
+  // file read in by another process carries no such figures: zeros. With
+  // radiance records too (a glossy floor), whose keeping is reported the same way.
+  std::string file = starting_light("lifespans_pass", true);
+  const std::string cache = temp_dir("lifespans_pass_cache") + "/r.trccache";
+  auto run = [&](const std::string& gradients, const std::string& in = "") {
+    auto s = sets(true);
+    s.push_back({"/trc/gradients", gradients});
+    s.push_back({"/trc/radiance", true});
+    s.push_back({"/frames/start", 0});
+    s.push_back({"/frames/end", 20});
+    s.push_back({in.empty() ? "/trc/cache_file" : "/trc/cache_in", in.empty() ? cache : in});
+    Seq seq(file, s);
+    std::vector<int> frames(21);
+    for (int f = 0; f <= 20; ++f) frames[size_t(f)] = f;
+    seq.integrator->begin_sequence(frames, [&](int f) { return seq.session->frame(f); });
+    std::vector<FrameStats> out;
+    for (int f : frames) {
+      FrameStats st;
+      seq.frame(f, &st);
+      out.push_back(st);
+    }
+    return out;
+  };
+  std::vector<FrameStats> ex = run("extrapolated"), in = run("interpolated");
+  int rechecks = 0, ended = 0;
+  for (size_t f = 0; f < ex.size(); ++f) {
+    for (const char* k :
+         {"estimates", "rechecks", "recheck_ended", "records_deleted", "radiance_estimates",
+          "radiance_rechecks", "radiance_recheck_ended", "radiance_records_deleted"})
+      EXPECT_EQ(stat(in[f], k), stat(ex[f], k)) << k << " at frame " << f;
+    EXPECT_EQ(stat(in[f], "record_pass_rays"), stat(ex[f], "record_rays")) << f;
+    EXPECT_GT(stat(in[f], "record_pass_seconds"), 0.0) << f;
+    EXPECT_EQ(stat(in[f], "record_rays"), 0.0) << "the shading pass gathers nothing";
+    EXPECT_EQ(stat(ex[f], "record_pass_seconds"), -1.0) << "no pass in extrapolated mode";
+    rechecks += int(stat(in[f], "rechecks"));
+    ended += int(stat(in[f], "recheck_ended"));
+  }
+  EXPECT_GT(stat(in[0], "record_pass_rays"), 1000.0);
+  EXPECT_GT(rechecks, 10);  // at ages 2, 4, 8 and 16 (the light starts moving at frame 10)
+  EXPECT_GT(ended, 5);
+  int radiance_rechecks = 0;
+  for (const FrameStats& st : in) radiance_rechecks += int(stat(st, "radiance_rechecks"));
+  EXPECT_GT(radiance_rechecks, 10);
+  for (const FrameStats& st : run("interpolated", cache)) {
+    EXPECT_EQ(stat(st, "record_pass_seconds"), 0.0);
+    EXPECT_EQ(stat(st, "rechecks"), 0.0);
+  }
+}

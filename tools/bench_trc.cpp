@@ -147,7 +147,9 @@ int main(int argc, char** argv) {
         std::printf("| %s | %.1f | %.1f | %.4f | %.4f | %.4f | %.2f |\n", r.name.c_str(),
                     r.run.stat("rechecks"), r.run.stat("recheck_ended"),
                     r.run.stat("recheck_seconds"), r.run.stat("estimate_seconds"),
-                    r.run.stat("record_seconds"), r.run.stat("recheck_hit_bytes") / 1e6);
+                    // (interpolated mode: the record pass's share of each frame too)
+                    r.run.stat("record_seconds") + r.run.stat("record_pass_seconds"),
+                    r.run.stat("recheck_hit_bytes") / 1e6);
       return 0;
     }
     // E(t+1): each record of a trc run, estimated by reprojection, against a fresh
