@@ -77,6 +77,10 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       }
       break;
     }
+    // A hit that only gathers emission, on a surface that emits nothing: no
+    // light here, and no surface to reconstruct (the caches' direct light
+    // ends every camera sample so; the same pixels, less time).
+    if (bounce > first_bounce && bounce >= p_.max_bounces + 1 && !may_emit(*ctx.scene, hit)) break;
     SurfacePoint sp = bounce == first_bounce && first_hit && first_surface
                           ? *first_surface
                           : make_surface(*ctx.scene, *ctx.accel, ray, hit);
@@ -113,6 +117,12 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       float q = std::min(1.f, max_component(beta));
       if (u_rr >= q) break;
       beta /= q;
+    }
+    if (bounce >= p_.max_bounces) {
+      // The next hit only gathers emission (or the environment where this
+      // light sampled it): with neither in the scene the ray finds nothing.
+      const Environment* env = ctx.lights.environment();
+      if (ctx.lights.emitters().empty() && !(env && env_sampled_at(bounce))) break;
     }
     ray = spawn_ray(sp.p, sp.ng, bs.wi);
     prev_pdf = bs.pdf;

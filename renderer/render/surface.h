@@ -32,4 +32,11 @@ struct SurfacePoint {
 
 SurfacePoint make_surface(const Scene& scene, const Accel& accel, const Ray& ray, const Hit& hit);
 
+// Whether make_surface's point could emit: false when the hit's material has
+// no emission (its emissive texture only scales the factor), without reconstructing it.
+inline bool may_emit(const Scene& scene, const Hit& hit) {
+  const Instance& inst = scene.instances[size_t(hit.instance)];
+  return scene.materials[size_t(scene.meshes[size_t(inst.mesh)].material)].is_emissive();
+}
+
 }  // namespace trc
