@@ -524,8 +524,10 @@ void IrradianceCacheIntegrator::render_frame(const FrameContext& ctx, Film& film
   // occlusion query) on the pixel centres, as placement and the temporal
   // record pass count it: the temporal cache's deletion reads it.
   auto c0 = std::chrono::steady_clock::now();
-  count_record_coverage(ctx, *store_, gb_.diffuse);
-  if (p_.radiance) count_record_coverage(ctx, *rstore_, gb_.glossy);
+  if (coverage_after_shading_) {
+    count_record_coverage(ctx, *store_, gb_.diffuse);
+    if (p_.radiance) count_record_coverage(ctx, *rstore_, gb_.glossy);
+  }
   gather_seconds += since(c0);
 
   if (p_.debug_records) {

@@ -112,6 +112,11 @@ class IrradianceCacheIntegrator : public Integrator {
   PlacementStats placement_;
   double gbuffer_seconds_ = 0, record_seconds_ = 0;
   uint64_t record_rays_ = 0;
+  // Whether the next frame reads the records' coverage from this frame's
+  // shading (trc keeping its records frame by frame: deletion). ic makes a
+  // new cache each frame, and trc's shading pass rebuilds its records from
+  // versions: they skip the count.
+  bool coverage_after_shading_ = false;
   // With IcParams::secondary.on: emptied each frame (trc carries it over);
   // commit() after each parallel batch of records (cache/secondary_cache.h).
   mutable SecondaryCache secondary_;

@@ -334,6 +334,7 @@ void TemporalCacheIntegrator::split_shrunk_versions(int frame) {
 }
 
 void TemporalCacheIntegrator::prepare_frame(const FrameContext& ctx) {
+  coverage_after_shading_ = !shading_from_versions_;  // advance() deletes by it next frame
   if (shading_from_versions_) {
     load_versions(ctx);
     return;
