@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   // "lifespans": interpolated mode with the one-frame estimate at this
   // delta_max (the paper), with re-checks at the same delta_max, and with
   // re-checks under a safety bound of 1000 frames (the interpolated runs'
-  // record keeping happens in the record pass, whose stats are not frames').
+  // record keeping happens in the record pass, which reports it with each frame).
   bool lifespans = argc > 9 && std::string(argv[9]) == "lifespans";
   try {
     Bench b(file, first, count, w, h);
