@@ -272,6 +272,7 @@ void TemporalCacheIntegrator::close_at_range_end(const FrameContext& ctx) {
   }
   std::vector<Color> gE(ids.size(), Color(0));
   std::atomic<int> gathered{0};
+  std::atomic<uint64_t> rays{0};
   in_batches(ids.size(), [&](size_t i) {
     const Life& l = life_[ids[i]];
     const IrradianceRecord& r = (*store_)[ids[i]];  // where it is now (riding or not)
@@ -293,6 +294,7 @@ void TemporalCacheIntegrator::close_at_range_end(const FrameContext& ctx) {
       V3f ng = l.instance >= 0 ? normal_to_world(l.ng, placement_of(ctx, l.instance)) : l.ng;
       change = compute_record(ctx, r.p, r.n, ng, l.footprint, l.key, local).E - l.base.E;
       ++gathered;
+      rays += local;
     } else {
       if (is_finite(l.gE)) gE[i] = l.gE;
       return;
@@ -303,6 +305,7 @@ void TemporalCacheIntegrator::close_at_range_end(const FrameContext& ctx) {
     }
   });
   end_gathered_ = gathered;
+  end_rays_ = rays;
   for (size_t i = 0; i < ids.size(); ++i)
     finish_life(ids[i], ctx.frame + 1, gE[i], life_[ids[i]].g_r, life_[ids[i]].g_p);
 }
@@ -726,6 +729,7 @@ void TemporalCacheIntegrator::record_pass(int first, int last,
     auto t0 = std::chrono::steady_clock::now();
     close_at_range_end(ctx);
     pass_frames_[last].seconds += since(t0);  // the last frame's lives gathered again
+    pass_frames_[last].rays += end_rays_;
   }
   for (uint32_t id = 0; id < open_.size(); ++id) close_version(id, last + 1);
   for (uint32_t id = 0; id < ropen_.size(); ++id) close_radiance_version(id, last + 1);
@@ -823,6 +827,7 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
   frame_stats_.estimate_seconds = k.estimate_seconds;
   if (p_.radiance) {
     const RadianceKeeping& r = pass_now_.radiance;
+    rrecord_seconds_ = r.seconds;  // the pass's radiance records at this frame
     rstats_.deleted = r.deleted;
     rstats_.estimated = r.estimated;
     rstats_.rechecks = r.rechecks;

@@ -163,7 +163,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // Closes the lives still open at the record pass's last frame, each with the
   // change of E measured there (no successor to interpolate toward).
   void close_at_range_end(const FrameContext& ctx);
-  int end_gathered_ = 0;  // lives close_at_range_end gathered again (the log)
+  int end_gathered_ = 0;   // lives close_at_range_end gathered again (the log)
+  uint64_t end_rays_ = 0;  // and their rays
   // Ends a life's versions at `end` with these temporal gradients (per frame).
   void finish_life(uint32_t id, int end, const Color& gE, const V3f* g_r, const V3f* g_p);
   void split_shrunk_versions(int frame);
@@ -224,7 +225,9 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   struct PassFrame {
     Keeping keeping;
     RadianceKeeping radiance;
-    double seconds = 0;  // the pass's wall time at this frame (the G-buffer included)
+    // The pass's wall time and rays at this frame (the G-buffer and coverage
+    // included; at the last frame, the lives gathered again there too).
+    double seconds = 0;
     uint64_t rays = 0;
   };
   std::map<int, PassFrame> pass_frames_;

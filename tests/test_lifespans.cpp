@@ -254,10 +254,21 @@ TEST(Lifespans, TheRecordPassReportsItsKeepingWithEachFrame) {
   int rechecks = 0, ended = 0;
   for (size_t f = 0; f < ex.size(); ++f) {
     for (const char* k :
-         {"estimates", "rechecks", "recheck_ended", "records_deleted", "radiance_estimates",
-          "radiance_rechecks", "radiance_recheck_ended", "radiance_records_deleted"})
+         {"estimates", "rechecks", "recheck_ended", "records_deleted", "recheck_hit_bytes",
+          "reprojection_hit_bytes", "radiance_estimates", "radiance_rechecks",
+          "radiance_recheck_ended", "radiance_records_deleted", "radiance_reprojection_hit_bytes"})
       EXPECT_EQ(stat(in[f], k), stat(ex[f], k)) << k << " at frame " << f;
-    EXPECT_EQ(stat(in[f], "record_pass_rays"), stat(ex[f], "record_rays")) << f;
+    if (stat(in[f], "estimates") > 0) {
+      EXPECT_GT(stat(in[f], "estimate_seconds"), 0.0) << f;
+    }
+    EXPECT_GT(stat(in[f], "radiance_record_seconds"), 0.0) << "the pass's, at frame " << f;
+    // (The last frame's rays add the lives gathered again there, which only
+    // interpolated mode does.)
+    if (f + 1 < ex.size()) {
+      EXPECT_EQ(stat(in[f], "record_pass_rays"), stat(ex[f], "record_rays")) << f;
+    } else {
+      EXPECT_GE(stat(in[f], "record_pass_rays"), stat(ex[f], "record_rays"));
+    }
     EXPECT_GT(stat(in[f], "record_pass_seconds"), 0.0) << f;
     EXPECT_EQ(stat(in[f], "record_rays"), 0.0) << "the shading pass gathers nothing";
     EXPECT_EQ(stat(ex[f], "record_pass_seconds"), -1.0) << "no pass in extrapolated mode";
