@@ -812,27 +812,23 @@ void TemporalCacheIntegrator::load_versions(const FrameContext& ctx) {
   placement_ = PlacementStats();
   placement_.created = frame_stats_.created;
   if (p_.radiance) load_radiance_versions(ctx);
-  // The record keeping the pass did at this frame (the counts above are the
-  // versions', which the pass's records become).
+  // The record keeping the pass did at this frame; the counts of records
+  // made, replaced, reused and riding stay the versions' (counted above).
   auto it = pass_frames_.find(ctx.frame);
   pass_now_ = it != pass_frames_.end() ? it->second : PassFrame();
-  const Keeping& k = pass_now_.keeping;
-  frame_stats_.deleted = k.deleted;
-  frame_stats_.estimated = k.estimated;
-  frame_stats_.rechecks = k.rechecks;
-  frame_stats_.recheck_ended = k.recheck_ended;
-  frame_stats_.recheck_seconds = k.recheck_seconds;
-  frame_stats_.recheck_hit_bytes = k.recheck_hit_bytes;
-  frame_stats_.hit_bytes_peak = k.hit_bytes_peak;
-  frame_stats_.estimate_seconds = k.estimate_seconds;
+  const Keeping counted = frame_stats_;
+  frame_stats_ = pass_now_.keeping;
+  frame_stats_.created = counted.created;
+  frame_stats_.replaced = counted.replaced;
+  frame_stats_.reused = counted.reused;
+  frame_stats_.riding = counted.riding;
   if (p_.radiance) {
-    const RadianceKeeping& r = pass_now_.radiance;
-    rrecord_seconds_ = r.seconds;  // the pass's radiance records at this frame
-    rstats_.deleted = r.deleted;
-    rstats_.estimated = r.estimated;
-    rstats_.rechecks = r.rechecks;
-    rstats_.recheck_ended = r.recheck_ended;
-    rstats_.hit_bytes_peak = r.hit_bytes_peak;
+    const RadianceKeeping rcounted = rstats_;
+    rstats_ = pass_now_.radiance;
+    rstats_.created = rcounted.created;
+    rstats_.replaced = rcounted.replaced;
+    rstats_.reused = rcounted.reused;
+    rrecord_seconds_ = rstats_.seconds;  // the pass's radiance records at this frame
   }
   record_seconds_ = since(t0) - gbuffer_seconds_;
   record_rays_ = 0;

@@ -261,7 +261,7 @@ TEST(Lifespans, TheRecordPassReportsItsKeepingWithEachFrame) {
     if (stat(in[f], "estimates") > 0) {
       EXPECT_GT(stat(in[f], "estimate_seconds"), 0.0) << f;
     }
-    EXPECT_GT(stat(in[f], "radiance_record_seconds"), 0.0) << "the pass's, at frame " << f;
+    EXPECT_GT(stat(in[f], "radiance_record_seconds"), 0.0) << "some, at frame " << f;
     // (The last frame's rays add the lives gathered again there, which only
     // interpolated mode does.)
     if (f + 1 < ex.size()) {
