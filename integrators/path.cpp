@@ -106,6 +106,9 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
                    : direct_light(*ctx.accel, ctx.lights, sp, bsdf, wo, sampler, count, true,
                                   nullptr, env_sampled_at(bounce));
     (bounce == first_bounce ? out.one_bounce : out.multi) += mul(beta, ld);
+    // Kept hits took all their direct light above (FirstHitLight): at the
+    // last event a BSDF ray has nothing left to find.
+    if (first_light && bounce == first_bounce && bounce >= p_.max_bounces) break;
     // Pairs: (lobe, roulette), then the direction's two values.
     float u0 = sampler.next(), u_rr = sampler.next();
     float u1 = sampler.next(), u2 = sampler.next();
@@ -122,7 +125,14 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       // The next hit only gathers emission (or the environment where this
       // light sampled it): with neither in the scene the ray finds nothing.
       const Environment* env = ctx.lights.environment();
-      if (ctx.lights.emitters().empty() && !(env && env_sampled_at(bounce))) break;
+      const bool sky = env && env_sampled_at(bounce);
+      if (ctx.lights.emitters().empty() && !sky) break;
+      Color& next = bounce == first_bounce ? out.one_bounce : out.multi;
+      float w = 0.f;
+      Color le = emission_along(*ctx.scene, *ctx.accel, ctx.lights, spawn_ray(sp.p, sp.ng, bs.wi),
+                                {sp.p, sp.ng}, bs.pdf, env_sampled_at(bounce), count, w);
+      if (!is_black(le)) next += mul(beta, le) * w;
+      break;
     }
     ray = spawn_ray(sp.p, sp.ng, bs.wi);
     prev_pdf = bs.pdf;

@@ -135,6 +135,46 @@ TEST(Accel, AnimatedInstanceMovesStaticStays) {
   EXPECT_NEAR(accel.world(1).translation().y, 2.f, 1e-5f);
 }
 
+// The emitters' own scene: a ray meets the nearest emissive instance through
+// whatever stands before it, named as the whole scene names it, moves with
+// an animated lamp, and is absent when the option is off.
+TEST(Accel, EmitterSceneFindsTheNearestEmitterThroughOccluders) {
+  GltfBuilder b;
+  int grey = b.lambert(0.5f), lamp = b.lambert(0.f, 4.f);
+  int quad = b.quad_y(0.5f, 0, grey), lamp_quad = b.quad_y(0.5f, 0, lamp);
+  b.node({{"mesh", quad}, {"translation", {0, 1, 0}}});       // 0: an occluder at y = 1
+  b.node({{"mesh", lamp_quad}, {"translation", {0, 3, 0}}});  // 1: a lamp at y = 3
+  int moving = b.node({{"mesh", lamp_quad}, {"translation", {0, 5, 0}}});  // 2: a moving lamp
+  b.camera({0, 1, 3});
+  b.animate_translation(moving, {0, 1}, {0, 5, 0, 0, 2, 0});
+  Scene s = load_gltf(b.write(temp_dir("accel_emitters")));
+  Ray up;
+  up.o = V3f(0.1f, 0, 0.2f);
+  up.d = V3f(0, 1, 0);
+  {
+    Accel accel(s);
+    ASSERT_TRUE(accel.has_emitter_scene());
+    EXPECT_EQ(accel.intersect(up).instance, 0);  // the whole scene: the occluder first
+    Hit e = accel.intersect_emitters(up);
+    Hit direct = accel.intersect(Ray{V3f(0.1f, 2, 0.2f), V3f(0, 1, 0)});
+    EXPECT_EQ(e.instance, 1);  // through it, the nearer lamp
+    EXPECT_EQ(e.prim, direct.prim);
+    EXPECT_NEAR(e.t, 3.f, 1e-5f);
+    EXPECT_NEAR(e.u, direct.u, 1e-5f);
+    EXPECT_NEAR(e.v, direct.v, 1e-5f);
+    accel.update(s.at(1.f));  // the moving lamp comes down to y = 2, below the other
+    e = accel.intersect_emitters(up);
+    EXPECT_EQ(e.instance, 2);
+    EXPECT_NEAR(e.t, 2.f, 1e-5f);
+    Ray away = up;
+    away.d = V3f(0, -1, 0);
+    EXPECT_FALSE(accel.intersect_emitters(away).valid());
+  }
+  Accel plain(s, false);
+  EXPECT_FALSE(plain.has_emitter_scene());
+  EXPECT_FALSE(plain.intersect_emitters(up).valid());
+}
+
 // A gather cell whose shading is NaN or infinite is dropped (black) and
 // counted: the irradiance, the HSH coefficients and every pixel stay finite.
 TEST(Accel, NonFiniteGatherCellsAreDroppedAndCounted) {

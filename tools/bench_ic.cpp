@@ -115,10 +115,7 @@ int main(int argc, char** argv) {
     double t0 = now();
     parallel_for(chunks, [&](size_t c) {
       for (size_t i = c * chunk; i < std::min(recorded.size(), (c + 1) * chunk); ++i) {
-        if (recorded[i].shadow)
-          accel.occluded(recorded[i].ray);
-        else
-          accel.intersect(recorded[i].ray);
+        accel.replay(recorded[i]);
       }
     });
     double raw = now() - t0, raw_rate = double(recorded.size()) / raw;

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
       parallel_for(chunks, [&](size_t c) {
         uint64_t h = 0;
         for (size_t i = c * chunk; i < std::min(rays.size(), (c + 1) * chunk); ++i)
-          h += rays[i].shadow ? accel.occluded(rays[i].ray) : accel.intersect(rays[i].ray).valid();
+          h += accel.replay(rays[i]);
         hits += h;
       });
       raw_best = std::min(raw_best, seconds_since(t0));

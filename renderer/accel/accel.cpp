@@ -49,6 +49,25 @@ void transform_mesh(const Mesh& mesh, const M44f& m, const M44f& inverse, std::v
   transform_tangents(mesh.tangents, m, tangents);
 }
 
+// The closest hit in scene s, its instance the Embree geometry id.
+Hit closest_hit(RTCScene s, const Ray& ray) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray = to_rtc(ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(s, &ctx, &rh);
+  Hit h;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  h.t = rh.ray.tfar;
+  h.instance = int(rh.hit.geomID);
+  h.prim = int(rh.hit.primID);
+  h.u = rh.hit.u;
+  h.v = rh.hit.v;  // Embree's Ng is left-handed; surfaces compute their own normal
+  return h;
+}
+
 // alphaMode MASK: a hit where the material's alpha is below its cutoff is
 // not a hit (for intersection and occlusion rays alike).
 void mask_filter(const RTCFilterFunctionNArguments* args) {
@@ -69,7 +88,7 @@ float winding_of(const Instance& inst, const M44f& m) {
 
 }  // namespace
 
-Accel::Accel(const Scene& scene) : scene_(scene) {
+Accel::Accel(const Scene& scene, bool emitter_scene) : scene_(scene) {
   RTCDevice d = rtcNewDevice(nullptr);
   if (!d) throw RenderError("cannot create the Embree device");
   rtcSetDeviceErrorFunction(d, embree_error, nullptr);
@@ -96,35 +115,62 @@ Accel::Accel(const Scene& scene) : scene_(scene) {
       deform_instance(scene, rest, i, g.world, g.normals, &g.tangents);
     else
       transform_mesh(mesh, g.xform, g.inverse, g.world, g.normals, g.tangents);
-    RTCGeometry geom = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(),
-                               0, sizeof(V3f), mesh.positions.size());
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               mesh.indices.data(), 0, 3 * sizeof(uint32_t), mesh.triangle_count());
-    rtcSetGeometryBuildQuality(geom, g.animated ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     const Material& mat = scene.materials[size_t(mesh.material)];
-    if (mat.mask) {
-      g.mask = {&scene, &mesh, mat.alpha_cutoff};  // geoms_ is never resized again
-      rtcSetGeometryUserData(geom, &g.mask);
-      rtcSetGeometryIntersectFilterFunction(geom, mask_filter);
-      rtcSetGeometryOccludedFilterFunction(geom, mask_filter);
-    }
-    rtcCommitGeometry(geom);
-    g.id = rtcAttachGeometry(s, geom);
+    if (mat.mask) g.mask = {&scene, &mesh, mat.alpha_cutoff};  // geoms_ is never resized again
+    g.id = attach(s, i);
     TRC_CHECK(g.id == i, "Embree geometry ids must equal instance indices");
-    rtcReleaseGeometry(geom);
+    if (emitter_scene && mat.is_emissive()) {
+      // The same vertex and index buffers again, in the emitters' own scene.
+      if (!emitters_handle_) {
+        RTCScene e = rtcNewScene(d);
+        rtcSetSceneFlags(e, any_animated ? RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_NONE);
+        rtcSetSceneBuildQuality(e, RTC_BUILD_QUALITY_MEDIUM);
+        emitters_handle_ = e;
+      }
+      g.emitter_id = int(attach(emitters_handle_, i));
+      TRC_CHECK(size_t(g.emitter_id) == emitter_instance_.size(),
+                "Embree emitter ids run 0, 1, ...");
+      emitter_instance_.push_back(int(i));
+    }
   }
   rtcCommitScene(s);
+  if (emitters_handle_) rtcCommitScene(scn(emitters_handle_));
+}
+
+unsigned Accel::attach(void* scene, size_t instance) {
+  RTCGeometry geom = static_cast<RTCGeometry>(new_geometry(instance));
+  unsigned id = rtcAttachGeometry(scn(scene), geom);
+  rtcReleaseGeometry(geom);  // the scene holds it
+  return id;
+}
+
+void* Accel::new_geometry(size_t instance) {
+  const Geom& g = geoms_[instance];
+  const Mesh& mesh = scene_.meshes[size_t(scene_.instances[instance].mesh)];
+  RTCGeometry geom = rtcNewGeometry(dev(device_), RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(), 0,
+                             sizeof(V3f), mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(),
+                             0, 3 * sizeof(uint32_t), mesh.triangle_count());
+  rtcSetGeometryBuildQuality(geom, g.animated ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
+  if (g.mask.scene) {
+    rtcSetGeometryUserData(geom, const_cast<Mask*>(&g.mask));
+    rtcSetGeometryIntersectFilterFunction(geom, mask_filter);
+    rtcSetGeometryOccludedFilterFunction(geom, mask_filter);
+  }
+  rtcCommitGeometry(geom);
+  return geom;
 }
 
 Accel::~Accel() {
+  if (emitters_handle_) rtcReleaseScene(scn(emitters_handle_));
   rtcReleaseScene(scn(scene_handle_));
   rtcReleaseDevice(dev(device_));
 }
 
 void Accel::update(const SceneState& state) {
   auto start = std::chrono::steady_clock::now();
-  bool changed = false;
+  bool changed = false, emitters_changed = false;
   for (size_t i = 0; i < geoms_.size(); ++i) {
     Geom& g = geoms_[i];
     const M44f& m = state.world[size_t(scene_.instances[i].node)];
@@ -149,8 +195,15 @@ void Accel::update(const SceneState& state) {
     rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(geom);
     changed = true;
+    if (g.emitter_id >= 0) {
+      RTCGeometry e = rtcGetGeometry(scn(emitters_handle_), unsigned(g.emitter_id));
+      rtcUpdateGeometryBuffer(e, RTC_BUFFER_TYPE_VERTEX, 0);
+      rtcCommitGeometry(e);
+      emitters_changed = true;
+    }
   }
   if (changed) rtcCommitScene(scn(scene_handle_));
+  if (emitters_changed) rtcCommitScene(scn(emitters_handle_));
   update_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -165,28 +218,19 @@ void Accel::record_rays(std::vector<RecordedRay>* sink) {
   sink_ = sink;
 }
 
-void Accel::record(const Ray& r, bool shadow) const {
+void Accel::record(const Ray& r, bool shadow, bool emitters) const {
   std::lock_guard<std::mutex> lock(g_record_mutex);
-  sink_->push_back({r, shadow});
+  sink_->push_back({r, shadow, emitters});
+}
+
+bool Accel::replay(const RecordedRay& r) const {
+  if (r.shadow) return occluded(r.ray);
+  return (r.emitters ? intersect_emitters(r.ray) : intersect(r.ray)).valid();
 }
 
 Hit Accel::intersect(const Ray& ray) const {
   if (sink_) record(ray, false);
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh;
-  rh.ray = to_rtc(ray);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scn(scene_handle_), &ctx, &rh);
-  Hit h;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-  h.t = rh.ray.tfar;
-  h.instance = int(rh.hit.geomID);
-  h.prim = int(rh.hit.primID);
-  h.u = rh.hit.u;
-  h.v = rh.hit.v;  // Embree's Ng is left-handed; surfaces compute their own normal
-  return h;
+  return closest_hit(scn(scene_handle_), ray);
 }
 
 void Accel::intersect16(const Ray* rays, int count, Hit* hits) const {
@@ -225,6 +269,14 @@ void Accel::intersect16(const Ray* rays, int count, Hit* hits) const {
     h.u = rh.hit.u[i];
     h.v = rh.hit.v[i];
   }
+}
+
+Hit Accel::intersect_emitters(const Ray& ray) const {
+  if (!emitters_handle_) return Hit();
+  if (sink_) record(ray, false, true);
+  Hit h = closest_hit(scn(emitters_handle_), ray);
+  if (h.valid()) h.instance = emitter_instance_[size_t(h.instance)];
+  return h;
 }
 
 bool Accel::occluded(const Ray& ray) const {

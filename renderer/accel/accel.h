@@ -1,5 +1,7 @@
 // The one Embree wrapper. One Embree geometry per instance (glTF node x
-// primitive) in a single scene, so every hit names its node.
+// primitive) in a single scene, so every hit names its node. The emissive
+// instances are also in a second scene over the same buffers, for the rays
+// that can only gather emission (intersect_emitters).
 //
 // Per-frame update policy (measured with Embree 3.13 on the project machine):
 // a scene commit without RTC_SCENE_FLAG_DYNAMIC rebuilds everything (25 ms at
@@ -27,6 +29,7 @@ namespace trc {
 struct RecordedRay {  // for the raw-throughput benchmark
   Ray ray;
   bool shadow;
+  bool emitters = false;  // traced against the emitters' scene alone
 };
 
 class Accel {
@@ -36,7 +39,9 @@ class Accel {
     const Mesh* mesh = nullptr;
     float cutoff = 0.5f;
   };
-  explicit Accel(const Scene& scene);
+  // With `emitter_scene`, the emissive instances get a scene of their own
+  // too (intersect_emitters; /lights/emitter_scene).
+  explicit Accel(const Scene& scene, bool emitter_scene = true);
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
@@ -46,6 +51,12 @@ class Accel {
 
   Hit intersect(const Ray& ray) const;
   bool occluded(const Ray& ray) const;
+  // The closest hit among the emissive instances alone (a scene of their
+  // own), as intersect() names it; none without that scene. With
+  // occluded() up to that hit, a ray that can only gather emission (a path's
+  // last BSDF ray) finds what intersect() would, without a full traversal.
+  Hit intersect_emitters(const Ray& ray) const;
+  bool has_emitter_scene() const { return emitters_handle_ != nullptr; }
   // Up to 16 rays as one Embree packet (rays[i] for i < count); for coherent
   // rays such as a record's hemisphere, which share their origin.
   void intersect16(const Ray* rays, int count, Hit* hits) const;
@@ -64,6 +75,8 @@ class Accel {
 
   // When set, every traced ray is appended (from any thread) for benchmarks.
   void record_rays(std::vector<RecordedRay>* sink);
+  // Traces a recorded ray again as it was traced; whether it hit.
+  bool replay(const RecordedRay& r) const;
 
   double last_update_seconds() const { return update_seconds_; }
   // World-space bounds of all geometry at the last update (empty for no geometry).
@@ -80,12 +93,19 @@ class Accel {
     bool animated;
     float winding = 1;
     bool deform = false;  // skinned or morphed: vertices from deform_instance()
+    int emitter_id = -1;  // its geometry in the emitters' scene, if its material emits
   };
-  void record(const Ray& r, bool shadow) const;
+  void record(const Ray& r, bool shadow, bool emitters = false) const;
+  // Instance i's Embree triangle geometry (its buffers shared, its mask
+  // filter set), committed, to attach and release.
+  void* new_geometry(size_t instance);
+  unsigned attach(void* scene, size_t instance);
 
   const Scene& scene_;
   void* device_;
   void* scene_handle_;
+  void* emitters_handle_ = nullptr;    // the emissive instances' own scene
+  std::vector<int> emitter_instance_;  // its geometry ids' instances
   std::vector<Geom> geoms_;
   std::vector<RecordedRay>* sink_ = nullptr;
   double update_seconds_ = 0;

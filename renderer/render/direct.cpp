@@ -151,20 +151,52 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
   float u1 = sampler.next(), u2 = sampler.next();
   BsdfSample bs = bsdf.sample(wo, u0, u1, u2);
   if (bs.pdf <= 0.f || is_black(bs.f) || bs.wi.dot(sp.ng) <= 0.f) return L;
-  Ray ray = spawn_ray(sp.p, sp.ng, bs.wi);
-  Hit hit = accel.intersect(ray);
-  ++count.rays;
-  if (!hit.valid()) {
-    const Environment* env = lights.environment();
-    if (!env) return L;
-    float w = environment_mis_weight(lights, sp.ng, bs.wi, bs.pdf);
-    return L + mul(bs.f, env->radiance(bs.wi)) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
-  }
-  SurfacePoint e = make_surface(scene, accel, ray, hit);
-  Color le = e.emission();
+  float w = 0.f;
+  Color le = emission_along(scene, accel, lights, spawn_ray(sp.p, sp.ng, bs.wi), {sp.p, sp.ng},
+                            bs.pdf, true, count, w);
   if (is_black(le)) return L;
-  float w = emitter_mis_weight(lights, {sp.p, sp.ng}, e, hit.t, ray.d, bs.pdf);
   return L + mul(bs.f, le) * (std::abs(bs.wi.dot(sp.ns)) * w / bs.pdf);
+}
+
+Color emission_along(const Scene& scene, const Accel& accel, const FrameLights& lights,
+                     const Ray& ray, const ShadingOrigin& from, float pdf, bool sky_sampled,
+                     RayCount& count, float& weight) {
+  const Environment* env = lights.environment();
+  weight = 0.f;
+  ++count.rays;
+  if (!accel.has_emitter_scene()) {
+    Hit hit = accel.intersect(ray);
+    if (!hit.valid()) {
+      if (!env || !sky_sampled) return Color(0);
+      weight = environment_mis_weight(lights, from.ng, ray.d, pdf);
+      return env->radiance(ray.d);
+    }
+    if (!may_emit(scene, hit)) return Color(0);
+    SurfacePoint e = make_surface(scene, accel, ray, hit);
+    Color le = e.emission();
+    if (!is_black(le)) weight = emitter_mis_weight(lights, from, e, hit.t, ray.d, pdf, sky_sampled);
+    return le;
+  }
+  // The first emitter along the ray is its first hit when nothing stands
+  // before it: a traversal of the emitters alone, then a shadow ray (any hit)
+  // only where one was met, cost less than a closest hit in the whole scene.
+  Hit hit = accel.intersect_emitters(ray);
+  if (hit.valid()) {
+    SurfacePoint e = make_surface(scene, accel, ray, hit);
+    Color le = e.emission();  // an emitter's back stops the ray too, and sends nothing
+    if (is_black(le)) return Color(0);
+    Ray vis = ray;
+    vis.tfar = std::max(ray.tnear, hit.t - 2.f * surface_epsilon(e.p));
+    ++count.rays;
+    if (accel.occluded(vis)) return Color(0);
+    weight = emitter_mis_weight(lights, from, e, hit.t, ray.d, pdf, sky_sampled);
+    return le;
+  }
+  if (!env || !sky_sampled) return Color(0);
+  ++count.rays;
+  if (accel.occluded(ray)) return Color(0);
+  weight = environment_mis_weight(lights, from.ng, ray.d, pdf);
+  return env->radiance(ray.d);
 }
 
 Color kept_hit_direct(const Scene& scene, const Accel& accel, const FrameLights& lights,

@@ -70,6 +70,19 @@ inline float emitter_mis_weight(const FrameLights& lights, const ShadingOrigin& 
   return warp::power_heuristic(bsdf_pdf, emitter_pdf(lights, from, hit, t, wi, with_env));
 }
 
+// The light a BSDF ray from `from` (solid-angle pdf `pdf`) gathers at its
+// first hit where that hit only gathers emission (a path's last event, the
+// BSDF half of an MIS pair): the emission there, or the sky where the ray
+// escapes and `sky_sampled` (the light sample at `from` could pick it),
+// unweighted, with its MIS weight against that light sample in `weight`
+// (black and 0 where nothing is found). With the accel's emitter scene
+// (/lights/emitter_scene), the first emitter along the ray and one shadow
+// ray up to it, else a closest hit in the whole scene: the same light
+// (except between coincident surfaces).
+Color emission_along(const Scene& scene, const Accel& accel, const FrameLights& lights,
+                     const Ray& ray, const ShadingOrigin& from, float pdf, bool sky_sampled,
+                     RayCount& count, float& weight);
+
 // MIS weight of the environment's radiance along unit wi, found by a BSDF
 // sample of pdf `bsdf_pdf` from a surface of geometric normal ng.
 inline float environment_mis_weight(const FrameLights& lights, const V3f& ng, const V3f& wi,

@@ -67,6 +67,12 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            -INFINITY,
            INFINITY,
            {"tree", "facing", "power"}});
+  reg.add({"/lights/emitter_scene", T::Bool, true,
+           "the emissive meshes also in a ray-tracing scene of their own: a BSDF ray that can "
+           "only gather emission (a path's last, and the BSDF half of a kept glossy hit's direct "
+           "light) meets the emitters there, then one shadow ray up to the emitter it met, "
+           "instead of a closest hit in the whole scene; the same light (except between "
+           "coincident surfaces) for less time (false: for comparison)"});
   reg.add({"/lights/sampling",
            T::String,
            "solid_angle",
@@ -130,6 +136,7 @@ Job Job::from(const Settings& s) {
   j.threads = s.get_int("/threads");
   j.light_pick = s.get_string("/lights/pick");
   j.light_sampling = s.get_string("/lights/sampling");
+  j.emitter_scene = s.get_bool("/lights/emitter_scene");
   j.output = s.get_string("/output/path");
   size_t hashes = j.output.find('#');
   if (hashes == std::string::npos && j.frame_count() > 1)

@@ -21,13 +21,14 @@ struct Job {
   std::string integrator;
   uint64_t seed = 0;
   int threads = 0;
-  std::string light_pick = "facing";  // /lights/pick: "facing", "power" or "tree"
+  std::string light_pick = "facing";           // /lights/pick: "facing", "power" or "tree"
   std::string light_sampling = "solid_angle";  // /lights/sampling: "solid_angle" or "area"
-  std::string output;                 // path pattern with a run of '#' for the frame number
-  bool half = true;                   // EXR pixel type
-  bool preview = true;                // PNG beside each EXR
-  bool resume = false;                // skip frames whose EXR exists
-  double memory_limit_gb = 0;         // /limits/memory_gb (0 = 80% of physical memory)
+  bool emitter_scene = true;                   // /lights/emitter_scene
+  std::string output;          // path pattern with a run of '#' for the frame number
+  bool half = true;            // EXR pixel type
+  bool preview = true;         // PNG beside each EXR
+  bool resume = false;         // skip frames whose EXR exists
+  double memory_limit_gb = 0;  // /limits/memory_gb (0 = 80% of physical memory)
   uint64_t memory_limit_bytes() const;
 
   static Job from(const Settings& s);

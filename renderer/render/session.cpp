@@ -35,7 +35,7 @@ Session::Session(const Scene& scene, const Job& job, const Settings& settings)
       camera_(&select_camera(scene, job)),
       environment_(Environment::make(environment_params(settings), scene)) {
   scene.check_bounds(scene.at(0.f), "at rest");  // static geometry is built from this state
-  accel_ = std::make_unique<Accel>(scene);
+  accel_ = std::make_unique<Accel>(scene, job.emitter_scene);
 }
 
 Session::~Session() = default;
