@@ -153,7 +153,7 @@ TEST(Accel, EmitterSceneFindsTheNearestEmitterThroughOccluders) {
   up.d = V3f(0, 1, 0);
   {
     Accel accel(s);
-    ASSERT_TRUE(accel.has_emitter_scene());
+    ASSERT_TRUE(accel.emitter_scene());
     EXPECT_EQ(accel.intersect(up).instance, 0);  // the whole scene: the occluder first
     Hit e = accel.intersect_emitters(up);
     Hit direct = accel.intersect(Ray{V3f(0.1f, 2, 0.2f), V3f(0, 1, 0)});
@@ -171,7 +171,7 @@ TEST(Accel, EmitterSceneFindsTheNearestEmitterThroughOccluders) {
     EXPECT_FALSE(accel.intersect_emitters(away).valid());
   }
   Accel plain(s, false);
-  EXPECT_FALSE(plain.has_emitter_scene());
+  EXPECT_FALSE(plain.emitter_scene());
   EXPECT_FALSE(plain.intersect_emitters(up).valid());
 }
 

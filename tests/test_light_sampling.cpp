@@ -213,52 +213,61 @@ namespace {
 // the path tracer's last bounce, the caches' camera samples and trc's kept
 // glossy hits (the BSDF half of their direct light).
 TEST(EmitterScene, GivesTheSamePixelsAsAClosestHit) {
-  std::string dir = temp_dir("emitter_scene");
-  GltfBuilder b;
-  int floor = b.material(
-      {{"extras",
-        {{"trc", {{"kd", {0.4, 0.4, 0.4}}, {"ks", {0.3, 0.3, 0.3}}, {"exponent", 20}}}}}});
-  int grey = b.lambert(0.6f), lamp = b.lambert(0.f, 6.f);
-  b.node({{"mesh", b.quad_y(3, 0, floor)}});
-  b.node({{"mesh", b.quad_y(0.6f, 1.2f, grey)}, {"translation", {0.5f, 0, 0}}});  // the board
-  // A glossy wall (x = -2, facing +x) that the floor's records see: kept glossy hits.
-  b.node({{"mesh",
-           b.mesh({-2, 0, -3, -2, 2.5f, -3, -2, 2.5f, 3, -2, 0, 3}, {0, 2, 1, 0, 3, 2}, floor)}});
-  b.node({{"mesh", b.quad_y(0.4f, 0, lamp, true)}, {"translation", {0, 2, 0}}});
-  int moving = b.node({{"mesh", b.quad_y(0.3f, 0, lamp, true)}, {"translation", {-1.5f, 1.5f, 0}}});
-  b.animate_translation(moving, {0, 1}, {-1.5f, 1.5f, 0, 1.5f, 1.5f, 0});
-  b.camera({0, 2.5f, 4.5f}, 0.9f, {-0.2588f, 0, 0, 0.9659f});  // 30 degrees down
-  b.write(dir);
-  std::string file =
-      write_settings(dir, {{"scene", "scene.gltf"},
-                           {"resolution", {32, 24}},
-                           {"spp", 8},
-                           {"frames", {{"start", 5}, {"end", 5}}},
-                           {"fps", 10},
-                           {"environment", {{"kind", "uniform"}, {"visible", false}}}});
-  struct Case {
-    std::string integrator;
-    int bounces;
-  };
-  for (const Case& c : {Case{"path", 1}, Case{"path", 4}, Case{"ic", 2}, Case{"trc", 2}}) {
-    std::vector<std::pair<std::string, Json>> sets = {{"/integrator", c.integrator},
-                                                      {"/path/max_bounces", c.bounces},
-                                                      {"/ic/hemisphere_m", 12},
-                                                      {"/ic/hemisphere_n", 12}};
-    FrameStats with_stats, without_stats;
-    Film with = TestJob(file, sets).render(&with_stats);
-    sets.push_back({"/lights/emitter_scene", false});
-    Film without = TestJob(file, sets).render(&without_stats);
-    std::string what = c.integrator + " " + std::to_string(c.bounces);
-    for (size_t i = 0; i < with.pixel_count(); ++i) {
-      ASSERT_EQ(with.beauty[i], without.beauty[i]) << what << " pixel " << i;
-      ASSERT_EQ(with.indirect[i], without.indirect[i]) << what << " pixel " << i;
+  // Lit by the lamps and the sky, then by the sky alone (no emitter: the
+  // last BSDF ray is one shadow ray toward the sky).
+  for (bool lamps : {true, false}) {
+    std::string dir = temp_dir(lamps ? "emitter_scene" : "emitter_scene_sky");
+    GltfBuilder b;
+    int floor = b.material(
+        {{"extras",
+          {{"trc", {{"kd", {0.4, 0.4, 0.4}}, {"ks", {0.3, 0.3, 0.3}}, {"exponent", 20}}}}}});
+    int grey = b.lambert(0.6f), lamp = b.lambert(0.f, 6.f);
+    b.node({{"mesh", b.quad_y(3, 0, floor)}});
+    b.node({{"mesh", b.quad_y(0.6f, 1.2f, grey)}, {"translation", {0.5f, 0, 0}}});  // the board
+    // A glossy wall (x = -2, facing +x) that the floor's records see: kept glossy hits.
+    b.node({{"mesh",
+             b.mesh({-2, 0, -3, -2, 2.5f, -3, -2, 2.5f, 3, -2, 0, 3}, {0, 2, 1, 0, 3, 2}, floor)}});
+    if (lamps) {
+      b.node({{"mesh", b.quad_y(0.4f, 0, lamp, true)}, {"translation", {0, 2, 0}}});
+      int moving =
+          b.node({{"mesh", b.quad_y(0.3f, 0, lamp, true)}, {"translation", {-1.5f, 1.5f, 0}}});
+      b.animate_translation(moving, {0, 1}, {-1.5f, 1.5f, 0, 1.5f, 1.5f, 0});
     }
-    EXPECT_GT(mean_luminance(with), 0.05) << what;
-    // The rays differ: an emitter traversal, and a shadow ray only where it met one.
-    EXPECT_NE(with_stats.rays, without_stats.rays) << what;
+    b.camera({0, 2.5f, 4.5f}, 0.9f, {-0.2588f, 0, 0, 0.9659f});  // 30 degrees down
+    b.write(dir);
+    std::string file =
+        write_settings(dir, {{"scene", "scene.gltf"},
+                             {"resolution", {32, 24}},
+                             {"spp", 8},
+                             {"frames", {{"start", 5}, {"end", 5}}},
+                             {"fps", 10},
+                             {"environment", {{"kind", "uniform"}, {"visible", false}}}});
+    struct Case {
+      std::string integrator;
+      int bounces;
+    };
+    for (const Case& c : {Case{"path", 1}, Case{"path", 4}, Case{"ic", 2}, Case{"trc", 2}}) {
+      std::vector<std::pair<std::string, Json>> sets = {{"/integrator", c.integrator},
+                                                        {"/path/max_bounces", c.bounces},
+                                                        {"/ic/hemisphere_m", 12},
+                                                        {"/ic/hemisphere_n", 12}};
+      FrameStats with_stats, without_stats;
+      Film with = TestJob(file, sets).render(&with_stats);
+      sets.push_back({"/lights/emitter_scene", false});
+      Film without = TestJob(file, sets).render(&without_stats);
+      std::string what = c.integrator + " " + std::to_string(c.bounces) + (lamps ? "" : " sky");
+      for (size_t i = 0; i < with.pixel_count(); ++i) {
+        ASSERT_EQ(with.beauty[i], without.beauty[i]) << what << " pixel " << i;
+        ASSERT_EQ(with.indirect[i], without.indirect[i]) << what << " pixel " << i;
+      }
+      EXPECT_GT(mean_luminance(with), 0.05) << what;
+      // With lamps the rays differ (an emitter traversal, and a shadow ray
+      // only where it met one); under the sky alone a shadow ray replaces
+      // each closest hit one for one.
+      if (lamps) EXPECT_NE(with_stats.rays, without_stats.rays) << what;
+      if (!lamps) EXPECT_EQ(with_stats.rays, without_stats.rays) << what;
+    }
   }
 }
-
 }  // namespace
 }  // namespace trc

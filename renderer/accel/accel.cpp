@@ -88,7 +88,8 @@ float winding_of(const Instance& inst, const M44f& m) {
 
 }  // namespace
 
-Accel::Accel(const Scene& scene, bool emitter_scene) : scene_(scene) {
+Accel::Accel(const Scene& scene, bool emitter_scene)
+    : scene_(scene), emitter_scene_(emitter_scene) {
   RTCDevice d = rtcNewDevice(nullptr);
   if (!d) throw RenderError("cannot create the Embree device");
   rtcSetDeviceErrorFunction(d, embree_error, nullptr);

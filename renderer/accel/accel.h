@@ -52,11 +52,13 @@ class Accel {
   Hit intersect(const Ray& ray) const;
   bool occluded(const Ray& ray) const;
   // The closest hit among the emissive instances alone (a scene of their
-  // own), as intersect() names it; none without that scene. With
+  // own), as intersect() names it; none where the scene has no emitter. With
   // occluded() up to that hit, a ray that can only gather emission (a path's
   // last BSDF ray) finds what intersect() would, without a full traversal.
   Hit intersect_emitters(const Ray& ray) const;
-  bool has_emitter_scene() const { return emitters_handle_ != nullptr; }
+  // Whether the accel was made with the emitters' scene (/lights/emitter_scene).
+  bool emitter_scene() const { return emitter_scene_; }
+  bool has_emitters() const { return emitters_handle_ != nullptr; }  // in that scene
   // Up to 16 rays as one Embree packet (rays[i] for i < count); for coherent
   // rays such as a record's hemisphere, which share their origin.
   void intersect16(const Ray* rays, int count, Hit* hits) const;
@@ -104,7 +106,8 @@ class Accel {
   const Scene& scene_;
   void* device_;
   void* scene_handle_;
-  void* emitters_handle_ = nullptr;    // the emissive instances' own scene
+  bool emitter_scene_;
+  void* emitters_handle_ = nullptr;    // the emissive instances' own scene (none: no emitter)
   std::vector<int> emitter_instance_;  // its geometry ids' instances
   std::vector<Geom> geoms_;
   std::vector<RecordedRay>* sink_ = nullptr;

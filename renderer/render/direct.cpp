@@ -163,8 +163,8 @@ Color emission_along(const Scene& scene, const Accel& accel, const FrameLights& 
                      RayCount& count, float& weight) {
   const Environment* env = lights.environment();
   weight = 0.f;
-  ++count.rays;
-  if (!accel.has_emitter_scene()) {
+  if (!accel.emitter_scene()) {
+    ++count.rays;
     Hit hit = accel.intersect(ray);
     if (!hit.valid()) {
       if (!env || !sky_sampled) return Color(0);
@@ -180,6 +180,8 @@ Color emission_along(const Scene& scene, const Accel& accel, const FrameLights& 
   // The first emitter along the ray is its first hit when nothing stands
   // before it: a traversal of the emitters alone, then a shadow ray (any hit)
   // only where one was met, cost less than a closest hit in the whole scene.
+  // Without emitters (a sky-lit scene) only the shadow ray to the sky is left.
+  if (accel.has_emitters()) ++count.rays;
   Hit hit = accel.intersect_emitters(ray);
   if (hit.valid()) {
     SurfacePoint e = make_surface(scene, accel, ray, hit);
