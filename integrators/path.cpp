@@ -77,10 +77,6 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       }
       break;
     }
-    // A hit that only gathers emission, on a surface that emits nothing: no
-    // light here, and no surface to reconstruct (the caches' direct light
-    // ends every camera sample so; the same pixels, less time).
-    if (bounce > first_bounce && bounce >= p_.max_bounces + 1 && !may_emit(*ctx.scene, hit)) break;
     SurfacePoint sp = bounce == first_bounce && first_hit && first_surface
                           ? *first_surface
                           : make_surface(*ctx.scene, *ctx.accel, ray, hit);
@@ -96,7 +92,9 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
                                bounce > first_bounce ? env_sampled_at(bounce - 1) : true);
       sink += mul(beta, le) * w;
     }
-    if (bounce >= p_.max_bounces + 1) break;  // this hit only gathers emission
+    // A first hit past the last event (a glossy lobe's at /path/max_bounces
+    // 0) only gathers emission; later hits never get here (emission_along).
+    if (bounce >= p_.max_bounces + 1) break;
     sampler.set_dimension(bounce_dimension(bounce));
     V3f wo = -ray.d;
     Bsdf bsdf = sp.bsdf();

@@ -136,15 +136,21 @@ TEST(Accel, AnimatedInstanceMovesStaticStays) {
 }
 
 // The emitters' own scene: a ray meets the nearest emissive instance through
-// whatever stands before it, named as the whole scene names it, moves with
-// an animated lamp, and is absent when the option is off.
+// whatever stands before it (and through an emitter's cut-out, as every
+// ray passes one), named as the whole scene names it, moves with an
+// animated lamp, and is absent when the option is off.
 TEST(Accel, EmitterSceneFindsTheNearestEmitterThroughOccluders) {
   GltfBuilder b;
   int grey = b.lambert(0.5f), lamp = b.lambert(0.f, 4.f);
   int quad = b.quad_y(0.5f, 0, grey), lamp_quad = b.quad_y(0.5f, 0, lamp);
   b.node({{"mesh", quad}, {"translation", {0, 1, 0}}});       // 0: an occluder at y = 1
   b.node({{"mesh", lamp_quad}, {"translation", {0, 3, 0}}});  // 1: a lamp at y = 3
-  int moving = b.node({{"mesh", lamp_quad}, {"translation", {0, 5, 0}}});  // 2: a moving lamp
+  // 2: an emissive cut-out (alpha 0.2 under the cutoff: all hole) at y = 2.5
+  int hole = b.material({{"alphaMode", "MASK"},
+                         {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.2}}}},
+                         {"emissiveFactor", {1, 1, 1}}});
+  b.node({{"mesh", b.quad_y(0.5f, 2.5f, hole)}});
+  int moving = b.node({{"mesh", lamp_quad}, {"translation", {0, 5, 0}}});  // 3: a moving lamp
   b.camera({0, 1, 3});
   b.animate_translation(moving, {0, 1}, {0, 5, 0, 0, 2, 0});
   Scene s = load_gltf(b.write(temp_dir("accel_emitters")));
@@ -156,15 +162,19 @@ TEST(Accel, EmitterSceneFindsTheNearestEmitterThroughOccluders) {
     ASSERT_TRUE(accel.emitter_scene());
     EXPECT_EQ(accel.intersect(up).instance, 0);  // the whole scene: the occluder first
     Hit e = accel.intersect_emitters(up);
-    Hit direct = accel.intersect(Ray{V3f(0.1f, 2, 0.2f), V3f(0, 1, 0)});
-    EXPECT_EQ(e.instance, 1);  // through it, the nearer lamp
-    EXPECT_EQ(e.prim, direct.prim);
+    EXPECT_EQ(e.instance, 1);  // through it, the nearer lamp (through the cut-out too)
     EXPECT_NEAR(e.t, 3.f, 1e-5f);
-    EXPECT_NEAR(e.u, direct.u, 1e-5f);
-    EXPECT_NEAR(e.v, direct.v, 1e-5f);
+    // Where nothing stands before the lamp, the very hit of the whole scene.
+    Ray clear{V3f(0.1f, 2, 0.2f), V3f(0.05f, 1, -0.02f)};
+    Hit a = accel.intersect_emitters(clear), b = accel.intersect(clear);
+    EXPECT_EQ(a.instance, b.instance);
+    EXPECT_EQ(a.prim, b.prim);
+    EXPECT_EQ(a.t, b.t);
+    EXPECT_EQ(a.u, b.u);
+    EXPECT_EQ(a.v, b.v);
     accel.update(s.at(1.f));  // the moving lamp comes down to y = 2, below the other
     e = accel.intersect_emitters(up);
-    EXPECT_EQ(e.instance, 2);
+    EXPECT_EQ(e.instance, 3);
     EXPECT_NEAR(e.t, 2.f, 1e-5f);
     Ray away = up;
     away.d = V3f(0, -1, 0);

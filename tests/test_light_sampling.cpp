@@ -239,7 +239,7 @@ TEST(EmitterScene, GivesTheSamePixelsAsAClosestHit) {
         write_settings(dir, {{"scene", "scene.gltf"},
                              {"resolution", {32, 24}},
                              {"spp", 8},
-                             {"frames", {{"start", 5}, {"end", 5}}},
+                             {"frames", {{"start", 5}, {"end", 6}}},
                              {"fps", 10},
                              {"environment", {{"kind", "uniform"}, {"visible", false}}}});
     struct Case {
@@ -251,15 +251,22 @@ TEST(EmitterScene, GivesTheSamePixelsAsAClosestHit) {
                                                         {"/path/max_bounces", c.bounces},
                                                         {"/ic/hemisphere_m", 12},
                                                         {"/ic/hemisphere_n", 12}};
-      FrameStats with_stats, without_stats;
-      Film with = TestJob(file, sets).render(&with_stats);
+      // Two frames: the moving lamp's update, and trc's records kept across them.
+      TestJob on(file, sets);
       sets.push_back({"/lights/emitter_scene", false});
-      Film without = TestJob(file, sets).render(&without_stats);
+      TestJob off(file, sets);
+      std::vector<Film> with_all = on.render_all(*create_integrator(on.settings));
+      std::vector<Film> without_all = off.render_all(*create_integrator(off.settings));
+      ASSERT_EQ(with_all.size(), 2u);
       std::string what = c.integrator + " " + std::to_string(c.bounces) + (lamps ? "" : " sky");
-      for (size_t i = 0; i < with.pixel_count(); ++i) {
-        ASSERT_EQ(with.beauty[i], without.beauty[i]) << what << " pixel " << i;
-        ASSERT_EQ(with.indirect[i], without.indirect[i]) << what << " pixel " << i;
-      }
+      for (size_t f = 0; f < with_all.size(); ++f)
+        for (size_t i = 0; i < with_all[f].pixel_count(); ++i) {
+          ASSERT_EQ(with_all[f].beauty[i], without_all[f].beauty[i]) << what << " pixel " << i;
+          ASSERT_EQ(with_all[f].indirect[i], without_all[f].indirect[i]) << what << " pixel " << i;
+        }
+      FrameStats with_stats, without_stats;
+      Film with = on.render(&with_stats);
+      off.render(&without_stats);
       EXPECT_GT(mean_luminance(with), 0.05) << what;
       // With lamps the rays differ (an emitter traversal, and a shadow ray
       // only where it met one); under the sky alone a shadow ray replaces

@@ -69,10 +69,11 @@ void add_render_settings(SettingsRegistry& reg, const std::vector<std::string>& 
            {"tree", "facing", "power"}});
   reg.add({"/lights/emitter_scene", T::Bool, true,
            "the emissive meshes also in a ray-tracing scene of their own: a BSDF ray that can "
-           "only gather emission (a path's last, and the BSDF half of a kept glossy hit's direct "
-           "light) meets the emitters there, then one shadow ray up to the emitter it met, "
-           "instead of a closest hit in the whole scene; the same light (except between "
-           "coincident surfaces) for less time (false: for comparison)"});
+           "only gather emission (a path's last, the caches' camera samples' MIS ray, and the "
+           "BSDF half of a kept glossy hit's direct light) meets the emitters there, then one "
+           "shadow ray up to the emitter it met (or toward the sky where it met none and the sky "
+           "was sampled), instead of a closest hit in the whole scene; the same light (except "
+           "between coincident surfaces) for less time (false: for comparison)"});
   reg.add({"/lights/sampling",
            T::String,
            "solid_angle",
