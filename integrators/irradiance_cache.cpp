@@ -41,7 +41,7 @@ void add_ic_settings(SettingsRegistry& reg) {
            "threshold)^2 samples, at least 2 and at most /ic/adaptive_factor times /spp (a visible "
            "lamp's edge, a hard shadow's, a glossy highlight); 0 turns it off",
            0, 1e6});
-  reg.add({"/ic/adaptive_factor", T::Int, 16,
+  reg.add({"/ic/adaptive_factor", T::Int, 32,
            "cache integrators: the most times /spp samples a noisy pixel takes (1 = no adaptive "
            "sampling)",
            1, 256});

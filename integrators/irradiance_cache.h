@@ -44,7 +44,7 @@ struct IcParams {
   bool gpu = false;                  // /ic/gather = "gpu": the GPU splat (cache/gl_splat.h)
   int light_samples = 1;             // direct-light samples per camera sample
   float adaptive_threshold = 0.03f;  // a pixel noisier than this is shaded again...
-  int adaptive_factor = 16;          // ...with up to this many times its samples
+  int adaptive_factor = 32;          // ...with up to this many times its samples
   GatherParams gather;
   float min_radius_px = 1.5f, max_radius_px = 20.f;  // influence radius a R, in pixels
   bool debug_records = false;
