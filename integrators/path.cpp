@@ -128,7 +128,7 @@ PathRadiance PathIntegrator::radiance(const FrameContext& ctx, const Ray& first_
       Color& next = bounce == first_bounce ? out.one_bounce : out.multi;
       float w = 0.f;
       Color le = emission_along(*ctx.scene, *ctx.accel, ctx.lights, spawn_ray(sp.p, sp.ng, bs.wi),
-                                {sp.p, sp.ng}, bs.pdf, env_sampled_at(bounce), count, w);
+                                {sp.p, sp.ng}, bs.pdf, sky, count, w);
       if (!is_black(le)) next += mul(beta, le) * w;
       break;
     }

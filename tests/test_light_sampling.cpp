@@ -264,15 +264,18 @@ TEST(EmitterScene, GivesTheSamePixelsAsAClosestHit) {
           ASSERT_EQ(with_all[f].beauty[i], without_all[f].beauty[i]) << what << " pixel " << i;
           ASSERT_EQ(with_all[f].indirect[i], without_all[f].indirect[i]) << what << " pixel " << i;
         }
-      FrameStats with_stats, without_stats;
-      Film with = on.render(&with_stats);
+      EXPECT_GT(mean_luminance(with_all[0]), 0.05) << what;
+      FrameStats with_stats, without_stats;  // render_all keeps no stats: the first frame again
+      on.render(&with_stats);
       off.render(&without_stats);
-      EXPECT_GT(mean_luminance(with), 0.05) << what;
       // With lamps the rays differ (an emitter traversal, and a shadow ray
       // only where it met one); under the sky alone a shadow ray replaces
       // each closest hit one for one.
-      if (lamps) EXPECT_NE(with_stats.rays, without_stats.rays) << what;
-      if (!lamps) EXPECT_EQ(with_stats.rays, without_stats.rays) << what;
+      if (lamps) {
+        EXPECT_NE(with_stats.rays, without_stats.rays) << what;
+      } else {
+        EXPECT_EQ(with_stats.rays, without_stats.rays) << what;
+      }
     }
   }
 }

@@ -139,14 +139,7 @@ Accel::Accel(const Scene& scene, bool emitter_scene)
 }
 
 unsigned Accel::attach(void* scene, size_t instance) {
-  RTCGeometry geom = static_cast<RTCGeometry>(new_geometry(instance));
-  unsigned id = rtcAttachGeometry(scn(scene), geom);
-  rtcReleaseGeometry(geom);  // the scene holds it
-  return id;
-}
-
-void* Accel::new_geometry(size_t instance) {
-  const Geom& g = geoms_[instance];
+  Geom& g = geoms_[instance];
   const Mesh& mesh = scene_.meshes[size_t(scene_.instances[instance].mesh)];
   RTCGeometry geom = rtcNewGeometry(dev(device_), RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, g.world.data(), 0,
@@ -155,12 +148,14 @@ void* Accel::new_geometry(size_t instance) {
                              0, 3 * sizeof(uint32_t), mesh.triangle_count());
   rtcSetGeometryBuildQuality(geom, g.animated ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
   if (g.mask.scene) {
-    rtcSetGeometryUserData(geom, const_cast<Mask*>(&g.mask));
+    rtcSetGeometryUserData(geom, &g.mask);
     rtcSetGeometryIntersectFilterFunction(geom, mask_filter);
     rtcSetGeometryOccludedFilterFunction(geom, mask_filter);
   }
   rtcCommitGeometry(geom);
-  return geom;
+  unsigned id = rtcAttachGeometry(scn(scene), geom);
+  rtcReleaseGeometry(geom);  // the scene holds it
+  return id;
 }
 
 Accel::~Accel() {

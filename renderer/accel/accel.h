@@ -98,9 +98,8 @@ class Accel {
     int emitter_id = -1;  // its geometry in the emitters' scene, if its material emits
   };
   void record(const Ray& r, bool shadow, bool emitters = false) const;
-  // Instance i's Embree triangle geometry (its buffers shared, its mask
-  // filter set), committed, to attach and release.
-  void* new_geometry(size_t instance);
+  // Attaches instance i's Embree triangle geometry (its buffers shared, its
+  // mask filter set) to `scene`; its id there.
   unsigned attach(void* scene, size_t instance);
 
   const Scene& scene_;

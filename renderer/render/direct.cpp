@@ -161,42 +161,41 @@ Color direct_light_pair(const Scene& scene, const Accel& accel, const FrameLight
 Color emission_along(const Scene& scene, const Accel& accel, const FrameLights& lights,
                      const Ray& ray, const ShadingOrigin& from, float pdf, bool sky_sampled,
                      RayCount& count, float& weight) {
-  const Environment* env = lights.environment();
+  // With the emitter scene, the first emitter along the ray is its first hit
+  // when nothing stands before it: a traversal of the emitters alone, then a
+  // shadow ray (any hit) only where one was met, cost less than a closest hit
+  // in the whole scene. Without emitters (a sky-lit scene) only the shadow
+  // ray to the sky is left.
+  const bool own = accel.emitter_scene();
   weight = 0.f;
-  if (!accel.emitter_scene()) {
+  Hit hit;
+  if (own) {
+    if (accel.has_emitters()) ++count.rays;
+    hit = accel.intersect_emitters(ray);
+  } else {
     ++count.rays;
-    Hit hit = accel.intersect(ray);
-    if (!hit.valid()) {
-      if (!env || !sky_sampled) return Color(0);
-      weight = environment_mis_weight(lights, from.ng, ray.d, pdf);
-      return env->radiance(ray.d);
-    }
-    if (!may_emit(scene, hit)) return Color(0);
-    SurfacePoint e = make_surface(scene, accel, ray, hit);
-    Color le = e.emission();
-    if (!is_black(le)) weight = emitter_mis_weight(lights, from, e, hit.t, ray.d, pdf, sky_sampled);
-    return le;
+    hit = accel.intersect(ray);
+    if (hit.valid() && !may_emit(scene, hit)) return Color(0);
   }
-  // The first emitter along the ray is its first hit when nothing stands
-  // before it: a traversal of the emitters alone, then a shadow ray (any hit)
-  // only where one was met, cost less than a closest hit in the whole scene.
-  // Without emitters (a sky-lit scene) only the shadow ray to the sky is left.
-  if (accel.has_emitters()) ++count.rays;
-  Hit hit = accel.intersect_emitters(ray);
   if (hit.valid()) {
     SurfacePoint e = make_surface(scene, accel, ray, hit);
     Color le = e.emission();  // an emitter's back stops the ray too, and sends nothing
     if (is_black(le)) return Color(0);
-    Ray vis = ray;
-    vis.tfar = std::max(ray.tnear, hit.t - 2.f * surface_epsilon(e.p));
-    ++count.rays;
-    if (accel.occluded(vis)) return Color(0);
+    if (own) {
+      Ray vis = ray;
+      vis.tfar = std::max(ray.tnear, hit.t - 2.f * surface_epsilon(e.p));
+      ++count.rays;
+      if (accel.occluded(vis)) return Color(0);
+    }
     weight = emitter_mis_weight(lights, from, e, hit.t, ray.d, pdf, sky_sampled);
     return le;
   }
+  const Environment* env = lights.environment();
   if (!env || !sky_sampled) return Color(0);
-  ++count.rays;
-  if (accel.occluded(ray)) return Color(0);
+  if (own) {
+    ++count.rays;
+    if (accel.occluded(ray)) return Color(0);
+  }
   weight = environment_mis_weight(lights, from.ng, ray.d, pdf);
   return env->radiance(ray.d);
 }
