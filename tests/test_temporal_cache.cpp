@@ -337,7 +337,7 @@ TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
   c.usable = true;
   c.moved = {0, 1};
   c.lights = {V3f(0, 2, 0), 0.25f};
-  c.movers = {{V3f(1, 0.2f, 0), 0.3f}};
+  c.set_movers({{V3f(1, 0.2f, 0), 0.3f}});
   EXPECT_TRUE(c.direct_unchanged(0, V3f(-1, 0, 0)));      // far from the mover
   EXPECT_FALSE(c.direct_unchanged(0, V3f(1, 0, 0)));      // under it
   EXPECT_FALSE(c.direct_unchanged(0, V3f(1.5f, -1, 0)));  // its shadow ray passes within 0.25 + 0.3
@@ -358,7 +358,7 @@ TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
   int said_unchanged = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     c.lights = {in_ball(V3f(0), 2), 0.05f + rng.next()};
-    c.movers = {{in_ball(V3f(0), 2), 0.05f + rng.next()}};
+    c.set_movers({{in_ball(V3f(0), 2), 0.05f + rng.next()}});
     V3f x = in_ball(V3f(0), 3);
     if (!c.direct_unchanged(0, x)) continue;
     ++said_unchanged;
@@ -371,7 +371,7 @@ TEST(FrameChange, MoversNearAShadowRayOrChangedLightsDisableTheShortcut) {
   EXPECT_GT(said_unchanged, 200);
   // With the one estimate's shadow ray known: tested against that segment only.
   c.lights = {V3f(0, 2, 0), 0.25f};
-  c.movers = {{V3f(1, 0.2f, 0), 0.3f}};
+  c.set_movers({{V3f(1, 0.2f, 0), 0.3f}});
   c.punctual = {};
   EXPECT_TRUE(
       c.direct_unchanged(0, V3f(1.5f, -1, 0), V3f(2.5f, 2, 0)));  // its ray passes the mover's side

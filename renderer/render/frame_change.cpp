@@ -98,6 +98,7 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
   c.lights = sphere_of(lb);
   const FrameSnapshot& now = after;
   c.moved.assign(scene.instances.size(), 0);
+  std::vector<BoundingSphere> movers;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     if (before.animated[i].r < 0.f) continue;
     size_t node = size_t(scene.instances[i].node);
@@ -108,38 +109,58 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
     const BoundingSphere &a = before.animated[i], &b = now.animated[i];
     float d = (b.c - a.c).length();
     if (d + b.r <= a.r)
-      c.movers.push_back(a);
+      movers.push_back(a);
     else if (d + a.r <= b.r)
-      c.movers.push_back(b);
+      movers.push_back(b);
     else {
       float r = 0.5f * (d + a.r + b.r);
-      c.movers.push_back({a.c + (b.c - a.c) * ((r - a.r) / d), r});
+      movers.push_back({a.c + (b.c - a.c) * ((r - a.r) / d), r});
     }
   }
+  c.set_movers(std::move(movers));
   c.usable = true;
   return c;
 }
 
+void FrameChange::set_movers(std::vector<BoundingSphere> m) {
+  movers = std::move(m);
+  // At least the margins of the exact tests below.
+  float r = 0;
+  for (const BoundingSphere& s : movers) r = std::max(r, s.r);
+  mover_tree = SphereBvh(movers, 1e-3f * (r + lights.r) + 2e-4f);
+}
+
 bool FrameChange::direct_unchanged(int instance, const V3f& x) const {
   if (!usable || moved[size_t(instance)]) return false;
-  for (const BoundingSphere& m : movers) {
-    // A margin for ray offsets and rounding in the bounds.
-    float margin = 1e-3f * (m.r + lights.r) + 1e-4f;
-    if (cone_clearance(m.c, m.r, x, lights.c, lights.r) <= margin) return false;
-  }
-  return true;
+  Imath::Box3f cone(x);  // the cone's box: x and the lights' ball
+  cone.extendBy(lights.c - V3f(lights.r));
+  cone.extendBy(lights.c + V3f(lights.r));
+  return !mover_tree.any([&](const Imath::Box3f& b) { return b.intersects(cone); },
+                         [&](uint32_t i) {
+                           const BoundingSphere& m = movers[i];
+                           // A margin for ray offsets and rounding in the bounds.
+                           float margin = 1e-3f * (m.r + lights.r) + 1e-4f;
+                           return cone_clearance(m.c, m.r, x, lights.c, lights.r) <= margin;
+                         });
 }
 
 bool FrameChange::direct_unchanged(int instance, const V3f& x, const V3f& emitter_point) const {
   if (!usable || moved[size_t(instance)]) return false;
   bool has_emitter = std::isfinite(emitter_point.x + emitter_point.y + emitter_point.z);
-  for (const BoundingSphere& m : movers) {
-    float reach = m.r * 1.001f + 1e-4f;  // a margin for ray offsets and rounding
-    if (has_emitter && segment_distance2(m.c, x, emitter_point) <= reach * reach) return false;
+  auto meets = [&](const Imath::Box3f& b) {
+    if (has_emitter && segment_meets_box(x, emitter_point, b)) return true;
     for (const V3f& l : punctual)
-      if (segment_distance2(m.c, x, l) <= reach * reach) return false;
-  }
-  return true;
+      if (segment_meets_box(x, l, b)) return true;
+    return false;
+  };
+  return !mover_tree.any(meets, [&](uint32_t i) {
+    const BoundingSphere& m = movers[i];
+    float reach = m.r * 1.001f + 1e-4f;  // a margin for ray offsets and rounding
+    if (has_emitter && segment_distance2(m.c, x, emitter_point) <= reach * reach) return true;
+    for (const V3f& l : punctual)
+      if (segment_distance2(m.c, x, l) <= reach * reach) return true;
+    return false;
+  });
 }
 
 }  // namespace trc

@@ -10,13 +10,9 @@
 #include <vector>
 
 #include "renderer/render/integrator.h"
+#include "renderer/render/sphere_bvh.h"
 
 namespace trc {
-
-struct BoundingSphere {
-  V3f c{0};
-  float r = 0;
-};
 
 // What of a frame the next one is compared with (copies: the accel moves on).
 struct FrameSnapshot {
@@ -28,11 +24,14 @@ struct FrameSnapshot {
 FrameSnapshot snapshot(const FrameContext& ctx);
 
 struct FrameChange {
-  bool usable = false;  // consecutive frames, same lights, none directional, no environment
-  std::vector<char> moved;             // per instance: its transform changed
-  BoundingSphere lights;               // every light position and emitter
-  std::vector<V3f> punctual;           // the punctual lights' positions
-  std::vector<BoundingSphere> movers;  // moved instances, at both frames
+  bool usable = false;        // consecutive frames, same lights, none directional, no environment
+  std::vector<char> moved;    // per instance: its transform changed
+  BoundingSphere lights;      // every light position and emitter
+  std::vector<V3f> punctual;  // the punctual lights' positions
+  std::vector<BoundingSphere> movers;  // moved instances, at both frames (set_movers)
+  SphereBvh mover_tree;                // over movers, for the tests below
+  // Sets movers and their tree (after `lights`, whose radius pads the tree).
+  void set_movers(std::vector<BoundingSphere> m);
   // True when the direct light leaving point x of `instance` cannot differ,
   // for any light sample (the cone to the lights' ball).
   bool direct_unchanged(int instance, const V3f& x) const;
