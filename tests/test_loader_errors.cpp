@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "gltf_builder.h"
 #include "integrators/registry.h"
@@ -220,4 +221,112 @@ TEST(LoaderErrors, CliExitsTwoBeforeWritingAnyFrame) {
     EXPECT_NE(log.find(c.where), std::string::npos) << c.name << ": " << log;
     EXPECT_FALSE(std::filesystem::exists(dir + "/out")) << c.name;
   }
+}
+
+TEST(LoaderErrors, AnIndexPastTheEndNamesItsArray) {
+  // tinygltf's own message ("accessor[0] invalid bufferView") names no place.
+  GltfBuilder b = valid();
+  b.doc["accessors"][0]["bufferView"] = 99;
+  std::string p = b.write(temp_dir("err_view_ref"));
+  std::string msg = load_error(p);
+  expect_message(msg, p, "/accessors/0/bufferView");
+  size_t views = b.doc["bufferViews"].size();
+  EXPECT_NE(msg.find("index 99, but the file has " + std::to_string(views) + " bufferViews"),
+            std::string::npos)
+      << msg;
+  GltfBuilder c = valid();
+  c.doc["scenes"][0]["nodes"] = {0, 5};
+  p = c.write(temp_dir("err_scene_ref"));
+  expect_message(load_error(p), p, "/scenes/0/nodes/1");
+}
+
+namespace {
+std::string base64(const std::string& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < in.size(); i += 3) {
+    uint32_t v = uint32_t(uint8_t(in[i])) << 16;
+    if (i + 1 < in.size()) v |= uint32_t(uint8_t(in[i + 1])) << 8;
+    if (i + 2 < in.size()) v |= uint32_t(uint8_t(in[i + 2]));
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < in.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+// The builder's file with its buffer as a data URI (`edit` may spoil it).
+std::string with_data_uri(const std::string& name, const std::function<void(Json& buffer)>& edit) {
+  std::string dir = temp_dir(name);
+  std::string p = valid().write(dir);
+  Json doc = Json::parse(slurp(p));
+  std::string bin = slurp(dir + "/scene.bin");
+  doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin);
+  edit(doc["buffers"][0]);
+  std::filesystem::remove(dir + "/scene.bin");
+  std::ofstream(p) << doc.dump();
+  return p;
+}
+}  // namespace
+
+TEST(LoaderErrors, DataUriBuffersAreCheckedWithTheirPlace) {
+  // The well-formed file loads.
+  EXPECT_EQ(load_gltf(with_data_uri("data_uri_ok", [](Json&) {})).meshes.size(), 1u);
+  // A byteLength one off: the place and both sizes, not the URI (tinygltf
+  // quoted the whole payload, a line as long as the file).
+  std::string p = with_data_uri("data_uri_len",
+                                [](Json& b) { b["byteLength"] = b["byteLength"].get<int>() - 1; });
+  std::string msg = load_error(p);
+  expect_message(msg, p, "/buffers/0/byteLength");
+  EXPECT_NE(msg.find("but its data URI holds"), std::string::npos) << msg;
+  EXPECT_LT(msg.size(), 300u) << msg;
+  p = with_data_uri("data_uri_char", [](Json& b) {
+    std::string u = b["uri"];
+    u[u.size() - 8] = '!';
+    b["uri"] = u;
+  });
+  msg = load_error(p);
+  expect_message(msg, p, "/buffers/0/uri");
+  EXPECT_NE(msg.find("not valid base64"), std::string::npos) << msg;
+  p = with_data_uri("data_uri_kind", [](Json& b) { b["uri"] = "data:text/plain,abc"; });
+  expect_message(load_error(p), p, "/buffers/0/uri");
+}
+
+TEST(LoaderErrors, SkippedFeaturesAreWarnedOnceEachWithTheirPlace) {
+  GltfBuilder b = valid();
+  b.doc["extensionsUsed"] = {"KHR_materials_sheen"};
+  for (const char* name : {"Glass", "Tint"}) {
+    int m = b.material({{"name", name},
+                        {"alphaMode", "BLEND"},
+                        {"extensions", {{"KHR_materials_sheen", Json::object()}}}});
+    b.node({{"mesh", b.quad_y(1, 0.5f, m)}});
+  }
+  b.doc["cameras"].push_back(
+      {{"type", "orthographic"},
+       {"name", "Top"},
+       {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 9}}}});
+  std::string dir = temp_dir("warn_places");
+  std::string p = b.write(dir);
+  ASSERT_EQ(run_trc("info " + p, dir + "/log.txt"), 0);
+  std::string log = slurp(dir + "/log.txt");
+  EXPECT_NE(log.find("alphaMode BLEND (rendered opaque) not supported; ignored (2 places, the "
+                     "first /materials/1 ('Glass'))"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("orthographic cameras not supported; ignored (at /cameras/1 ('Top'))"),
+            std::string::npos)
+      << log;
+  // The extension is listed and used on two materials: one warning, at its first use.
+  size_t first = log.find("KHR_materials_sheen");
+  ASSERT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find("KHR_materials_sheen", first + 1), std::string::npos) << log;
+  EXPECT_NE(log.find("/materials/1 ('Glass')/extensions"), std::string::npos) << log;
+  // Selecting the skipped camera says why it is not there.
+  Json s = {{"scene", p},           {"camera", 1}, {"frames", {{"start", 0}, {"end", 0}}},
+            {"resolution", {8, 6}}, {"spp", 1},    {"output", {{"path", dir + "/out/f.####.exr"}}}};
+  std::string settings = write_settings(dir, s);
+  EXPECT_EQ(run_trc("render " + settings, dir + "/render.txt"), 2);
+  EXPECT_NE(slurp(dir + "/render.txt").find("orthographic cameras are not rendered"),
+            std::string::npos)
+      << slurp(dir + "/render.txt");
 }

@@ -5,6 +5,7 @@
 
 #include "gltf_builder.h"
 #include "renderer/accel/accel.h"
+#include "renderer/core/log.h"
 #include "renderer/film/image_io.h"
 #include "renderer/render/lights.h"
 #include "renderer/render/surface.h"
@@ -303,7 +304,7 @@ TEST(TextureCoordinates, SetOneAndTheTransformAreHonoured) {
   // 0.5 on it reads blue again; its rotation turns (u, v) as the extension's matrix does.
   std::string dir = temp_dir("texcoords");
   png(dir + "/rb.png", {1, 0, 0, 0, 0, 1}, 2, 1);
-  auto kd_x = [&](const Json& info, float u1 = 0.25f) {
+  auto kd_x = [&](const Json& info, float u1 = 0.25f, bool has_set_1 = true) {
     GltfBuilder b;
     int t = add_texture(b, "rb.png");
     Json ti = info;
@@ -313,12 +314,20 @@ TEST(TextureCoordinates, SetOneAndTheTransformAreHonoured) {
           {{"baseColorTexture", ti}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}});
     int uv0 = b.floats({0.75f, 0.5f, 0.75f, 0.5f, 0.75f, 0.5f, 0.75f, 0.5f}, "VEC2");
     int uv1 = b.floats({u1, 0.75f, u1, 0.75f, u1, 0.75f, u1, 0.75f}, "VEC2");
-    uv_quad(b, m, {{"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}});
+    if (has_set_1)
+      uv_quad(b, m, {{"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}});
+    else
+      uv_quad(b, m, {{"TEXCOORD_0", uv0}});
     b.camera({0, 1, 3});
     Scene scene = load_gltf(b.write(dir));
     Accel accel(scene);
     return surface_at(scene, accel, 0.1f, 0.1f).kd.x;
   };
+  // Set 1 asked for on a primitive without it: set 0 stands in (blue), with a
+  // warning; reading no set at all would give the texel at (0, 0), red.
+  int warned = log::warning_count();
+  EXPECT_LT(kd_x({{"texCoord", 1}}, 0.25f, false), 0.01f);
+  EXPECT_GE(log::warning_count(), warned + 1);
   EXPECT_LT(kd_x(Json::object()), 0.01f);    // set 0: blue
   EXPECT_GT(kd_x({{"texCoord", 1}}), 0.9f);  // set 1: red
   EXPECT_LT(

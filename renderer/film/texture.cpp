@@ -176,6 +176,9 @@ int TextureSet::register_entry(const std::string& name, const std::string& path,
   OIIO::ustring uname(name);
   auto fail = [&](const std::string& what, std::string err) {
     if (embedded) impl_->ts->invalidate(uname, true);
+    // OIIO's message runs over lines, the second repeating the first with the
+    // image's internal name: its first line.
+    err = err.substr(0, err.find('\n'));
     throw InputError(gltf_file, origin, what + (err.empty() ? "" : " (" + err + ")"));
   };
   const OIIO::ImageSpec* spec = impl_->ts->imagespec(uname);

@@ -17,15 +17,23 @@ const CameraDesc& select_camera(const Scene& scene, const Job& job) {
   if (job.camera.is_number_integer()) {
     int i = job.camera.get<int>();
     if (i < 0 || size_t(i) >= scene.cameras.size())
-      throw InputError(job.settings_file, "/camera",
-                       "camera " + std::to_string(i) + " out of range (" + scene.file + " has " +
-                           std::to_string(scene.cameras.size()) + " camera nodes)");
+      throw InputError(
+          job.settings_file, "/camera",
+          "camera " + std::to_string(i) + " out of range (" + scene.file + " has " +
+              std::to_string(scene.cameras.size()) + " perspective camera nodes" +
+              (scene.orthographic_cameras ? "; its " + std::to_string(scene.orthographic_cameras) +
+                                                " orthographic cameras are not rendered"
+                                          : std::string()) +
+              ")");
     return scene.cameras[size_t(i)];
   }
   std::string name = job.camera.get<std::string>();
   for (const CameraDesc& c : scene.cameras)
     if (c.name == name || scene.nodes[size_t(c.node)].name == name) return c;
-  throw InputError(job.settings_file, "/camera", "no camera named '" + name + "' in " + scene.file);
+  throw InputError(
+      job.settings_file, "/camera",
+      "no perspective camera named '" + name + "' in " + scene.file +
+          (scene.orthographic_cameras ? " (orthographic cameras are not rendered)" : ""));
 }
 
 Session::Session(const Scene& scene, const Job& job, const Settings& settings)
@@ -51,9 +59,8 @@ FrameContext Session::frame(int frame) {
   scene_.check_bounds(ctx.state, "at frame " + std::to_string(frame));
   accel_->update(ctx.state);
   ctx.camera = Camera(*camera_, ctx.state.world[size_t(camera_->node)], job_.width, job_.height);
-  ctx.lights =
-      FrameLights(scene_, ctx.state, *accel_, environment_, light_pick(job_.light_pick), &pairs_,
-                  emitter_sampling(job_.light_sampling));
+  ctx.lights = FrameLights(scene_, ctx.state, *accel_, environment_, light_pick(job_.light_pick),
+                           &pairs_, emitter_sampling(job_.light_sampling));
   return ctx;
 }
 

@@ -29,8 +29,25 @@ std::string str(int i) {
   return std::to_string(i);
 }
 
-void unsupported(const std::string& file, const std::string& feature) {
-  log::warn_once("gltf:" + feature, file + ": " + feature + " not supported; ignored");
+// tinygltf's messages quote whole data URIs (a 400 KB line for a 400 KB
+// buffer) and run over lines: each URI cut to its head and length, one line.
+std::string tidy_message(const std::string& m) {
+  std::string out;
+  for (size_t i = 0; i < m.size();) {
+    if (m.compare(i, 5, "data:") == 0) {
+      size_t e = i;
+      while (e < m.size() && m[e] != ' ' && m[e] != '\'' && m[e] != '"' && m[e] != '\n') ++e;
+      if (e - i > 64) {
+        out += m.substr(i, 40) + "... (" + std::to_string(e - i) + " characters)";
+        i = e;
+        continue;
+      }
+    }
+    out += m[i] == '\n' ? ' ' : m[i];
+    ++i;
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
 }
 
 // Images are read by OIIO's TextureSystem, not decoded by tinygltf. An
@@ -113,8 +130,8 @@ class Loader {
     } else {
       ok = gltf.LoadASCIIFromString(&m_, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
     }
-    if (!warn.empty()) log::warn(path_ + ": " + warn);
-    if (!ok) throw InputError(path_, "", err.empty() ? "cannot load glTF" : trim(err));
+    if (!warn.empty()) log::warn(path_ + ": " + tidy_message(warn));
+    if (!ok) throw InputError(path_, "", err.empty() ? "cannot load glTF" : tidy_message(err));
 
     scene_.file = path_;
     check_extensions();
@@ -125,17 +142,39 @@ class Loader {
     load_nodes();
     load_animations();
     finish();
+    warn_skipped();
     return std::move(scene_);
   }
 
  private:
-  static std::string trim(std::string s) {
-    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-    return s;
-  }
-
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
     throw InputError(path_, where, what);
+  }
+
+  // A feature trc does not model, at `where` (a JSON pointer): warned about
+  // once per process after the file is read, with how many places have it and
+  // the first, so that a user can find it.
+  // `what` ends the message; by default the feature is "not supported".
+  void skip(const std::string& feature, const std::string& where,
+            const char* what = " not supported; ignored") {
+    Skipped& k = skipped_[feature];
+    if (k.places++ == 0) k.first = where, k.what = what;
+  }
+  void warn_skipped() {
+    // An unsupported extension the file lists is named at its uses where it
+    // has any (a material's), else at its listing.
+    for (const auto& [name, where] : unsupported_used_)
+      if (!skipped_.count("extension " + name)) skip("extension " + name, where);
+    for (const auto& [feature, k] : skipped_)
+      log::warn_once(
+          "gltf:" + feature,
+          path_ + ": " + feature + k.what + " (" +
+              (k.places == 1 ? "at " + k.first : str(k.places) + " places, the first " + k.first) +
+              ")");
+  }
+  // "/materials/2 ('Glass')": a pointer with the element's name, where it has one.
+  static std::string named(const std::string& where, const std::string& name) {
+    return name.empty() ? where : where + " ('" + name + "')";
   }
 
   void check_extensions() {
@@ -146,8 +185,9 @@ class Loader {
       if (!supported.count(m_.extensionsRequired[i]))
         fail("/extensionsRequired/" + str(i),
              "required extension " + m_.extensionsRequired[i] + " is not supported");
-    for (const std::string& e : m_.extensionsUsed) {
-      if (!supported.count(e)) unsupported(path_, "extension " + e);
+    for (size_t i = 0; i < m_.extensionsUsed.size(); ++i) {
+      const std::string& e = m_.extensionsUsed[i];
+      if (!supported.count(e)) unsupported_used_.emplace(e, "/extensionsUsed/" + str(i));
       if (e == "KHR_mesh_quantization") quantized_ = true;
     }
   }
@@ -192,7 +232,7 @@ class Loader {
       r.c = -sn * float(sx), r.d = c * float(sy), r.oy = float(oy);
     }
     if (r.texcoord > 1 || r.texcoord < 0) {
-      unsupported(path_, "texture coordinate sets beyond TEXCOORD_1 (TEXCOORD_0 used)");
+      skip("texture coordinate sets beyond TEXCOORD_1 (TEXCOORD_0 used)", where);
       r.texcoord = 0;
     }
     return r;
@@ -377,7 +417,7 @@ class Loader {
         mat.normal_scale = float(g.normalTexture.scale);
       }
       // A global-illumination renderer computes occlusion; the baked map would count it twice.
-      if (g.occlusionTexture.index >= 0) unsupported(path_, "occlusionTexture");
+      if (g.occlusionTexture.index >= 0) skip("occlusionTexture", named(w, g.name));
       if (g.emissiveTexture.index >= 0)
         mat.emissive = texture_ref(g.emissiveTexture.index, g.emissiveTexture.texCoord,
                                    g.emissiveTexture.extensions, false, w + "/emissiveTexture");
@@ -388,11 +428,11 @@ class Loader {
           fail(w + "/alphaCutoff", "must be in [0, 1]");
         mat.alpha_cutoff = float(g.alphaCutoff);
       } else if (g.alphaMode != "OPAQUE") {
-        unsupported(path_, "alphaMode " + g.alphaMode + " (rendered opaque)");
+        skip("alphaMode " + g.alphaMode + " (rendered opaque)", named(w, g.name));
       }
       for (const auto& e : g.extensions)
         if (!kMaterialExtensions.count(e.first))
-          unsupported(path_, "material extension " + e.first);
+          skip("extension " + e.first, named(w, g.name) + "/extensions");
       float strength = 1;
       auto es = g.extensions.find("KHR_materials_emissive_strength");
       if (es != g.extensions.end() && es->second.Has("emissiveStrength")) {
@@ -450,12 +490,12 @@ class Loader {
         std::string w = "/meshes/" + str(mi) + "/primitives/" + str(pi);
         if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
             p.mode != TINYGLTF_MODE_TRIANGLE_FAN && p.mode != -1) {
-          unsupported(path_, "point and line primitives");
+          skip("point and line primitives", w);
           continue;
         }
         auto pos = p.attributes.find("POSITION");
         if (pos == p.attributes.end()) {  // the spec: such a primitive is not rendered
-          unsupported(path_, "primitives without POSITION (skipped, as the spec says)");
+          skip("primitives without POSITION (skipped, as the spec says)", w);
           continue;
         }
         Mesh mesh;
@@ -545,6 +585,7 @@ class Loader {
                                     str(m_.materials.size()) + " materials)");
         mesh.material = p.material >= 0 ? p.material : default_material_;
         if (mesh.indices.empty()) continue;
+        texture_coordinates(mesh, w);
         load_tangents(acc, p, w, mesh);
         mesh.bound();
         emission_means(mesh);
@@ -553,6 +594,25 @@ class Loader {
       }
     }
     if (degenerate) log::warn(path_ + ": dropped " + str(degenerate) + " degenerate triangles");
+  }
+
+  // A texture that reads a TEXCOORD set its primitive lacks: TEXCOORD_0
+  // stands in for a missing TEXCOORD_1 (as for the sets beyond it); with no
+  // set at all the texture reads one texel everywhere. Both warned about.
+  void texture_coordinates(Mesh& mesh, const std::string& w) {
+    const Material& m = scene_.materials[size_t(mesh.material)];
+    bool reads[2] = {false, false};
+    for (const TextureRef* r : {&m.base_color, &m.emissive, &m.metallic_roughness, &m.normal,
+                                &m.specular, &m.specular_color})
+      if (r->valid()) reads[r->texcoord == 1 ? 1 : 0] = true;
+    if (reads[1] && mesh.uvs1.empty() && !mesh.uvs.empty()) {
+      mesh.uvs1 = mesh.uvs;
+      skip("a texture reads TEXCOORD_1, which its primitive lacks", w + "/attributes",
+           ": TEXCOORD_0 used");
+    }
+    if ((reads[0] && mesh.uvs.empty()) || (reads[1] && mesh.uvs1.empty()))
+      skip("a texture on a primitive without texture coordinates", w + "/attributes",
+           ": it reads one texel everywhere");
   }
 
   // The mean of an emissive texture over each triangle (4 x 4 stratified
@@ -617,7 +677,7 @@ class Loader {
   void load_skin_attributes(const AccessorReader& acc, const tinygltf::Primitive& p,
                             const std::string& w, Mesh& mesh) {
     auto j = p.attributes.find("JOINTS_0"), wt = p.attributes.find("WEIGHTS_0");
-    if (p.attributes.count("JOINTS_1")) unsupported(path_, "more than 4 joints per vertex");
+    if (p.attributes.count("JOINTS_1")) skip("more than 4 joints per vertex", w + "/attributes");
     if (j == p.attributes.end() && wt == p.attributes.end()) return;
     if (j == p.attributes.end() || wt == p.attributes.end())
       fail(w + "/attributes", "JOINTS_0 and WEIGHTS_0 come together");
@@ -661,7 +721,7 @@ class Loader {
       std::string tw = w + "/targets/" + str(t);
       for (const auto& [name, index] : p.targets[t]) {
         if (name != "POSITION" && name != "NORMAL") {
-          unsupported(path_, "morph target attribute " + name);
+          skip("morph target attribute " + name, tw + "/" + name);
           continue;
         }
         if (name == "NORMAL" && !normals) continue;
@@ -718,7 +778,8 @@ class Loader {
     for (size_t i = 0; i < m_.cameras.size(); ++i) {
       const tinygltf::Camera& c = m_.cameras[i];
       if (c.type != "perspective") {
-        unsupported(path_, "orthographic cameras");
+        skip("orthographic cameras", named("/cameras/" + str(i), c.name));
+        ++scene_.orthographic_cameras;
         continue;
       }
       if (!(c.perspective.yfov > 0 && c.perspective.yfov < M_PI))
@@ -753,7 +814,7 @@ class Loader {
       } else {
         fail(w + "/type", "unknown light type '" + l.type + "'");
       }
-      if (l.range > 0) unsupported(path_, "light range (lights fall off as 1/d^2)");
+      if (l.range > 0) skip("light range (lights fall off as 1/d^2)", named(w, l.name));
       lights_.push_back(pl);
     }
   }
@@ -1016,6 +1077,13 @@ class Loader {
   EmbeddedImages embedded_;                          // image index -> bytes, for images in the file
   int default_material_ = 0;
   bool quantized_ = false;  // KHR_mesh_quantization: integer attributes allowed
+  struct Skipped {
+    size_t places = 0;
+    std::string first;
+    const char* what = "";
+  };
+  std::map<std::string, Skipped> skipped_;               // feature -> where (skip())
+  std::map<std::string, std::string> unsupported_used_;  // extensionsUsed entry -> its pointer
 };
 
 }  // namespace

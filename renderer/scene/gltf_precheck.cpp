@@ -1,5 +1,6 @@
 #include "renderer/scene/gltf_precheck.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -53,7 +54,8 @@ enum class Kind { Index, Count, Number, Bool, String, Numbers, Indices, Object, 
 struct Rule {
   const char* path;
   Kind kind;
-  int size = 0;  // Numbers: exact element count (0 = any)
+  int size = 0;                // Numbers: exact element count (0 = any)
+  const char* into = nullptr;  // Index, Indices: the array (a path from the top) indexed
 };
 
 const char* kind_text(Kind k) {
@@ -122,9 +124,9 @@ bool matches(const Json& v, const Rule& r) {
 
 const Rule kRules[] = {
     {"asset", Kind::Object},
-    {"scene", Kind::Index},
+    {"scene", Kind::Index, 0, "scenes"},
     {"scenes", Kind::Array},
-    {"scenes/*/nodes", Kind::Indices},
+    {"scenes/*/nodes", Kind::Indices, 0, "nodes"},
     {"nodes", Kind::Array},
     {"nodes/*", Kind::Object},
     {"nodes/*/translation", Kind::Numbers, 3},
@@ -132,34 +134,35 @@ const Rule kRules[] = {
     {"nodes/*/scale", Kind::Numbers, 3},
     {"nodes/*/matrix", Kind::Numbers, 16},
     {"nodes/*/weights", Kind::Numbers},
-    {"nodes/*/mesh", Kind::Index},
-    {"nodes/*/camera", Kind::Index},
-    {"nodes/*/skin", Kind::Index},
-    {"nodes/*/children", Kind::Indices},
+    {"nodes/*/mesh", Kind::Index, 0, "meshes"},
+    {"nodes/*/camera", Kind::Index, 0, "cameras"},
+    {"nodes/*/skin", Kind::Index, 0, "skins"},
+    {"nodes/*/children", Kind::Indices, 0, "nodes"},
     {"nodes/*/name", Kind::String},
-    {"nodes/*/extensions/KHR_lights_punctual/light", Kind::Index},
+    {"nodes/*/extensions/KHR_lights_punctual/light", Kind::Index, 0,
+     "extensions/KHR_lights_punctual/lights"},
     {"meshes", Kind::Array},
     {"meshes/*/primitives", Kind::Array},
     {"meshes/*/primitives/*/attributes", Kind::Object},
-    {"meshes/*/primitives/*/attributes/*", Kind::Index},
-    {"meshes/*/primitives/*/indices", Kind::Index},
-    {"meshes/*/primitives/*/material", Kind::Index},
+    {"meshes/*/primitives/*/attributes/*", Kind::Index, 0, "accessors"},
+    {"meshes/*/primitives/*/indices", Kind::Index, 0, "accessors"},
+    {"meshes/*/primitives/*/material", Kind::Index, 0, "materials"},
     {"meshes/*/primitives/*/mode", Kind::Count},
     {"accessors", Kind::Array},
-    {"accessors/*/bufferView", Kind::Index},
+    {"accessors/*/bufferView", Kind::Index, 0, "bufferViews"},
     {"accessors/*/byteOffset", Kind::Count},
     {"accessors/*/componentType", Kind::Count},
     {"accessors/*/count", Kind::Count},
     {"accessors/*/type", Kind::String},
     {"accessors/*/normalized", Kind::Bool},
     {"accessors/*/sparse/count", Kind::Count},
-    {"accessors/*/sparse/indices/bufferView", Kind::Index},
+    {"accessors/*/sparse/indices/bufferView", Kind::Index, 0, "bufferViews"},
     {"accessors/*/sparse/indices/byteOffset", Kind::Count},
     {"accessors/*/sparse/indices/componentType", Kind::Count},
-    {"accessors/*/sparse/values/bufferView", Kind::Index},
+    {"accessors/*/sparse/values/bufferView", Kind::Index, 0, "bufferViews"},
     {"accessors/*/sparse/values/byteOffset", Kind::Count},
     {"bufferViews", Kind::Array},
-    {"bufferViews/*/buffer", Kind::Index},
+    {"bufferViews/*/buffer", Kind::Index, 0, "buffers"},
     {"bufferViews/*/byteOffset", Kind::Count},
     {"bufferViews/*/byteLength", Kind::Count},
     {"bufferViews/*/byteStride", Kind::Count},
@@ -175,15 +178,15 @@ const Rule kRules[] = {
     {"materials/*/pbrMetallicRoughness/baseColorFactor", Kind::Numbers, 4},
     {"materials/*/pbrMetallicRoughness/metallicFactor", Kind::Number},
     {"materials/*/pbrMetallicRoughness/roughnessFactor", Kind::Number},
-    {"materials/*/pbrMetallicRoughness/baseColorTexture/index", Kind::Index},
+    {"materials/*/pbrMetallicRoughness/baseColorTexture/index", Kind::Index, 0, "textures"},
     {"materials/*/pbrMetallicRoughness/baseColorTexture/texCoord", Kind::Index},
     {"materials/*/extensions/KHR_materials_emissive_strength/emissiveStrength", Kind::Number},
     {"textures", Kind::Array},
-    {"textures/*/source", Kind::Index},
-    {"textures/*/sampler", Kind::Index},
+    {"textures/*/source", Kind::Index, 0, "images"},
+    {"textures/*/sampler", Kind::Index, 0, "samplers"},
     {"images", Kind::Array},
     {"images/*/uri", Kind::String},
-    {"images/*/bufferView", Kind::Index},
+    {"images/*/bufferView", Kind::Index, 0, "bufferViews"},
     {"samplers", Kind::Array},
     {"samplers/*/wrapS", Kind::Count},
     {"samplers/*/wrapT", Kind::Count},
@@ -204,11 +207,11 @@ const Rule kRules[] = {
     {"animations", Kind::Array},
     {"animations/*/channels", Kind::Array},
     {"animations/*/channels/*/sampler", Kind::Index},
-    {"animations/*/channels/*/target/node", Kind::Index},
+    {"animations/*/channels/*/target/node", Kind::Index, 0, "nodes"},
     {"animations/*/channels/*/target/path", Kind::String},
     {"animations/*/samplers", Kind::Array},
-    {"animations/*/samplers/*/input", Kind::Index},
-    {"animations/*/samplers/*/output", Kind::Index},
+    {"animations/*/samplers/*/input", Kind::Index, 0, "accessors"},
+    {"animations/*/samplers/*/output", Kind::Index, 0, "accessors"},
     {"animations/*/samplers/*/interpolation", Kind::String},
     {"extensionsUsed", Kind::Array},
     {"extensionsRequired", Kind::Array},
@@ -227,27 +230,82 @@ std::vector<std::string> split(const char* path) {
   return out;
 }
 
+// An index (or each of an array of them) names an element of the array at
+// `into`: tinygltf's own message for one past the end names no place.
+void check_range(const Json& root, const Json& v, const std::string& at, const char* into,
+                 const std::string& file) {
+  const Json* a = &root;
+  for (const std::string& key : split(into)) {
+    if (!a->is_object() || !a->contains(key)) {
+      a = nullptr;
+      break;
+    }
+    a = &(*a)[key];
+  }
+  size_t n = a && a->is_array() ? a->size() : 0;
+  auto check = [&](const Json& e, const std::string& where) {
+    int64_t i = e.get<int64_t>();
+    if (uint64_t(i) >= n)
+      throw InputError(
+          file, where,
+          "index " + std::to_string(i) + ", but the file has " + std::to_string(n) + " " + into);
+  };
+  if (v.is_array()) {
+    for (size_t i = 0; i < v.size(); ++i) check(v[i], at + "/" + std::to_string(i));
+  } else {
+    check(v, at);
+  }
+}
+
 // Visits every value at `keys[k..]` below `v` (pointer `at`); absent fields are fine.
-void visit(const Json& v, const std::vector<std::string>& keys, size_t k, const std::string& at,
-           const Rule& r, const std::string& file) {
+void visit(const Json& root, const Json& v, const std::vector<std::string>& keys, size_t k,
+           const std::string& at, const Rule& r, const std::string& file) {
   if (k == keys.size()) {
     if (!matches(v, r))
       throw InputError(file, at,
                        std::string("expected ") + kind_text(r.kind) + ", got " + v.dump());
+    if (r.into) check_range(root, v, at, r.into, file);
     return;
   }
   if (keys[k] == "*") {
     if (v.is_array()) {
       for (size_t i = 0; i < v.size(); ++i)
-        visit(v[i], keys, k + 1, at + "/" + std::to_string(i), r, file);
+        visit(root, v[i], keys, k + 1, at + "/" + std::to_string(i), r, file);
     } else if (v.is_object()) {
       for (auto it = v.begin(); it != v.end(); ++it)
-        visit(*it, keys, k + 1, at + "/" + it.key(), r, file);
+        visit(root, *it, keys, k + 1, at + "/" + it.key(), r, file);
     }
     return;
   }
   if (!v.is_object() || !v.contains(keys[k])) return;
-  visit(v[keys[k]], keys, k + 1, at + "/" + keys[k], r, file);
+  visit(root, v[keys[k]], keys, k + 1, at + "/" + keys[k], r, file);
+}
+
+// The bytes a base64 data URI holds, from its text alone (tinygltf's own
+// message for a bad one is the whole URI, with no place and no cause).
+uint64_t data_uri_bytes(const std::string& uri, const std::string& file, const std::string& where) {
+  size_t comma = uri.find(',');
+  if (comma == std::string::npos || comma < 7 || uri.compare(comma - 7, 7, ";base64") != 0)
+    throw InputError(file, where, "a data URI that is not base64 (glTF needs ';base64,')");
+  size_t n = uri.size() - comma - 1, pad = 0;
+  for (size_t k = comma + 1; k < uri.size(); ++k) {
+    char c = uri[k];
+    bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '/';
+    if (c == '=' && uri.size() - k <= 2) ok = true, ++pad;
+    if (!ok || (pad && c != '='))
+      throw InputError(file, where,
+                       "data URI is not valid base64: character " + std::to_string(k - comma - 1) +
+                           " of its data is " +
+                           (std::isprint(static_cast<unsigned char>(c))
+                                ? "'" + std::string(1, c) + "'"
+                                : "byte " + std::to_string(int(uint8_t(c)))));
+  }
+  size_t len = n - pad;
+  if (len % 4 == 1)
+    throw InputError(file, where,
+                     "data URI is not valid base64: its data is cut short (" + std::to_string(n) +
+                         " characters)");
+  return uint64_t(len / 4) * 3 + (len % 4 ? len % 4 - 1 : 0);
 }
 
 }  // namespace
@@ -282,7 +340,7 @@ GltfText precheck_gltf(const std::string& bytes, const std::string& file, const 
   Json j = Json::parse(t.json);
   if (!j.is_object())
     throw InputError(file, "", "not a glTF document (top level is not an object)");
-  for (const Rule& r : kRules) visit(j, split(r.path), 0, "", r, file);
+  for (const Rule& r : kRules) visit(j, j, split(r.path), 0, "", r, file);
   if (!j.contains("asset") || !j["asset"].contains("version") || !j["asset"]["version"].is_string())
     throw InputError(file, "/asset/version", "missing (every glTF 2.0 file has one)");
   std::string version = j["asset"]["version"];
@@ -322,8 +380,16 @@ GltfText precheck_gltf(const std::string& bytes, const std::string& file, const 
       const Json& e = j[section][i];
       if (!e.is_object() || !e.contains("uri")) continue;
       std::string uri = e["uri"];
-      if (uri.rfind("data:", 0) == 0) continue;
       std::string where = "/" + std::string(section) + "/" + std::to_string(i) + "/uri";
+      if (uri.rfind("data:", 0) == 0) {
+        uint64_t bytes = data_uri_bytes(uri, file, where);
+        if (std::string(section) == "buffers" && e.contains("byteLength") &&
+            e["byteLength"].get<uint64_t>() != bytes)
+          throw InputError(file, "/buffers/" + std::to_string(i) + "/byteLength",
+                           std::to_string(e["byteLength"].get<uint64_t>()) +
+                               ", but its data URI holds " + std::to_string(bytes) + " bytes");
+        continue;
+      }
       fs::path p = fs::path(dir) / decode_uri(uri, file, where);
       std::error_code ec;
       if (!fs::is_regular_file(p, ec))

@@ -127,6 +127,7 @@ class Scene {
   std::vector<Instance> instances;
   std::vector<Material> materials;
   std::vector<CameraDesc> cameras;
+  int orthographic_cameras = 0;  // camera definitions the loader skipped (not rendered)
   std::vector<PunctualLight> lights;
   std::vector<Track> tracks;
   std::vector<Skin> skins;
