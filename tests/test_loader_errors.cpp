@@ -2,6 +2,7 @@
 // before writing any frame.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -156,6 +157,25 @@ TEST(LoaderErrors, NoCameraNoLightStillLoads) {
   EXPECT_EQ(s.cameras.size(), 1u);
   EXPECT_EQ(s.cameras[0].name, "(default camera)");
   EXPECT_FALSE(s.has_light());
+}
+
+TEST(LoaderErrors, TheDefaultCameraFramesWhatMoves) {
+  // A quad that slides from x = 0 to x = 10 over a second: the default
+  // camera looks at the middle of its path, not at where it rests.
+  GltfBuilder b;
+  int m = b.lambert(0.5f);
+  b.node({{"mesh", b.quad_y(1, 0, m)}});
+  int times = b.floats({0, 1}, "SCALAR");
+  int values = b.floats({0, 0, 0, 10, 0, 0}, "VEC3");
+  b.doc["animations"] = Json::array(
+      {{{"samplers", {{{"input", times}, {"output", values}}}},
+        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}}}});
+  Scene s = load_gltf(b.write(temp_dir("default_cam_moving")));
+  ASSERT_EQ(s.cameras.size(), 1u);
+  V3f eye = s.nodes[size_t(s.cameras[0].node)].rest.translation;
+  EXPECT_NEAR(eye.x, 5.f, 1e-4f);
+  // Far enough that the path's bounding sphere (radius about 5.1) fits the view.
+  EXPECT_GT(eye.z, 5.f / std::sin(0.5f * 0.6911f));
 }
 
 TEST(LoaderErrors, BadAnimationKeys) {

@@ -1021,25 +1021,41 @@ class Loader {
 
   // A file without a perspective camera on a node (most exported models):
   // one that looks down -Z, the glTF camera's own axis, at the centre of the
-  // scene's bounds at rest, from where the bounds' sphere just fits a field of
-  // view of 39.6 degrees across the image's shorter side (Blender's default
-  // 50 mm lens on its 36 mm sensor).
+  // scene's bounds, from where the bounds' sphere just fits a field of view
+  // of 39.6 degrees across the image's shorter side (Blender's default 50 mm
+  // lens on its 36 mm sensor). The bounds are those at rest and at 32 times
+  // over the span of the file's keys, so that what moves stays in view.
   void add_default_camera() {
     constexpr float kDefaultFov = 0.6911f;  // 2 atan(18 / 50)
-    SceneState rest = scene_.at(0.f);
+    float end = 0;
+    for (const Track& t : scene_.tracks)
+      if (!t.times.empty()) end = std::max(end, t.times.back());
+    std::vector<float> times = {0.f};
+    for (int k = 1; end > 0 && k <= 32; ++k) times.push_back(end * float(k) / 32.f);
     Imath::Box3f box;
     std::vector<V3f> world, normals;
-    for (size_t i = 0; i < scene_.instances.size(); ++i) {
-      const Instance& inst = scene_.instances[i];
-      if (needs_deform(scene_, i)) {  // skinned or morphed: where its vertices are at rest
-        deform_instance(scene_, rest, i, world, normals);
-        world.pop_back();  // the spare element
-        for (const V3f& p : world) box.extendBy(p);
-        continue;
+    for (float time : times) {
+      SceneState at = scene_.at(time);
+      for (size_t i = 0; i < scene_.instances.size(); ++i) {
+        const Instance& inst = scene_.instances[i];
+        if (time > 0.f && !scene_.instance_animated(i)) continue;  // taken at rest
+        if (needs_deform(scene_, i)) {  // skinned or morphed: where its vertices are then
+          deform_instance(scene_, at, i, world, normals);
+          world.pop_back();  // the spare element
+          for (const V3f& p : world) box.extendBy(p);
+          continue;
+        }
+        const M44f& m = at.world[size_t(inst.node)];
+        const Mesh& mesh = scene_.meshes[size_t(inst.mesh)];
+        if (time == 0.f) {
+          for (const V3f& p : mesh.positions) box.extendBy(transform_point(m, p));
+        } else {  // a moving rigid mesh: its bounds' corners
+          for (int c = 0; c < 8; ++c)
+            box.extendBy(
+                transform_point(m, V3f(c & 1 ? mesh.hi.x : mesh.lo.x, c & 2 ? mesh.hi.y : mesh.lo.y,
+                                       c & 4 ? mesh.hi.z : mesh.lo.z)));
+        }
       }
-      const M44f& m = rest.world[size_t(inst.node)];
-      for (const V3f& p : scene_.meshes[size_t(inst.mesh)].positions)
-        box.extendBy(transform_point(m, p));
     }
     V3f c(0), d(1);
     if (!box.isEmpty() && is_finite(box.min) && is_finite(box.max)) {
@@ -1064,7 +1080,7 @@ class Loader {
     log::warn_once("gltf:default camera",
                    path_ +
                        ": no perspective camera on a node: a default camera looks down -Z at "
-                       "the scene's bounds (/camera)");
+                       "the scene's bounds over its animation (/camera)");
   }
 
   std::string path_;
