@@ -310,6 +310,38 @@ TEST(LoaderErrors, DataUriBuffersAreCheckedWithTheirPlace) {
   EXPECT_NE(msg.find("not valid base64"), std::string::npos) << msg;
   p = with_data_uri("data_uri_kind", [](Json& b) { b["uri"] = "data:text/plain,abc"; });
   expect_message(load_error(p), p, "/buffers/0/uri");
+  // A media type tinygltf would take for a file name: named here.
+  p = with_data_uri("data_uri_type", [](Json& b) {
+    std::string u = b["uri"];
+    b["uri"] = "data:image/webp;base64," + u.substr(u.find(',') + 1);
+  });
+  expect_message(load_error(p), p, "/buffers/0/uri");
+  // Whitespace after the data is ignored, as tinygltf ignores it.
+  p = with_data_uri("data_uri_space",
+                    [](Json& b) { b["uri"] = b["uri"].get<std::string>() + "\n"; });
+  EXPECT_EQ(load_gltf(p).meshes.size(), 1u);
+}
+
+TEST(LoaderErrors, WhatWasSkippedIsWarnedAboutEvenWhenTheFileFails) {
+  // A BLEND material, then an accessor past its buffer: the warning still
+  // comes, before the error it may explain.
+  GltfBuilder b = valid();
+  b.doc["materials"][0]["alphaMode"] = "BLEND";
+  b.doc["accessors"][0]["count"] = 1000;
+  std::string dir = temp_dir("warn_then_fail");
+  std::string p = b.write(dir);
+  EXPECT_EQ(run_trc("info " + p, dir + "/log.txt"), 2);
+  std::string log = slurp(dir + "/log.txt");
+  size_t warned = log.find("alphaMode BLEND"), failed = log.find("/accessors/0");
+  EXPECT_NE(warned, std::string::npos) << log;
+  EXPECT_NE(failed, std::string::npos) << log;
+  EXPECT_LT(warned, failed) << log;
+  // An index into something that is not an array: that array's own type error.
+  GltfBuilder c = valid();
+  c.doc["meshes"] = Json::object();
+  p = c.write(temp_dir("err_not_array"));
+  std::string msg = load_error(p);
+  EXPECT_NE(msg.find("/meshes: expected an array"), std::string::npos) << msg;
 }
 
 TEST(LoaderErrors, SkippedFeaturesAreWarnedOnceEachWithTheirPlace) {
@@ -340,13 +372,13 @@ TEST(LoaderErrors, SkippedFeaturesAreWarnedOnceEachWithTheirPlace) {
   size_t first = log.find("KHR_materials_sheen");
   ASSERT_NE(first, std::string::npos) << log;
   EXPECT_EQ(log.find("KHR_materials_sheen", first + 1), std::string::npos) << log;
-  EXPECT_NE(log.find("/materials/1 ('Glass')/extensions"), std::string::npos) << log;
+  EXPECT_NE(log.find("/materials/1/extensions ('Glass')"), std::string::npos) << log;
   // Selecting the skipped camera says why it is not there.
   Json s = {{"scene", p},           {"camera", 1}, {"frames", {{"start", 0}, {"end", 0}}},
             {"resolution", {8, 6}}, {"spp", 1},    {"output", {{"path", dir + "/out/f.####.exr"}}}};
   std::string settings = write_settings(dir, s);
   EXPECT_EQ(run_trc("render " + settings, dir + "/render.txt"), 2);
-  EXPECT_NE(slurp(dir + "/render.txt").find("orthographic cameras are not rendered"),
+  EXPECT_NE(slurp(dir + "/render.txt").find("orthographic camera(s) are not rendered"),
             std::string::npos)
       << slurp(dir + "/render.txt");
 }

@@ -54,38 +54,62 @@ TEST(SphereBvh, SegmentBoxTestIsClosedAndHandlesAxisParallelSegments) {
   EXPECT_TRUE(segment_meets_box(V3f(0.5f), V3f(0.5f), box));  // a point inside
 }
 
-// Many movers give the answer of each mover alone, for both of
-// direct_unchanged's tests (the cone to the lights' ball, and one estimate's
-// shadow rays). With one mover the tree holds a single leaf, whose answers
-// FrameChange.MoversNearAShadowRay... checks against the geometry.
-TEST(FrameChange, ManyMoversAnswerAsEachAloneDoes) {
+// The tree gives the answers of the loop over every mover with the same
+// exact tests, for both of direct_unchanged's queries (the cone to the
+// lights' ball, and one estimate's shadow rays): at points near the scene,
+// near the tests' margins, and 10 km away, where the tests round at the
+// point's scale (found in review: a padding from the movers' coordinates
+// alone skipped a mover the loop counted).
+TEST(FrameChange, TheMoversTreeAnswersAsTheLoopOverEveryMover) {
   Sampler rng(5);
-  FrameChange many;
-  many.usable = true;
-  many.moved = {0};
-  many.lights = {V3f(0, 4, 0), 0.5f};
-  many.punctual.push_back(V3f(2, 4, 1));
+  FrameChange c;
+  c.usable = true;
+  c.moved = {0};
+  c.lights = {V3f(0, 4, 0), 0.5f};
+  c.punctual.push_back(V3f(2, 4, 1));
   std::vector<BoundingSphere> movers(200);
   for (auto& m : movers) m = {in_box(rng, 4), 0.05f + 0.1f * rng.next()};
-  many.set_movers(movers);
-  std::vector<FrameChange> alone(movers.size(), many);
-  for (size_t i = 0; i < movers.size(); ++i) alone[i].set_movers({movers[i]});
+  c.set_movers(movers);
+  auto loop = [&](const V3f& x, const V3f* e) {
+    for (const BoundingSphere& m : c.movers)
+      if (e ? mover_near_segments(m, x, *e, c.punctual) : mover_near_cone(m, x, c.lights))
+        return false;
+    return true;
+  };
   int unchanged[2] = {0, 0};
-  for (int q = 0; q < 2000; ++q) {
-    V3f x = in_box(rng, 4), e = many.lights.c + in_box(rng, 0.3f);
-    if (q % 5 == 0) e = V3f(NAN);  // no emitter sample: the point light's ray alone
-    bool cone = true, rays = true;
-    for (const FrameChange& a : alone) {
-      cone = cone && a.direct_unchanged(0, x);
-      rays = rays && a.direct_unchanged(0, x, e);
+  for (int q = 0; q < 3000; ++q) {
+    V3f x = in_box(rng, 4), e = c.lights.c + in_box(rng, 0.3f);
+    if (q % 3 == 1) {  // beside a mover, at about its margin
+      const BoundingSphere& m = movers[size_t(q) % movers.size()];
+      V3f d = in_box(rng, 1);
+      x = m.c + d / std::max(d.length(), 1e-3f) * (m.r + 1e-4f * (2 * rng.next() - 1));
     }
-    ASSERT_EQ(many.direct_unchanged(0, x), cone) << "query " << q;
-    ASSERT_EQ(many.direct_unchanged(0, x, e), rays) << "query " << q;
-    unchanged[0] += cone;
-    unchanged[1] += rays;
+    if (q % 5 == 0) e = V3f(NAN);  // no emitter sample: the point light's ray alone
+    ASSERT_EQ(c.direct_unchanged(0, x), loop(x, nullptr)) << "query " << q;
+    ASSERT_EQ(c.direct_unchanged(0, x, e), loop(x, &e)) << "query " << q;
+    unchanged[0] += loop(x, nullptr);
+    unchanged[1] += loop(x, &e);
   }
   EXPECT_GT(unchanged[0], 50);  // both answers occur
-  EXPECT_LT(unchanged[0], 1950);
+  EXPECT_LT(unchanged[0], 2950);
   EXPECT_GT(unchanged[1], 50);
-  EXPECT_LT(unchanged[1], 1950);
+  EXPECT_LT(unchanged[1], 2950);
+  // Far away: the review's case, and random ones 10 km out.
+  FrameChange far;
+  far.usable = true;
+  far.moved = {0};
+  far.lights = {V3f(0.33f, 0.3f, 0.3f), 0.f};
+  far.set_movers({{V3f(0.3126f, 0.3f, 0.3f), 0.f}});
+  V3f x(1e6f, 0.3f, 0.3f);
+  EXPECT_EQ(far.direct_unchanged(0, x), !mover_near_cone(far.movers[0], x, far.lights));
+  for (int q = 0; q < 3000; ++q) {
+    far.lights = {in_box(rng, 1), 0.2f * rng.next()};
+    far.punctual = {far.lights.c};
+    BoundingSphere m = {in_box(rng, 1), 0.01f * rng.next()};
+    far.set_movers({m});
+    x = V3f(1e4f * (2 * rng.next() - 1), in_box(rng, 1).y, in_box(rng, 1).z);
+    V3f e = far.lights.c;
+    ASSERT_EQ(far.direct_unchanged(0, x), !mover_near_cone(m, x, far.lights)) << q;
+    ASSERT_EQ(far.direct_unchanged(0, x, e), !mover_near_segments(m, x, e, far.punctual)) << q;
+  }
 }

@@ -178,6 +178,7 @@ int TextureSet::register_entry(const std::string& name, const std::string& path,
     if (embedded) impl_->ts->invalidate(uname, true);
     // OIIO's message runs over lines, the second repeating the first with the
     // image's internal name: its first line.
+    err.erase(0, err.find_first_not_of('\n'));
     err = err.substr(0, err.find('\n'));
     throw InputError(gltf_file, origin, what + (err.empty() ? "" : " (" + err + ")"));
   };

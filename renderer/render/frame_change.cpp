@@ -130,36 +130,56 @@ void FrameChange::set_movers(std::vector<BoundingSphere> m) {
   mover_tree = SphereBvh(movers, 1e-3f * (r + lights.r) + 2e-4f);
 }
 
+namespace {
+float max_abs(const V3f& v) {
+  return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
+}  // namespace
+
+bool mover_near_cone(const BoundingSphere& m, const V3f& x, const BoundingSphere& lights) {
+  float margin = 1e-3f * (m.r + lights.r) + 1e-4f;  // for ray offsets and rounding in the bounds
+  return cone_clearance(m.c, m.r, x, lights.c, lights.r) <= margin;
+}
+
+bool mover_near_segments(const BoundingSphere& m, const V3f& x, const V3f& emitter_point,
+                         const std::vector<V3f>& punctual) {
+  bool has_emitter = std::isfinite(emitter_point.x + emitter_point.y + emitter_point.z);
+  float reach = m.r * 1.001f + 1e-4f;  // a margin for ray offsets and rounding
+  if (has_emitter && segment_distance2(m.c, x, emitter_point) <= reach * reach) return true;
+  for (const V3f& l : punctual)
+    if (segment_distance2(m.c, x, l) <= reach * reach) return true;
+  return false;
+}
+
+// The query's boxes are grown by a relative 1e-5 of its own coordinates: the
+// exact tests round at the scale of the largest coordinate they take (a
+// point 10 km away), which the movers' own padding does not know.
 bool FrameChange::direct_unchanged(int instance, const V3f& x) const {
   if (!usable || moved[size_t(instance)]) return false;
-  Imath::Box3f cone(x);  // the cone's box: x and the lights' ball
-  cone.extendBy(lights.c - V3f(lights.r));
-  cone.extendBy(lights.c + V3f(lights.r));
+  float grow = 1e-5f * std::max(max_abs(x), max_abs(lights.c) + lights.r);
+  Imath::Box3f cone(x - V3f(grow), x + V3f(grow));  // the cone's box: x and the lights' ball
+  cone.extendBy(lights.c - V3f(lights.r + grow));
+  cone.extendBy(lights.c + V3f(lights.r + grow));
   return !mover_tree.any([&](const Imath::Box3f& b) { return b.intersects(cone); },
-                         [&](uint32_t i) {
-                           const BoundingSphere& m = movers[i];
-                           // A margin for ray offsets and rounding in the bounds.
-                           float margin = 1e-3f * (m.r + lights.r) + 1e-4f;
-                           return cone_clearance(m.c, m.r, x, lights.c, lights.r) <= margin;
-                         });
+                         [&](uint32_t i) { return mover_near_cone(movers[i], x, lights); });
 }
 
 bool FrameChange::direct_unchanged(int instance, const V3f& x, const V3f& emitter_point) const {
   if (!usable || moved[size_t(instance)]) return false;
   bool has_emitter = std::isfinite(emitter_point.x + emitter_point.y + emitter_point.z);
-  auto meets = [&](const Imath::Box3f& b) {
+  float scale = max_abs(x);
+  if (has_emitter) scale = std::max(scale, max_abs(emitter_point));
+  for (const V3f& l : punctual) scale = std::max(scale, max_abs(l));
+  const V3f grow(1e-5f * scale);
+  auto meets = [&](const Imath::Box3f& node) {
+    Imath::Box3f b(node.min - grow, node.max + grow);
     if (has_emitter && segment_meets_box(x, emitter_point, b)) return true;
     for (const V3f& l : punctual)
       if (segment_meets_box(x, l, b)) return true;
     return false;
   };
   return !mover_tree.any(meets, [&](uint32_t i) {
-    const BoundingSphere& m = movers[i];
-    float reach = m.r * 1.001f + 1e-4f;  // a margin for ray offsets and rounding
-    if (has_emitter && segment_distance2(m.c, x, emitter_point) <= reach * reach) return true;
-    for (const V3f& l : punctual)
-      if (segment_distance2(m.c, x, l) <= reach * reach) return true;
-    return false;
+    return mover_near_segments(movers[i], x, emitter_point, punctual);
   });
 }
 

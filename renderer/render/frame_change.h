@@ -40,6 +40,14 @@ struct FrameChange {
   // to that point and to each punctual light.
   bool direct_unchanged(int instance, const V3f& x, const V3f& emitter_point) const;
 };
+// The exact tests of one mover, which the movers' tree only spares where
+// they cannot pass: whether m comes near the cone of segments from x to the
+// lights' ball, and near the segments from x to `emitter_point` (NaN: none)
+// and to each punctual light. Each with a margin for ray offsets and rounding.
+bool mover_near_cone(const BoundingSphere& m, const V3f& x, const BoundingSphere& lights);
+bool mover_near_segments(const BoundingSphere& m, const V3f& x, const V3f& emitter_point,
+                         const std::vector<V3f>& punctual);
+
 // Between two snapshots of `scene` (usable only for consecutive frames, or
 // with `any_frames` for any two: the direct light at `after` depends on the
 // scene at `after` alone, so what moved in between and came back is not a

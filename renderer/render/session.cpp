@@ -20,9 +20,9 @@ const CameraDesc& select_camera(const Scene& scene, const Job& job) {
       throw InputError(
           job.settings_file, "/camera",
           "camera " + std::to_string(i) + " out of range (" + scene.file + " has " +
-              std::to_string(scene.cameras.size()) + " perspective camera nodes" +
+              std::to_string(scene.cameras.size()) + " perspective camera node(s)" +
               (scene.orthographic_cameras ? "; its " + std::to_string(scene.orthographic_cameras) +
-                                                " orthographic cameras are not rendered"
+                                                " orthographic camera(s) are not rendered"
                                           : std::string()) +
               ")");
     return scene.cameras[size_t(i)];

@@ -134,14 +134,19 @@ class Loader {
     if (!ok) throw InputError(path_, "", err.empty() ? "cannot load glTF" : tidy_message(err));
 
     scene_.file = path_;
-    check_extensions();
-    load_materials();
-    load_meshes();
-    load_cameras_and_lights();
-    load_skins();
-    load_nodes();
-    load_animations();
-    finish();
+    try {
+      check_extensions();
+      load_materials();
+      load_meshes();
+      load_cameras_and_lights();
+      load_skins();
+      load_nodes();
+      load_animations();
+      finish();
+    } catch (...) {
+      warn_skipped();  // what was skipped before the error may explain it
+      throw;
+    }
     warn_skipped();
     return std::move(scene_);
   }
@@ -432,7 +437,7 @@ class Loader {
       }
       for (const auto& e : g.extensions)
         if (!kMaterialExtensions.count(e.first))
-          skip("extension " + e.first, named(w, g.name) + "/extensions");
+          skip("extension " + e.first, named(w + "/extensions", g.name));
       float strength = 1;
       auto es = g.extensions.find("KHR_materials_emissive_strength");
       if (es != g.extensions.end() && es->second.Has("emissiveStrength")) {
@@ -1034,12 +1039,14 @@ class Loader {
     for (int k = 1; end > 0 && k <= 32; ++k) times.push_back(end * float(k) / 32.f);
     Imath::Box3f box;
     std::vector<V3f> world, normals;
-    for (float time : times) {
+    for (size_t k = 0; k < times.size(); ++k) {
+      float time = times[k];
       SceneState at = scene_.at(time);
       for (size_t i = 0; i < scene_.instances.size(); ++i) {
         const Instance& inst = scene_.instances[i];
         if (time > 0.f && !scene_.instance_animated(i)) continue;  // taken at rest
         if (needs_deform(scene_, i)) {  // skinned or morphed: where its vertices are then
+          if (k % 4 != 0) continue;     // 9 of the times: a skin's whole mesh each
           deform_instance(scene_, at, i, world, normals);
           world.pop_back();  // the spare element
           for (const V3f& p : world) box.extendBy(p);

@@ -242,7 +242,8 @@ void check_range(const Json& root, const Json& v, const std::string& at, const c
     }
     a = &(*a)[key];
   }
-  size_t n = a && a->is_array() ? a->size() : 0;
+  if (a && !a->is_array()) return;  // its own type rule names it
+  size_t n = a ? a->size() : 0;
   auto check = [&](const Json& e, const std::string& where) {
     int64_t i = e.get<int64_t>();
     if (uint64_t(i) >= n)
@@ -283,15 +284,33 @@ void visit(const Json& root, const Json& v, const std::vector<std::string>& keys
 
 // The bytes a base64 data URI holds, from its text alone (tinygltf's own
 // message for a bad one is the whole URI, with no place and no cause).
+// The media types are the ones tinygltf reads as data (others it takes for
+// file names); whitespace after the data is ignored, as tinygltf does.
 uint64_t data_uri_bytes(const std::string& uri, const std::string& file, const std::string& where) {
+  static const char* kTypes[] = {"application/octet-stream",
+                                 "application/gltf-buffer",
+                                 "image/jpeg",
+                                 "image/png",
+                                 "image/bmp",
+                                 "image/gif",
+                                 "text/plain"};
   size_t comma = uri.find(',');
-  if (comma == std::string::npos || comma < 7 || uri.compare(comma - 7, 7, ";base64") != 0)
-    throw InputError(file, where, "a data URI that is not base64 (glTF needs ';base64,')");
-  size_t n = uri.size() - comma - 1, pad = 0;
-  for (size_t k = comma + 1; k < uri.size(); ++k) {
+  std::string head = uri.substr(0, comma == std::string::npos ? uri.size() : comma);
+  bool known = false;
+  for (const char* t : kTypes) known = known || head == "data:" + std::string(t) + ";base64";
+  if (comma == std::string::npos || !known)
+    throw InputError(file, where,
+                     "a data URI '" + head.substr(0, 64) +
+                         ",...' that trc cannot read (base64 of application/octet-stream, "
+                         "application/gltf-buffer, image/jpeg, image/png, image/bmp, image/gif "
+                         "or text/plain)");
+  size_t end = uri.size();
+  while (end > comma + 1 && std::isspace(static_cast<unsigned char>(uri[end - 1]))) --end;
+  size_t n = end - comma - 1, pad = 0;
+  for (size_t k = comma + 1; k < end; ++k) {
     char c = uri[k];
     bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '/';
-    if (c == '=' && uri.size() - k <= 2) ok = true, ++pad;
+    if (c == '=' && end - k <= 2) ok = true, ++pad;
     if (!ok || (pad && c != '='))
       throw InputError(file, where,
                        "data URI is not valid base64: character " + std::to_string(k - comma - 1) +
