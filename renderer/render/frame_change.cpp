@@ -130,12 +130,6 @@ void FrameChange::set_movers(std::vector<BoundingSphere> m) {
   mover_tree = SphereBvh(movers, 1e-3f * (r + lights.r) + 2e-4f);
 }
 
-namespace {
-float max_abs(const V3f& v) {
-  return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-}
-}  // namespace
-
 bool mover_near_cone(const BoundingSphere& m, const V3f& x, const BoundingSphere& lights) {
   float margin = 1e-3f * (m.r + lights.r) + 1e-4f;  // for ray offsets and rounding in the bounds
   return cone_clearance(m.c, m.r, x, lights.c, lights.r) <= margin;

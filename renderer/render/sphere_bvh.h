@@ -28,6 +28,11 @@ struct BoundingSphere {
   float r = 0;
 };
 
+// The largest absolute coordinate: the scale at which float tests round.
+inline float max_abs(const V3f& v) {
+  return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
+
 class SphereBvh {
  public:
   SphereBvh() = default;
@@ -35,12 +40,11 @@ class SphereBvh {
   // its coordinates' size, so that box tests in float never skip a sphere
   // whose exact test, with its own margin below pad, would pass.
   SphereBvh(const std::vector<BoundingSphere>& spheres, float pad) {
-    count_ = spheres.size();
     if (spheres.empty()) return;
     std::vector<Leaf> items(spheres.size());
     for (size_t i = 0; i < spheres.size(); ++i) {
       const BoundingSphere& s = spheres[i];
-      float scale = std::max({std::abs(s.c.x), std::abs(s.c.y), std::abs(s.c.z), s.r});
+      float scale = std::max(max_abs(s.c), s.r);
       float g = s.r + pad + 1e-5f * scale;
       items[i] = {uint32_t(i), Imath::Box3f(s.c - V3f(g), s.c + V3f(g))};
     }
@@ -51,7 +55,7 @@ class SphereBvh {
     for (const Leaf& l : items) order_.push_back(l.id);
   }
 
-  size_t size() const { return count_; }
+  size_t size() const { return order_.size(); }
 
   // True when test(i) holds for some sphere i inside a node whose box
   // meets(box) accepts.
@@ -118,7 +122,6 @@ class SphereBvh {
 
   std::vector<Node> nodes_;
   std::vector<uint32_t> order_;  // sphere ids, leaves' items in order
-  size_t count_ = 0;
 };
 
 // Whether the segment [a, b] meets the box (slab test, closed box).

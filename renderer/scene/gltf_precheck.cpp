@@ -230,26 +230,28 @@ std::vector<std::string> split(const char* path) {
   return out;
 }
 
-// An index (or each of an array of them) names an element of the array at
-// `into`: tinygltf's own message for one past the end names no place.
-void check_range(const Json& root, const Json& v, const std::string& at, const char* into,
-                 const std::string& file) {
+// The size of the array at `path` (from the top): 0 where it is absent, -1
+// where it is not an array (its own type rule names that).
+int64_t array_size(const Json& root, const char* path) {
   const Json* a = &root;
-  for (const std::string& key : split(into)) {
-    if (!a->is_object() || !a->contains(key)) {
-      a = nullptr;
-      break;
-    }
+  for (const std::string& key : split(path)) {
+    if (!a->is_object() || !a->contains(key)) return 0;
     a = &(*a)[key];
   }
-  if (a && !a->is_array()) return;  // its own type rule names it
-  size_t n = a ? a->size() : 0;
+  return a->is_array() ? int64_t(a->size()) : -1;
+}
+
+// An index (or each of an array of them) names an element of the rule's
+// `into` array, of n elements: tinygltf's own message for one past the end
+// names no place.
+void check_range(const Json& v, const std::string& at, const Rule& r, int64_t n,
+                 const std::string& file) {
   auto check = [&](const Json& e, const std::string& where) {
     int64_t i = e.get<int64_t>();
-    if (uint64_t(i) >= n)
+    if (i >= n)
       throw InputError(
           file, where,
-          "index " + std::to_string(i) + ", but the file has " + std::to_string(n) + " " + into);
+          "index " + std::to_string(i) + ", but the file has " + std::to_string(n) + " " + r.into);
   };
   if (v.is_array()) {
     for (size_t i = 0; i < v.size(); ++i) check(v[i], at + "/" + std::to_string(i));
@@ -258,28 +260,29 @@ void check_range(const Json& root, const Json& v, const std::string& at, const c
   }
 }
 
-// Visits every value at `keys[k..]` below `v` (pointer `at`); absent fields are fine.
-void visit(const Json& root, const Json& v, const std::vector<std::string>& keys, size_t k,
-           const std::string& at, const Rule& r, const std::string& file) {
+// Visits every value at `keys[k..]` below `v` (pointer `at`); absent fields
+// are fine. `into_size`: array_size() of the rule's `into`.
+void visit(const Json& v, const std::vector<std::string>& keys, size_t k, const std::string& at,
+           const Rule& r, int64_t into_size, const std::string& file) {
   if (k == keys.size()) {
     if (!matches(v, r))
       throw InputError(file, at,
                        std::string("expected ") + kind_text(r.kind) + ", got " + v.dump());
-    if (r.into) check_range(root, v, at, r.into, file);
+    if (r.into && into_size >= 0) check_range(v, at, r, into_size, file);
     return;
   }
   if (keys[k] == "*") {
     if (v.is_array()) {
       for (size_t i = 0; i < v.size(); ++i)
-        visit(root, v[i], keys, k + 1, at + "/" + std::to_string(i), r, file);
+        visit(v[i], keys, k + 1, at + "/" + std::to_string(i), r, into_size, file);
     } else if (v.is_object()) {
       for (auto it = v.begin(); it != v.end(); ++it)
-        visit(root, *it, keys, k + 1, at + "/" + it.key(), r, file);
+        visit(*it, keys, k + 1, at + "/" + it.key(), r, into_size, file);
     }
     return;
   }
   if (!v.is_object() || !v.contains(keys[k])) return;
-  visit(root, v[keys[k]], keys, k + 1, at + "/" + keys[k], r, file);
+  visit(v[keys[k]], keys, k + 1, at + "/" + keys[k], r, into_size, file);
 }
 
 // The bytes a base64 data URI holds, from its text alone (tinygltf's own
@@ -359,7 +362,8 @@ GltfText precheck_gltf(const std::string& bytes, const std::string& file, const 
   Json j = Json::parse(t.json);
   if (!j.is_object())
     throw InputError(file, "", "not a glTF document (top level is not an object)");
-  for (const Rule& r : kRules) visit(j, j, split(r.path), 0, "", r, file);
+  for (const Rule& r : kRules)
+    visit(j, split(r.path), 0, "", r, r.into ? array_size(j, r.into) : 0, file);
   if (!j.contains("asset") || !j["asset"].contains("version") || !j["asset"]["version"].is_string())
     throw InputError(file, "/asset/version", "missing (every glTF 2.0 file has one)");
   std::string version = j["asset"]["version"];
