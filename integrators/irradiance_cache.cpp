@@ -186,13 +186,17 @@ IrradianceCacheIntegrator::IrradianceCacheIntegrator(const IcParams& p)
   }
 }
 
+uint64_t IrradianceCacheIntegrator::key_frame(const FrameContext& ctx) const {
+  return p_.path.same_samples_every_frame ? 0 : uint64_t(ctx.frame);
+}
+
 uint64_t IrradianceCacheIntegrator::record_key(const FrameContext& ctx, size_t pixel) const {
-  return hash_key(hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0), pixel);
+  return hash_key(hash_key(hash_key(p_.path.seed ^ kRecordStream, key_frame(ctx)), 0), pixel);
 }
 
 uint64_t IrradianceCacheIntegrator::radiance_record_key(const FrameContext& ctx,
                                                         size_t pixel) const {
-  uint64_t frame_key = hash_key(hash_key(p_.path.seed ^ kRecordStream, uint64_t(ctx.frame)), 0);
+  uint64_t frame_key = hash_key(hash_key(p_.path.seed ^ kRecordStream, key_frame(ctx)), 0);
   return hash_key(hash_key(frame_key, 0x676c6f737379ull), pixel);  // "glossy"
 }
 

@@ -179,6 +179,12 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   void load_versions(const FrameContext& ctx);
   nlohmann::json header(const FrameContext& any) const;
   static uint64_t record_key_of(const Life& l) { return l.key; }
+  // Records that live are keyed by their frame always: a replacement keeps
+  // its predecessor's stream, and a new record never shares a live one's. With
+  // delta_max 1 (no lives) the records are per-frame caching's.
+  uint64_t key_frame(const FrameContext& ctx) const override {
+    return t_.delta_max > 1 ? uint64_t(ctx.frame) : IrradianceCacheIntegrator::key_frame(ctx);
+  }
   TemporalParams t_;
   std::vector<Life> life_;
   std::vector<RecordVersion> versions_;  // interpolated mode: every record's life

@@ -124,6 +124,38 @@ TEST(TemporalCache, StaticSceneReusesEveryRecordForDeltaMaxFrames) {
   EXPECT_EQ(stat(st, "records_deleted"), 0);
 }
 
+TEST(TemporalCache, PerFrameCachingWithTheSameSamplesRepeatsAStillFrame) {
+  // Nothing moves: with the same samples every frame, per-frame ic draws each
+  // pixel's record with the same stream in every frame, so frame 2 is frame 0
+  // bit for bit; with new samples every frame its records (and pixels) differ.
+  std::string dir = temp_dir("ic_still");
+  GltfBuilder b;
+  int m = b.lambert(0.6f);
+  b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.node({{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.camera({0, 1, 3});
+  b.node({{"mesh", b.quad_y(0.3f, 2.5f, b.lambert(0.f, 10.f), true)}});
+  b.write(dir);
+  std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
+  for (bool same : {true, false}) {
+    auto sets = small("ic");
+    sets.push_back({"/sampler/same_every_frame", same});
+    Seq seq(s, sets);
+    Film a = seq.frame(0), c = seq.frame(2);
+    size_t equal = 0, lit = 0;
+    for (size_t i = 0; i < a.pixel_count(); ++i) {
+      if (is_black(a.indirect[i])) continue;
+      ++lit;
+      equal += a.indirect[i] == c.indirect[i];
+    }
+    ASSERT_GT(lit, a.pixel_count() / 2);
+    if (same)
+      EXPECT_EQ(equal, lit);
+    else
+      EXPECT_LT(equal, lit / 20);
+  }
+}
+
 TEST(TemporalCache, ReprojectionBeatsConstantLighting) {
   // Records near the moving cube of cube_in_a_box (at 2.5 fps: ten times the
   // motion per frame): E(t+1) by reprojection against the true E(t+1), a fresh

@@ -187,21 +187,25 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
     auto in = create_integrator(j.settings);
     flick[mode] = metrics::flicker(ind(j.render_all(*in)), r);
   }
-  {
+  for (bool same : {false, true}) {
     auto s3 = base;
     s3.push_back({"/integrator", "ic"});
+    s3.push_back({"/sampler/same_every_frame", same});
     TestJob j(kCube, s3);
     auto in = create_integrator(j.settings);
-    flick["per-frame ic"] = metrics::flicker(ind(j.render_all(*in)), r);
+    flick[same ? "ic same samples" : "per-frame ic"] = metrics::flicker(ind(j.render_all(*in)), r);
   }
-  for (auto& [k, v] : flick) std::printf("flicker %-14s %.4f\n", k.c_str(), v);
-  // Measured: ic 0.0117, none 0.0034, extrapolated 0.0045, interpolated 0.0031
-  // (the same ordering over frames 40-79 and 200-239, and at 1024 spp).
-  // Records that live across frames flicker far less than records made anew
-  // every frame; interpolated gradients follow the light between a record and
-  // its replacement, and flicker less than none.
+  for (auto& [k, v] : flick) std::printf("flicker %-15s %.4f\n", k.c_str(), v);
+  // Measured: per-frame ic (new samples every frame, the paper's) 0.0383, ic
+  // with the same samples 0.0017, none 0.0017, extrapolated 0.0027,
+  // interpolated 0.0014. Records that live across frames flicker far less
+  // than records made anew with new samples every frame; interpolated
+  // gradients follow the light between a record and its replacement, and
+  // flicker less than none. Per-frame records drawn with the same stream
+  // every frame are the same where nothing changed, and flicker as little.
   EXPECT_LT(flick["none"], 0.5 * flick["per-frame ic"]);
   EXPECT_LT(flick["interpolated"], 0.96 * flick["none"]);
+  EXPECT_LT(flick["ic same samples"], 0.3 * flick["per-frame ic"]);
 }
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {
