@@ -382,3 +382,45 @@ TEST(LoaderErrors, SkippedFeaturesAreWarnedOnceEachWithTheirPlace) {
             std::string::npos)
       << slurp(dir + "/render.txt");
 }
+
+TEST(LoaderErrors, AnimationChannelsWithoutATargetNodeAreWarnedAboutAndCounted) {
+  // Channel 0 has no target node (legal: an extension may name its target),
+  // which tinygltf drops; the channels after it keep their places in the file.
+  auto file = [](const std::string& name, const std::string& path) {
+    GltfBuilder b = valid();
+    b.animate_translation(0, {0, 1}, {0, 0, 0, 1, 0, 0});
+    Json& an = b.doc["animations"][0];
+    an["name"] = "Walk";
+    Json moving = an["channels"][0];
+    an["channels"] = Json::array({{{"sampler", 0}, {"target", {{"path", "translation"}}}}, moving});
+    an["channels"][1]["target"]["path"] = path;
+    return b.write(temp_dir(name));
+  };
+  std::string ok = file("anim_untargeted", "translation");
+  std::string log_file = std::filesystem::path(ok).parent_path().string() + "/log.txt";
+  ASSERT_EQ(run_trc("info " + ok, log_file), 0);
+  std::string log = slurp(log_file);
+  EXPECT_NE(log.find("animation channels without a target node (an extension's target) not "
+                     "supported; ignored (at /animations/0/channels/0 (of 'Walk'))"),
+            std::string::npos)
+      << log;
+  Scene s = load_gltf(ok);
+  EXPECT_TRUE(s.instance_animated(0));
+  // An error in the channel after it names that channel's own place.
+  std::string bad = file("anim_untargeted_bad", "colour");
+  expect_message(load_error(bad), bad, "/animations/0/channels/1/target/path");
+  // Required fields tinygltf would drop the channel for without a word.
+  for (const char* field : {"sampler", "target"}) {
+    GltfBuilder b = valid();
+    b.animate_translation(0, {0, 1}, {0, 0, 0, 1, 0, 0});
+    b.doc["animations"][0]["channels"][0].erase(field);
+    std::string p = b.write(temp_dir(std::string("anim_no_") + field));
+    expect_message(load_error(p), p,
+                   "/animations/0/channels/0/" + std::string(field) + ": missing");
+  }
+  GltfBuilder b = valid();
+  b.animate_translation(0, {0, 1}, {0, 0, 0, 1, 0, 0});
+  b.doc["animations"][0]["channels"][0]["target"].erase("path");
+  std::string p = b.write(temp_dir("anim_no_path"));
+  expect_message(load_error(p), p, "/animations/0/channels/0/target/path: missing");
+}

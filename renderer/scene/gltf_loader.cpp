@@ -121,6 +121,7 @@ class Loader {
     std::string bytes =
         read_input_file(path_, uint64_t(1) << 31, "glTF file");  // tinygltf takes 32-bit sizes
     GltfText text = precheck_gltf(bytes, path_, dir_.string());
+    untargeted_ = text.untargeted_channels;
     bool ok;
     std::string base = dir_.empty() ? "." : dir_.string();
     if (text.binary) {
@@ -950,9 +951,18 @@ class Loader {
     for (size_t a = 0; a < m_.animations.size(); ++a) {
       const tinygltf::Animation& ga = m_.animations[a];
       scene_.clips.push_back(ga.name.empty() ? "animation" + str(a) : ga.name);
-      for (size_t c = 0; c < ga.channels.size(); ++c) {
+      // tinygltf left out the channels without a target node: the others'
+      // places in the file skip over them.
+      std::vector<size_t> none = a < untargeted_.size() ? untargeted_[a] : std::vector<size_t>();
+      for (size_t u : none)
+        skip("animation channels without a target node",
+             "/animations/" + str(a) + "/channels/" + str(u) +
+                 (ga.name.empty() ? "" : " (of '" + ga.name + "')"),
+             " (an extension's target) not supported; ignored");
+      for (size_t c = 0, in_file = 0; c < ga.channels.size(); ++c, ++in_file) {
         const tinygltf::AnimationChannel& ch = ga.channels[c];
-        std::string w = "/animations/" + str(a) + "/channels/" + str(c);
+        while (std::find(none.begin(), none.end(), in_file) != none.end()) ++in_file;
+        std::string w = "/animations/" + str(a) + "/channels/" + str(in_file);
         Track t;
         t.clip = int(a);
         if (ch.target_path == "weights") {
@@ -1106,6 +1116,7 @@ class Loader {
     const char* what = "";
   };
   std::map<std::string, Skipped> skipped_;               // feature -> where (skip())
+  std::vector<std::vector<size_t>> untargeted_;          // GltfText::untargeted_channels
   std::map<std::string, std::string> unsupported_used_;  // extensionsUsed entry -> its pointer
 };
 

@@ -397,6 +397,25 @@ GltfText precheck_gltf(const std::string& bytes, const std::string& file, const 
                          "must be a multiple of 4 in [4, 252], got " + std::to_string(s));
     }
   }
+  // Animation channels: tinygltf drops one that lacks a required field
+  // without a word, and one without a target node.
+  for (size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) {
+    const Json& an = j["animations"][a];
+    t.untargeted_channels.emplace_back();
+    if (!an.is_object() || !an.contains("channels")) continue;
+    for (size_t c = 0; c < an["channels"].size(); ++c) {
+      const Json& ch = an["channels"][c];
+      std::string where = "/animations/" + std::to_string(a) + "/channels/" + std::to_string(c);
+      if (!ch.is_object()) throw InputError(file, where, "not an object");
+      for (const char* field : {"sampler", "target"})
+        if (!ch.contains(field))
+          throw InputError(file, where + "/" + field, "missing (every channel has one)");
+      if (!ch["target"].is_object()) throw InputError(file, where + "/target", "not an object");
+      if (!ch["target"].contains("path"))
+        throw InputError(file, where + "/target/path", "missing (every channel target has one)");
+      if (!ch["target"].contains("node")) t.untargeted_channels[a].push_back(c);
+    }
+  }
   for (const char* section : {"buffers", "images"}) {
     if (!j.contains(section)) continue;
     for (size_t i = 0; i < j[section].size(); ++i) {

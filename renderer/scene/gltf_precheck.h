@@ -6,12 +6,17 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace trc {
 
 struct GltfText {
   std::string json;     // the document
   bool binary = false;  // from a GLB container
+  // Per animation, the channels with no target node (legal: an extension may
+  // name what they animate), which tinygltf drops: the loader warns about
+  // them and numbers the others by their place in the file.
+  std::vector<std::vector<size_t>> untargeted_channels;
 };
 
 // `bytes` are the whole file. Throws InputError naming `file` and the place.
