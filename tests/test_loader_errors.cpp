@@ -424,3 +424,32 @@ TEST(LoaderErrors, AnimationChannelsWithoutATargetNodeAreWarnedAboutAndCounted) 
   std::string p = b.write(temp_dir("anim_no_path"));
   expect_message(load_error(p), p, "/animations/0/channels/0/target/path: missing");
 }
+
+TEST(LoaderErrors, ACamerasOtherAspectRatioIsWarnedAboutWithTheResolutionThatMatchesIt) {
+  // trc frames the view with the image's aspect ratio (the vertical field of
+  // view is the camera's): a file's camera that asked for another is named,
+  // with the resolution that would match it; a matching image gives no warning.
+  GltfBuilder b = valid();
+  b.doc["cameras"][0]["name"] = "Wide";
+  b.doc["cameras"][0]["perspective"]["aspectRatio"] = 16.0 / 9.0;
+  std::string dir = temp_dir("camera_aspect");
+  std::string p = b.write(dir);
+  for (int height : {6, 9}) {
+    Json s = {{"scene", p},
+              {"frames", {{"start", 0}, {"end", 0}}},
+              {"resolution", {16, height}},
+              {"spp", 1},
+              {"output", {{"path", dir + "/out" + std::to_string(height) + "/f.####.exr"}}}};
+    std::string settings = write_settings(dir, s, "s" + std::to_string(height) + ".trc.json");
+    std::string log = dir + "/render" + std::to_string(height) + ".txt";
+    ASSERT_EQ(run_trc("render " + settings + " --no-preview", log), 0) << slurp(log);
+    std::string text = slurp(log);
+    EXPECT_EQ(text.find("camera 'Wide' has aspectRatio") != std::string::npos, height == 6) << text;
+    if (height == 6) {
+      EXPECT_NE(text.find("camera 'Wide' has aspectRatio 1.78, the image 16x6 has 2.67"),
+                std::string::npos)
+          << text;
+      EXPECT_NE(text.find("/resolution [16, 9] would match it"), std::string::npos) << text;
+    }
+  }
+}

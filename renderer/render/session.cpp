@@ -1,6 +1,8 @@
 #include "renderer/render/session.h"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -12,6 +14,13 @@
 #include "renderer/film/image_io.h"
 
 namespace trc {
+namespace {
+std::string three_digits(float x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", double(x));
+  return b;
+}
+}  // namespace
 
 const CameraDesc& select_camera(const Scene& scene, const Job& job) {
   if (job.camera.is_number_integer()) {
@@ -42,6 +51,20 @@ Session::Session(const Scene& scene, const Job& job, const Settings& settings)
       settings_(settings),
       camera_(&select_camera(scene, job)),
       environment_(Environment::make(environment_params(settings), scene)) {
+  // The image's aspect ratio frames the view (the vertical field of view is
+  // the camera's): say so where the file's camera asked for another, with the
+  // resolution that would match it.
+  float aspect = float(job.width) / float(job.height), wanted = camera_->aspect_ratio;
+  if (wanted > 0.f && std::abs(aspect / wanted - 1.f) > 0.01f)
+    log::warn_once("camera aspect " + camera_->name,
+                   scene.file + ": camera '" + camera_->name + "' has aspectRatio " +
+                       three_digits(wanted) + ", the image " + std::to_string(job.width) + "x" +
+                       std::to_string(job.height) + " has " + three_digits(aspect) +
+                       ": its vertical field of view is kept and the sides show more or less "
+                       "(/resolution [" +
+                       std::to_string(job.width) + ", " +
+                       std::to_string(std::max(1, int(std::lround(float(job.width) / wanted)))) +
+                       "] would match it)");
   scene.check_bounds(scene.at(0.f), "at rest");  // static geometry is built from this state
   accel_ = std::make_unique<Accel>(scene, job.emitter_scene);
 }

@@ -97,6 +97,7 @@ struct CameraDesc {
   // The default camera of a file without one: yfov spans the image's shorter
   // side (the horizontal one in a portrait image), so its framing holds at any aspect.
   bool fov_on_shorter_side = false;
+  float aspect_ratio = 0;  // the file's width / height (0: none); the image's is used
 };
 
 enum class LightType { Point, Spot, Directional };
