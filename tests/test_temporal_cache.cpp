@@ -128,32 +128,42 @@ TEST(TemporalCache, PerFrameCachingWithTheSameSamplesRepeatsAStillFrame) {
   // Nothing moves: with the same samples every frame, per-frame ic draws each
   // pixel's record with the same stream in every frame, so frame 2 is frame 0
   // bit for bit; with new samples every frame its records (and pixels) differ.
+  // rc too: its glossy back wall's radiance records likewise.
   std::string dir = temp_dir("ic_still");
   GltfBuilder b;
   int m = b.lambert(0.6f);
+  int glossy = b.material(
+      {{"extras",
+        {{"trc", {{"kd", {0.3, 0.3, 0.3}}, {"ks", {0.4, 0.4, 0.4}}, {"exponent", 20}}}}}});
   b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, m)}});
-  b.node({{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, m)}});
+  b.node(
+      {{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, glossy)}});
   b.camera({0, 1, 3});
   b.node({{"mesh", b.quad_y(0.3f, 2.5f, b.lambert(0.f, 10.f), true)}});
   b.write(dir);
   std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
-  for (bool same : {true, false}) {
-    auto sets = small("ic");
-    sets.push_back({"/sampler/same_every_frame", same});
-    Seq seq(s, sets);
-    Film a = seq.frame(0), c = seq.frame(2);
-    size_t equal = 0, lit = 0;
-    for (size_t i = 0; i < a.pixel_count(); ++i) {
-      if (is_black(a.indirect[i])) continue;
-      ++lit;
-      equal += a.indirect[i] == c.indirect[i];
+  for (const char* integrator : {"ic", "rc"})
+    for (bool same : {true, false}) {
+      auto sets = small(integrator);
+      sets.push_back({"/sampler/same_every_frame", same});
+      Seq seq(s, sets);
+      FrameStats st;
+      Film a = seq.frame(0, &st), c = seq.frame(2);
+      if (std::string(integrator) == "rc") {
+        EXPECT_GT(stat(st, "radiance_records_created"), 5);
+      }
+      size_t equal = 0, lit = 0;
+      for (size_t i = 0; i < a.pixel_count(); ++i) {
+        if (is_black(a.indirect[i])) continue;
+        ++lit;
+        equal += a.indirect[i] == c.indirect[i];
+      }
+      ASSERT_GT(lit, a.pixel_count() / 2);
+      if (same)
+        EXPECT_EQ(equal, lit) << integrator;
+      else
+        EXPECT_LT(equal, lit / 20) << integrator;
     }
-    ASSERT_GT(lit, a.pixel_count() / 2);
-    if (same)
-      EXPECT_EQ(equal, lit);
-    else
-      EXPECT_LT(equal, lit / 20);
-  }
 }
 
 TEST(TemporalCache, ReprojectionBeatsConstantLighting) {

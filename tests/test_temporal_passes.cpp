@@ -205,7 +205,9 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
   // every frame are the same where nothing changed, and flicker as little.
   EXPECT_LT(flick["none"], 0.5 * flick["per-frame ic"]);
   EXPECT_LT(flick["interpolated"], 0.96 * flick["none"]);
-  EXPECT_LT(flick["ic same samples"], 0.3 * flick["per-frame ic"]);
+  // (Before, ic's records took new streams every frame even with the same
+  // samples: 0.0117, about 0.3 of it.)
+  EXPECT_LT(flick["ic same samples"], 0.1 * flick["per-frame ic"]);
 }
 
 TEST(TemporalPasses, ReplacementsKeepTheirLocationOnMovingObjects) {

@@ -1,5 +1,6 @@
 #include "renderer/render/session.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -56,15 +57,16 @@ Session::Session(const Scene& scene, const Job& job, const Settings& settings)
   // resolution that would match it.
   float aspect = float(job.width) / float(job.height), wanted = camera_->aspect_ratio;
   if (wanted > 0.f && std::abs(aspect / wanted - 1.f) > 0.01f)
-    log::warn_once("camera aspect " + camera_->name,
-                   scene.file + ": camera '" + camera_->name + "' has aspectRatio " +
-                       three_digits(wanted) + ", the image " + std::to_string(job.width) + "x" +
-                       std::to_string(job.height) + " has " + three_digits(aspect) +
-                       ": its vertical field of view is kept and the sides show more or less "
-                       "(/resolution [" +
-                       std::to_string(job.width) + ", " +
-                       std::to_string(std::max(1, int(std::lround(float(job.width) / wanted)))) +
-                       "] would match it)");
+    log::warn_once(
+        "camera aspect " + camera_->name,
+        scene.file + ": camera '" + camera_->name + "' has aspectRatio " + three_digits(wanted) +
+            ", the image " + std::to_string(job.width) + "x" + std::to_string(job.height) +
+            " has " + three_digits(aspect) +
+            ": its vertical field of view is kept and the sides show more or less "
+            "(/resolution [" +
+            std::to_string(job.width) + ", " +
+            std::to_string(std::clamp(std::lround(double(job.width) / wanted), 1l, 16384l)) +
+            "] would match it)");
   scene.check_bounds(scene.at(0.f), "at rest");  // static geometry is built from this state
   accel_ = std::make_unique<Accel>(scene, job.emitter_scene);
 }

@@ -934,9 +934,9 @@ class Loader {
         cd.node = i;
         cd.yfov = float(c.perspective.yfov);
         cd.znear = float(c.perspective.znear);
-        cd.aspect_ratio = c.perspective.aspectRatio > 0 && std::isfinite(c.perspective.aspectRatio)
-                              ? float(c.perspective.aspectRatio)
-                              : 0.f;
+        // Only to warn about (the image's is used): an absurd value is none.
+        double ar = c.perspective.aspectRatio;
+        cd.aspect_ratio = ar >= 1e-4 && ar <= 1e4 ? float(ar) : 0.f;
         scene_.cameras.push_back(cd);
       }
       if (scene_.nodes[size_t(i)].light >= 0) {
