@@ -206,7 +206,7 @@ TEST(TemporalPasses, TemporalCachingLowersFlicker) {
   EXPECT_LT(flick["none"], 0.5 * flick["per-frame ic"]);
   EXPECT_LT(flick["interpolated"], 0.96 * flick["none"]);
   // (Before, ic's records took new streams every frame even with the same
-  // samples: 0.0117, about 0.3 of it.)
+  // samples: 0.0109, 0.28 of it.)
   EXPECT_LT(flick["ic same samples"], 0.1 * flick["per-frame ic"]);
 }
 
