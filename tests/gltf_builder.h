@@ -167,4 +167,19 @@ inline std::string write_settings(const std::string& dir, const Json& s,
   return dir + "/" + name;
 }
 
+// A still room: `floor` under a back wall of `wall` (materials of b), a
+// camera at (0, 1, 3) facing them and an emissive quad above (strength 10).
+// Writes scene.gltf into dir; returns the path of its settings file.
+inline std::string still_room(GltfBuilder& b, const std::string& dir, int floor, int wall) {
+  b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, floor)}});
+  b.node({{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, wall)}});
+  b.camera({0, 1, 3});
+  int lamp = b.material(
+      {{"emissiveFactor", {1, 1, 1}},
+       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.0}}}}}});
+  b.node({{"mesh", b.quad_y(0.3f, 2.5f, lamp, true)}});
+  b.write(dir);
+  return write_settings(dir, {{"scene", "scene.gltf"}});
+}
+
 }  // namespace trc::test

@@ -92,15 +92,7 @@ TEST(TemporalCache, StaticSceneReusesEveryRecordForDeltaMaxFrames) {
   std::string dir = temp_dir("trc_static");
   GltfBuilder b;
   int m = b.lambert(0.6f);
-  b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, m)}});
-  b.node({{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, m)}});
-  b.camera({0, 1, 3});
-  int lamp = b.material(
-      {{"emissiveFactor", {1, 1, 1}},
-       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.0}}}}}});
-  b.node({{"mesh", b.quad_y(0.3f, 2.5f, lamp, true)}});
-  b.write(dir);
-  std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
+  std::string s = still_room(b, dir, m, m);
   auto sets = small("trc");
   sets.push_back({"/trc/delta_max", 4});
   Seq seq(s, sets);
@@ -135,13 +127,7 @@ TEST(TemporalCache, PerFrameCachingWithTheSameSamplesRepeatsAStillFrame) {
   int glossy = b.material(
       {{"extras",
         {{"trc", {{"kd", {0.3, 0.3, 0.3}}, {"ks", {0.4, 0.4, 0.4}}, {"exponent", 20}}}}}});
-  b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, m)}});
-  b.node(
-      {{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, glossy)}});
-  b.camera({0, 1, 3});
-  b.node({{"mesh", b.quad_y(0.3f, 2.5f, b.lambert(0.f, 10.f), true)}});
-  b.write(dir);
-  std::string s = write_settings(dir, {{"scene", "scene.gltf"}});
+  std::string s = still_room(b, dir, m, glossy);
   for (const char* integrator : {"ic", "rc"})
     for (bool same : {true, false}) {
       auto sets = small(integrator);

@@ -123,18 +123,10 @@ TEST(TemporalRadiance, StillGlossySceneKeepsEveryRecordForDeltaMaxFrames) {
   int glossy = b.material(
       {{"extras",
         {{"trc", {{"kd", {0.05, 0.05, 0.05}}, {"ks", {0.6, 0.6, 0.6}}, {"exponent", 20}}}}}});
-  b.node({{"mesh", b.mesh({-2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2}, {0, 1, 2, 0, 2, 3}, floor)}});
-  b.node(
-      {{"mesh", b.mesh({-2, 0, -2, 2, 0, -2, 2, 3, -2, -2, 3, -2}, {0, 1, 2, 0, 2, 3}, glossy)}});
-  b.camera({0, 1, 3});
-  int lamp = b.material(
-      {{"emissiveFactor", {1, 1, 1}},
-       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 10.0}}}}}});
-  b.node({{"mesh", b.quad_y(0.3f, 2.5f, lamp, true)}});
-  b.write(dir);
+  std::string settings = still_room(b, dir, floor, glossy);
   auto sets = small_trc();
   sets.push_back({"/trc/delta_max", 4});
-  GlossyRun run(write_settings(dir, {{"scene", "scene.gltf"}}), sets);
+  GlossyRun run(settings, sets);
   FrameStats st;
   run.frame(0, st);
   double created = frame_stat(st, "radiance_records_created");
