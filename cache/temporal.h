@@ -15,6 +15,7 @@
 
 #include "cache/hemisphere.h"
 #include "renderer/core/math.h"
+#include "renderer/render/sphere_bvh.h"
 
 namespace trc {
 
@@ -110,6 +111,42 @@ inline Recheck recheck_life(float total, int age, float a_t, int delta_max) {
   r.lifespan = std::min(delta_max, std::max(age + 1, lifespan(r.tau, a_t, delta_max)));
   r.next_check = 2 * age < r.lifespan ? 2 * age : 0;
   return r;
+}
+
+// The share of a record's irradiance weight (cos / pi over its hemisphere)
+// that a sphere (c, r) can cover from (p, n): exactly sin^2(alpha) cos(theta)
+// for a sphere of angular radius alpha wholly above the horizon (the
+// projected area of its cap), and bounded above by sin^2(alpha) min(1,
+// cos(theta) + sin(alpha)) where it straddles the horizon; 1 from inside it.
+inline float sphere_cover(const V3f& p, const V3f& n, const V3f& c, float r) {
+  V3f v = c - p;
+  float d2 = v.length2();
+  if (!(d2 > r * r)) return 1.f;
+  float d = std::sqrt(d2), s = r / d, cos_t = n.dot(v) / d;
+  if (!(cos_t > -s)) return 0.f;         // wholly below the horizon
+  if (cos_t >= s) return s * s * cos_t;  // wholly above
+  return s * s * std::min(1.f, std::max(cos_t, 0.f) + s);
+}
+
+// How much of a record's irradiance weight a mover's bounding sphere went
+// over or left, from sphere a (then) to b (now): cover(a) + cover(b) less
+// twice their overlap, the overlap taken as the smaller cover times the
+// fraction of the smaller cap's angular diameter that lies in the larger cap
+// (0 when apart, 1 when nested). A sphere sliding across the view at a fixed
+// distance keeps its cover, but not what it hides: that counts too.
+inline float cover_change(const V3f& p, const V3f& n, const BoundingSphere& a,
+                          const BoundingSphere& b) {
+  float fa = a.r < 0.f ? 0.f : sphere_cover(p, n, a.c, a.r);
+  float fb = b.r < 0.f ? 0.f : sphere_cover(p, n, b.c, b.r);
+  if (fa == 0.f || fb == 0.f) return fa + fb;
+  V3f va = a.c - p, vb = b.c - p;
+  float da = va.length(), db = vb.length();
+  if (!(da > a.r) || !(db > b.r)) return std::abs(fa - fb);  // inside either: both cover all
+  float ra = std::asin(std::min(1.f, a.r / da)), rb = std::asin(std::min(1.f, b.r / db));
+  float g = std::acos(std::clamp(va.dot(vb) / (da * db), -1.f, 1.f));
+  float lo = std::abs(ra - rb), hi = ra + rb;
+  float o = g >= hi ? 0.f : g <= lo ? 1.f : (hi - g) / (hi - lo);
+  return std::max(0.f, fa + fb - 2.f * std::min(fa, fb) * o);
 }
 
 // Radiance records (a bounded variant of paper eq. 21): the largest change of

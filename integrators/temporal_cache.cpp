@@ -62,6 +62,13 @@ void add_trc_settings(SettingsRegistry& reg) {
            "faster at the same error, but lags small movers whose net cover drifts (5 % in "
            "Lifespans.SmallMoversCrossingCells...; docs/benchmarks.md)",
            0, 100});
+  reg.add({"/trc/mover_cover", T::Number, 0.1,
+           "temporal cache: a record's life ends when the share of its irradiance weight that an "
+           "animated object's bounding sphere can cover (cache/temporal.h sphere_cover) has "
+           "changed by more than this since its birth: a mover that comes near a record, or "
+           "between it and what it saw, changes its light in ways its kept hits cannot show; 0 "
+           "never",
+           0, 1});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
            "pass"});
@@ -72,6 +79,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   t.a_t = float(s.get_number("/trc/a_t"));
   t.delta_max = s.get_int("/trc/delta_max");
   t.change_z = float(s.get_number("/trc/change_z"));
+  t.mover_cover = float(s.get_number("/trc/mover_cover"));
   std::string g = s.get_string("/trc/gradients");
   t.gradients = g == "none"           ? TemporalGradients::None
                 : g == "extrapolated" ? TemporalGradients::Extrapolated
@@ -397,6 +405,10 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   FrameSnapshot now_state =
       t_.delta_max > 1 ? snapshot(ctx) : FrameSnapshot();  // taken once a frame
   FrameChange change = frame_change(prev_, now_state, *ctx.scene);
+  animated_.clear();
+  if (t_.mover_cover > 0.f)
+    for (size_t i = 0; i < now_state.animated.size(); ++i)
+      if (now_state.animated[i].r >= 0.f) animated_.push_back(int32_t(i));
   if (p_.secondary.on) {  // before any record is made this frame
     if (sequential && secondary_.keeps_hits())
       carry_secondary(ctx, change);
@@ -443,6 +455,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     births_[ctx.frame] = now_state;
     recheck(ctx, now_state);
   }
+  if (!animated_.empty()) end_lives_movers_changed(ctx, now_state);
 
   // 2. Ends of life: replaced at the same location when they were seen last frame, else deleted.
   std::vector<uint32_t> replace;
@@ -511,6 +524,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.instance = inst;
     l.base = base;
     l.hits = std::move(fresh_hits[i]);
+    if (t_.mover_cover > 0.f) l.cover = covers(fresh[i].p, fresh[i].n, inst, now_state);
     store_->replace(id, fresh[i]);
     life_[id] = std::move(l);
     if (recording) {
@@ -562,6 +576,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       l.ng = normal_to_object(l.ng, at);
     }
     l.hits = std::move(stash[pixel]);
+    if (t_.mover_cover > 0.f)
+      l.cover = covers((*store_)[id].p, (*store_)[id].n, l.instance, now_state);
     life_[id] = std::move(l);
     if (recording) {
       if (open_.size() <= id) open_.resize(size_t(id) + 1, -1);
@@ -676,6 +692,43 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     if (l.next_check == 0) l.hits = HemisphereSamples();
   }
   frame_stats_.recheck_seconds = since(t0);
+}
+
+std::vector<std::pair<int32_t, BoundingSphere>> TemporalCacheIntegrator::covers(
+    const V3f& p, const V3f& n, int own, const FrameSnapshot& now) const {
+  std::vector<std::pair<int32_t, BoundingSphere>> out;
+  for (int32_t i : animated_) {
+    const BoundingSphere& m = now.animated[size_t(i)];
+    if (i != own && sphere_cover(p, n, m.c, m.r) > 0.f) out.emplace_back(i, m);
+  }
+  return out;
+}
+
+void TemporalCacheIntegrator::end_lives_movers_changed(const FrameContext& ctx,
+                                                       const FrameSnapshot& now) {
+  const BoundingSphere none{V3f(0), -1.f};
+  for (uint32_t id = 0; id < store_->id_bound(); ++id) {
+    if (!store_->alive(id)) continue;
+    Life& l = life_[id];
+    int age = ctx.frame - l.born;
+    // Born now, ending anyway, or riding (its whole view is reprojected from its new place).
+    if (age < 1 || age >= l.lifespan || l.instance >= 0) continue;
+    const IrradianceRecord& r = (*store_)[id];
+    float worst = 0.f;
+    size_t k = 0;  // l.cover and animated_ are by instance
+    for (int32_t i : animated_) {
+      while (k < l.cover.size() && l.cover[k].first < i) ++k;
+      const BoundingSphere& then =
+          k < l.cover.size() && l.cover[k].first == i ? l.cover[k].second : none;
+      worst = std::max(worst, cover_change(r.p, r.n, then, now.animated[size_t(i)]));
+      if (worst > t_.mover_cover) break;
+    }
+    if (worst > t_.mover_cover) {
+      l.lifespan = age;  // step 2 replaces it now
+      l.next_check = 0;
+      ++frame_stats_.cover_ended;
+    }
+  }
 }
 
 void TemporalCacheIntegrator::count_coverage(const FrameContext& ctx) {
@@ -860,6 +913,7 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   stats.add("estimates", frame_stats_.estimated);
   stats.add("rechecks", frame_stats_.rechecks);
   stats.add("recheck_ended", frame_stats_.recheck_ended);
+  stats.add("cover_ended", frame_stats_.cover_ended);
   stats.add("recheck_seconds", frame_stats_.recheck_seconds);
   stats.add("recheck_hit_bytes", double(frame_stats_.recheck_hit_bytes));
   stats.add("estimate_seconds", frame_stats_.estimate_seconds);

@@ -52,6 +52,7 @@ struct TemporalParams {
   bool recheck = true;    // irradiance lives re-estimated at ages 2, 4, 8, ... (else one estimate)
   float change_z =
       0.f;  // the movers' part of a record's change counts beyond z std errors (0: all)
+  float mover_cover = 0.1f;  // a life ends when a mover's cover of it changed by more (0: off)
 };
 
 void add_trc_settings(SettingsRegistry& reg);
@@ -93,6 +94,10 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     std::vector<int64_t>
         parts;  // interpolated mode: its versions (a new one each time its radius shrank)
     HemisphereSamples hits;  // transient: until E(t_K + 1) is estimated
+    // TemporalParams::mover_cover: the bounding spheres at t_K of the
+    // animated instances that could cover some of the record then (its own
+    // instance left out), by instance.
+    std::vector<std::pair<int32_t, BoundingSphere>> cover;
   };
   const std::vector<Life>& lives() const { return life_; }
 
@@ -204,6 +209,13 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).
   void recheck(const FrameContext& ctx, const FrameSnapshot& now);
+  // The movers' covers of a record at (p, n) in `now` (Life::cover).
+  std::vector<std::pair<int32_t, BoundingSphere>> covers(const V3f& p, const V3f& n, int own,
+                                                         const FrameSnapshot& now) const;
+  std::vector<int32_t> animated_;  // this frame's animated instances (with mover_cover)
+  // Step 1c of advance(): lives whose movers' cover changed by more than
+  // mover_cover since birth end now.
+  void end_lives_movers_changed(const FrameContext& ctx, const FrameSnapshot& now);
   // What the kept gather hits hold: the records', the radiance records' and
   // the secondary cache's.
   uint64_t kept_hit_bytes() const;
@@ -220,6 +232,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     int created = 0, replaced = 0, deleted = 0, reused = 0, estimated = 0;
     int riding = 0;                       // records alive on animated instances, moved with them
     int rechecks = 0, recheck_ended = 0;  // re-estimates at ages 2, 4, 8...; lives they ended
+    int cover_ended = 0;                  // lives ended by a mover's changed cover
     double recheck_seconds = 0;
     size_t recheck_hit_bytes = 0;  // hits kept for them, after the frame
     size_t hit_bytes_peak = 0;

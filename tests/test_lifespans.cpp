@@ -286,3 +286,76 @@ TEST(Lifespans, TheRecordPassReportsItsKeepingWithEachFrame) {
     EXPECT_EQ(stat(st, "rechecks"), 0.0);
   }
 }
+
+namespace {
+
+// A floor under a lit ceiling plate; a black plate rests below the floor
+// (where no floor record can see it) for the first second, rises beside the
+// camera's view to 0.35 m above the floor in the next, and stays there.
+std::string rising_occluder(const std::string& name) {
+  std::string dir = temp_dir(name);
+  GltfBuilder b;
+  int grey = b.lambert(0.8f), black = b.lambert(0.f);
+  b.node({{"mesh", b.quad_y(1.f, 0.f, grey)}});
+  b.node({{"mesh", b.quad_y(2.f, 1.f, grey, true)}});
+  b.light({{"type", "point"}, {"intensity", 3000.0}}, {0, 0.6f, 0});
+  int plate = b.node({{"mesh", b.quad_y(0.3f, 0.f, black)}, {"translation", {0.75, -3, 0}}});
+  b.camera({0, 0.9f, 0}, 0.8f, {-0.7071068f, 0, 0, 0.7071068f});
+  b.animate_translation(plate, {0, 1, 2}, {0.75f, -3, 0, 0.75f, -3, 0, 0.75f, 0.35f, 0});
+  b.write(dir);
+  return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}, {"resolution", {16, 12}}});
+}
+
+double mean_indirect(const Film& f) {
+  double s = 0;
+  for (const Color& c : f.indirect) s += luminance(c);
+  return s / double(f.pixel_count());
+}
+
+}  // namespace
+
+TEST(Lifespans, AMoverThatNoKeptHitSawEndsTheLivesItComesNear) {
+  // The floor's records see the ceiling alone when they are born. The plate
+  // then comes between them and it: no kept hit moved and no hit's direct
+  // light changed, so the one-frame estimates and the re-checks see no
+  // change (tau = 1), and without /trc/mover_cover the records live on,
+  // too bright, to delta_max. The plate's bounding sphere, which covered none
+  // of their weight, now covers up to a quarter of it: their lives end.
+  std::string file = rising_occluder("lifespans_occluder");
+  auto run = [&](std::vector<std::pair<std::string, Json>> s, int* alive_from_0, int* first,
+                 int* ended) {
+    Seq seq(file, s);
+    const auto* tc = dynamic_cast<const TemporalCacheIntegrator*>(seq.integrator.get());
+    Film last(1, 1);
+    *ended = 0;
+    for (int f = 0; f <= 25; ++f) {
+      FrameStats st;
+      last = seq.frame(f, &st);
+      if (f == 0) *first = int(stat(st, "records_created"));
+      if (tc) *ended += int(stat(st, "cover_ended"));
+    }
+    *alive_from_0 = 0;
+    if (tc)
+      for (uint32_t id = 0; id < tc->store().id_bound(); ++id)
+        *alive_from_0 += tc->store().alive(id) && tc->lives()[id].born == 0;
+    return mean_indirect(last);
+  };
+  auto s = sets(true);
+  int alive, first, ended, alive_off, first_off, ended_off, unused;
+  double with = run(s, &alive, &first, &ended);
+  s.push_back({"/trc/mover_cover", 0});
+  double without = run(s, &alive_off, &first_off, &ended_off);
+  s.back() = {"/trc/delta_max", 1};  // fresh records every frame: what the light is now
+  double fresh = run(s, &unused, &unused, &unused);
+  std::printf(
+      "mean indirect at frame 25: fresh %.4f, mover_cover 0.1 %.4f (%d of %d first "
+      "records alive, %d lives ended), 0 %.4f (%d of %d alive)\n",
+      fresh, with, alive, first, ended, without, alive_off, first_off);
+  ASSERT_GT(first, 5);
+  EXPECT_EQ(alive_off, first_off);  // nothing the estimates see changed
+  EXPECT_EQ(ended_off, 0);
+  EXPECT_GT(without, 1.04 * fresh);  // so they are too bright (by 7 %)
+  EXPECT_LE(alive, first / 2);       // the ones far from the plate live on
+  EXPECT_GE(ended, first / 2);
+  EXPECT_LT(std::abs(with - fresh), 0.2 * (without - fresh));
+}

@@ -173,3 +173,52 @@ TEST(Temporal, OnlyTheMoversChangeBeyondItsNoiseCounts) {
   EXPECT_TRUE(std::isnan(e.x));
   EXPECT_TRUE(std::isinf(temporal_ratio(E0, e)));
 }
+
+TEST(Temporal, SphereCoverIsTheProjectedAreaOfTheSpheresCap) {
+  // (1 / pi) of the integral of cos over the directions that meet the
+  // sphere, above the horizon, by a fine grid on the hemisphere.
+  auto integral = [](const V3f& c, float r) {
+    const int n = 1200;
+    double s = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < 2 * n; ++j) {
+        double th = (i + 0.5) * (kPi / 2) / n, ph = (j + 0.5) * kPi / n;
+        V3f d(float(std::sin(th) * std::cos(ph)), float(std::sin(th) * std::sin(ph)),
+              float(std::cos(th)));
+        float b = d.dot(c), disc = b * b - (c.length2() - r * r);
+        if (disc >= 0.f && b > 0.f) s += std::cos(th) * std::sin(th) * (kPi / 2 / n) * (kPi / n);
+      }
+    return float(s / kPi);
+  };
+  const V3f p(0), n(0, 0, 1);
+  for (V3f c : {V3f(0, 0, 2), V3f(1, 0, 1.5f), V3f(0.3f, -0.4f, 3)}) {
+    float exact = integral(c, 0.5f);
+    EXPECT_NEAR(sphere_cover(p, n, c, 0.5f), exact, 0.01f * exact) << c;
+  }
+  // Across the horizon the bound holds; below it, nothing; inside, all.
+  for (V3f c : {V3f(2, 0, 0.2f), V3f(2, 0, -0.2f), V3f(1, 1, 0)})
+    EXPECT_GE(sphere_cover(p, n, c, 0.5f), integral(c, 0.5f)) << c;
+  EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, -2), 0.5f), 0.f);
+  EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, 0.2f), 0.5f), 1.f);
+}
+
+TEST(Temporal, CoverChangeSeesASphereSlideAcrossTheView) {
+  const V3f p(0), n(0, 0, 1);
+  BoundingSphere a{V3f(0, 0, 2), 0.3f}, none{V3f(0), -1.f};
+  float f = sphere_cover(p, n, a.c, a.r);
+  EXPECT_EQ(cover_change(p, n, a, a), 0.f);
+  EXPECT_FLOAT_EQ(cover_change(p, n, none, a), f);  // came into view
+  EXPECT_FLOAT_EQ(cover_change(p, n, a, none), f);  // left it
+  // Slid sideways past its own width, at about the same cover: what it hides is new.
+  BoundingSphere side{V3f(1.2f, 0, 2), 0.3f};
+  float g = sphere_cover(p, n, side.c, side.r);
+  EXPECT_NEAR(cover_change(p, n, a, side), f + g, 1e-6f);
+  // Came nearer along its direction: the larger cap holds the smaller one.
+  BoundingSphere near{V3f(0, 0, 1), 0.3f};
+  EXPECT_NEAR(cover_change(p, n, a, near), sphere_cover(p, n, near.c, near.r) - f, 1e-6f);
+  // A small shift changes it a little, continuously.
+  BoundingSphere nudge{V3f(0.05f, 0, 2), 0.3f};
+  float c = cover_change(p, n, a, nudge);
+  EXPECT_GT(c, 0.f);
+  EXPECT_LT(c, 0.3f * f);
+}
