@@ -134,11 +134,13 @@ inline float sphere_cover(const V3f& p, const V3f& n, const V3f& c, float r) {
 // fraction of the smaller cap's angular diameter that lies in the larger cap
 // (0 when apart, 1 when nested). A sphere sliding across the view at a fixed
 // distance keeps its cover, but not what it hides: that counts too.
+// Where fa + fb is at most `below`, that sum is returned (the change cannot
+// exceed it), sparing the trigonometry for the many far movers.
 inline float cover_change(const V3f& p, const V3f& n, const BoundingSphere& a,
-                          const BoundingSphere& b) {
+                          const BoundingSphere& b, float below = 0.f) {
   float fa = a.r < 0.f ? 0.f : sphere_cover(p, n, a.c, a.r);
   float fb = b.r < 0.f ? 0.f : sphere_cover(p, n, b.c, b.r);
-  if (fa == 0.f || fb == 0.f) return fa + fb;
+  if (fa == 0.f || fb == 0.f || fa + fb <= below) return fa + fb;
   V3f va = a.c - p, vb = b.c - p;
   float da = va.length(), db = vb.length();
   if (!(da > a.r) || !(db > b.r)) return std::abs(fa - fb);  // inside either: both cover all

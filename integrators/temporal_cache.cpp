@@ -699,7 +699,10 @@ std::vector<std::pair<int32_t, BoundingSphere>> TemporalCacheIntegrator::covers(
   std::vector<std::pair<int32_t, BoundingSphere>> out;
   for (int32_t i : animated_) {
     const BoundingSphere& m = now.animated[size_t(i)];
-    if (i != own && sphere_cover(p, n, m.c, m.r) > 0.f) out.emplace_back(i, m);
+    // A mover that covered almost none of it stands as none: a crowd's far
+    // members cost no memory, and the change they can show is off by at most this.
+    constexpr float kCoverKept = 1e-3f;
+    if (i != own && sphere_cover(p, n, m.c, m.r) > kCoverKept) out.emplace_back(i, m);
   }
   return out;
 }
@@ -720,7 +723,8 @@ void TemporalCacheIntegrator::end_lives_movers_changed(const FrameContext& ctx,
       while (k < l.cover.size() && l.cover[k].first < i) ++k;
       const BoundingSphere& then =
           k < l.cover.size() && l.cover[k].first == i ? l.cover[k].second : none;
-      worst = std::max(worst, cover_change(r.p, r.n, then, now.animated[size_t(i)]));
+      worst =
+          std::max(worst, cover_change(r.p, r.n, then, now.animated[size_t(i)], t_.mover_cover));
       if (worst > t_.mover_cover) break;
     }
     if (worst > t_.mover_cover) {

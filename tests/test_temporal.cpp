@@ -213,6 +213,9 @@ TEST(Temporal, CoverChangeSeesASphereSlideAcrossTheView) {
   BoundingSphere side{V3f(1.2f, 0, 2), 0.3f};
   float g = sphere_cover(p, n, side.c, side.r);
   EXPECT_NEAR(cover_change(p, n, a, side), f + g, 1e-6f);
+  // Nudged, but asked only whether it passed more than the two covers: their sum.
+  BoundingSphere nudged{V3f(0.05f, 0, 2), 0.3f};
+  EXPECT_EQ(cover_change(p, n, a, nudged, 1.f), f + sphere_cover(p, n, nudged.c, nudged.r));
   // Came nearer along its direction: the larger cap holds the smaller one.
   BoundingSphere near{V3f(0, 0, 1), 0.3f};
   EXPECT_NEAR(cover_change(p, n, a, near), sphere_cover(p, n, near.c, near.r) - f, 1e-6f);
