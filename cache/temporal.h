@@ -116,8 +116,10 @@ inline Recheck recheck_life(float total, int age, float a_t, int delta_max) {
 // The share of a record's irradiance weight (cos / pi over its hemisphere)
 // that a sphere (c, r) can cover from (p, n): exactly sin^2(alpha) cos(theta)
 // for a sphere of angular radius alpha wholly above the horizon (the
-// projected area of its cap), and bounded above by sin^2(alpha) min(1,
-// cos(theta) + sin(alpha)) where it straddles the horizon; 1 from inside it.
+// projected area of its cap); where it straddles the horizon, sin^2(alpha)
+// (cos(theta) + sin(alpha)) / 2, which meets that at the tangent (so a
+// sphere grazing the horizon does not jump) and stays above the true share
+// (checked against quadrature in the tests); 1 from inside it.
 inline float sphere_cover(const V3f& p, const V3f& n, const V3f& c, float r) {
   V3f v = c - p;
   float d2 = v.length2();
@@ -125,7 +127,7 @@ inline float sphere_cover(const V3f& p, const V3f& n, const V3f& c, float r) {
   float d = std::sqrt(d2), s = r / d, cos_t = n.dot(v) / d;
   if (!(cos_t > -s)) return 0.f;         // wholly below the horizon
   if (cos_t >= s) return s * s * cos_t;  // wholly above
-  return s * s * std::min(1.f, std::max(cos_t, 0.f) + s);
+  return s * s * (cos_t + s) * 0.5f;     // across it: from 0 to the exact s^3, continuously
 }
 
 // How much of a record's irradiance weight a mover's bounding sphere went

@@ -62,12 +62,12 @@ void add_trc_settings(SettingsRegistry& reg) {
            "faster at the same error, but lags small movers whose net cover drifts (5 % in "
            "Lifespans.SmallMoversCrossingCells...; docs/benchmarks.md)",
            0, 100});
-  reg.add({"/trc/mover_cover", T::Number, 0.1,
-           "temporal cache: a record's life ends when the share of its irradiance weight that an "
-           "animated object's bounding sphere can cover (cache/temporal.h sphere_cover) has "
-           "changed by more than this since its birth: a mover that comes near a record, or "
-           "between it and what it saw, changes its light in ways its kept hits cannot show; 0 "
-           "never",
+  reg.add({"/trc/mover_cover", T::Number, 0.07,
+           "temporal cache: a fixed irradiance record's life ends when the share of its "
+           "irradiance weight that an animated object's bounding sphere can cover "
+           "(cache/temporal.h sphere_cover) has changed by more than this since its birth: what a "
+           "mover hides beyond the cells that saw it is not in the kept hits its estimates "
+           "reproject; riding and radiance records are not tested; 0 never",
            0, 1});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
@@ -467,6 +467,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       close_version(id, ctx.frame);
       store_->remove(id);
       life_[id].hits = HemisphereSamples();
+      life_[id].cover.clear();
       life_[id].next_check = 0;
       ++frame_stats_.deleted;
     }
@@ -524,7 +525,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.instance = inst;
     l.base = base;
     l.hits = std::move(fresh_hits[i]);
-    if (t_.mover_cover > 0.f) l.cover = covers(fresh[i].p, fresh[i].n, inst, now_state);
+    if (t_.mover_cover > 0.f && inst < 0) l.cover = covers(fresh[i].p, fresh[i].n, inst, now_state);
     store_->replace(id, fresh[i]);
     life_[id] = std::move(l);
     if (recording) {
@@ -576,7 +577,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       l.ng = normal_to_object(l.ng, at);
     }
     l.hits = std::move(stash[pixel]);
-    if (t_.mover_cover > 0.f)
+    if (t_.mover_cover > 0.f && l.instance < 0)  // riding lives are not tested
       l.cover = covers((*store_)[id].p, (*store_)[id].n, l.instance, now_state);
     life_[id] = std::move(l);
     if (recording) {
@@ -701,8 +702,9 @@ std::vector<std::pair<int32_t, BoundingSphere>> TemporalCacheIntegrator::covers(
     const BoundingSphere& m = now.animated[size_t(i)];
     // A mover that covered almost none of it stands as none: a crowd's far
     // members cost no memory, and the change they can show is off by at most this.
-    constexpr float kCoverKept = 1e-3f;
-    if (i != own && sphere_cover(p, n, m.c, m.r) > kCoverKept) out.emplace_back(i, m);
+    // (Below the setting's half, so that it is not a change every frame.)
+    const float kept = std::min(1e-3f, 0.5f * t_.mover_cover);
+    if (i != own && sphere_cover(p, n, m.c, m.r) > kept) out.emplace_back(i, m);
   }
   return out;
 }
@@ -710,13 +712,15 @@ std::vector<std::pair<int32_t, BoundingSphere>> TemporalCacheIntegrator::covers(
 void TemporalCacheIntegrator::end_lives_movers_changed(const FrameContext& ctx,
                                                        const FrameSnapshot& now) {
   const BoundingSphere none{V3f(0), -1.f};
-  for (uint32_t id = 0; id < store_->id_bound(); ++id) {
-    if (!store_->alive(id)) continue;
-    Life& l = life_[id];
+  std::vector<char> ends(store_->id_bound(), 0);
+  parallel_for(ends.size(), [&](size_t id) {
+    if (!store_->alive(uint32_t(id))) return;
+    const Life& l = life_[id];
     int age = ctx.frame - l.born;
-    // Born now, ending anyway, or riding (its whole view is reprojected from its new place).
-    if (age < 1 || age >= l.lifespan || l.instance >= 0) continue;
-    const IrradianceRecord& r = (*store_)[id];
+    // Born now, ending anyway, or riding (not tested, a limit: its view is
+    // reprojected from its new place, but what another mover hides is not).
+    if (age < 1 || age >= l.lifespan || l.instance >= 0) return;
+    const IrradianceRecord& r = (*store_)[uint32_t(id)];
     float worst = 0.f;
     size_t k = 0;  // l.cover and animated_ are by instance
     for (int32_t i : animated_) {
@@ -727,11 +731,15 @@ void TemporalCacheIntegrator::end_lives_movers_changed(const FrameContext& ctx,
           std::max(worst, cover_change(r.p, r.n, then, now.animated[size_t(i)], t_.mover_cover));
       if (worst > t_.mover_cover) break;
     }
-    if (worst > t_.mover_cover) {
-      l.lifespan = age;  // step 2 replaces it now
-      l.next_check = 0;
-      ++frame_stats_.cover_ended;
-    }
+    ends[id] = worst > t_.mover_cover;
+  });
+  for (uint32_t id = 0; id < ends.size(); ++id) {
+    if (!ends[id]) continue;
+    Life& l = life_[id];
+    l.lifespan = ctx.frame - l.born;  // step 2 replaces it now
+    l.next_check = 0;
+    l.hits = HemisphereSamples();  // no re-check will need them
+    ++frame_stats_.cover_ended;
   }
 }
 

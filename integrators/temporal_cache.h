@@ -52,7 +52,7 @@ struct TemporalParams {
   bool recheck = true;    // irradiance lives re-estimated at ages 2, 4, 8, ... (else one estimate)
   float change_z =
       0.f;  // the movers' part of a record's change counts beyond z std errors (0: all)
-  float mover_cover = 0.1f;  // a life ends when a mover's cover of it changed by more (0: off)
+  float mover_cover = 0.07f;  // a life ends when a mover's cover of it changed by more (0: off)
 };
 
 void add_trc_settings(SettingsRegistry& reg);

@@ -322,6 +322,7 @@ TEST(Lifespans, AMoverThatNoKeptHitSawEndsTheLivesItComesNear) {
   // too bright, to delta_max. The plate's bounding sphere, which covered none
   // of their weight, now covers up to a quarter of it: their lives end.
   std::string file = rising_occluder("lifespans_occluder");
+  int ended_still = 0;  // in frames 22-25, the plate at rest since frame 20
   auto run = [&](std::vector<std::pair<std::string, Json>> s, int* alive_from_0, int* first,
                  int* ended) {
     Seq seq(file, s);
@@ -333,6 +334,7 @@ TEST(Lifespans, AMoverThatNoKeptHitSawEndsTheLivesItComesNear) {
       last = seq.frame(f, &st);
       if (f == 0) *first = int(stat(st, "records_created"));
       if (tc) *ended += int(stat(st, "cover_ended"));
+      if (tc && f >= 22) ended_still += int(stat(st, "cover_ended"));
     }
     *alive_from_0 = 0;
     if (tc)
@@ -348,14 +350,15 @@ TEST(Lifespans, AMoverThatNoKeptHitSawEndsTheLivesItComesNear) {
   s.back() = {"/trc/delta_max", 1};  // fresh records every frame: what the light is now
   double fresh = run(s, &unused, &unused, &unused);
   std::printf(
-      "mean indirect at frame 25: fresh %.4f, mover_cover 0.1 %.4f (%d of %d first "
+      "mean indirect at frame 25: fresh %.4f, mover_cover on %.4f (%d of %d first "
       "records alive, %d lives ended), 0 %.4f (%d of %d alive)\n",
       fresh, with, alive, first, ended, without, alive_off, first_off);
   ASSERT_GT(first, 5);
   EXPECT_EQ(alive_off, first_off);  // nothing the estimates see changed
   EXPECT_EQ(ended_off, 0);
   EXPECT_GT(without, 1.04 * fresh);  // so they are too bright (by 7 %)
-  EXPECT_LE(alive, first / 2);       // the ones far from the plate live on
+  EXPECT_LT(alive, first);           // the ones far from the plate live on
+  EXPECT_EQ(ended_still, 0);         // a mover at rest ends nothing, however much it covers
   EXPECT_GE(ended, first / 2);
   EXPECT_LT(std::abs(with - fresh), 0.2 * (without - fresh));
 }

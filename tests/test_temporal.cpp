@@ -199,6 +199,18 @@ TEST(Temporal, SphereCoverIsTheProjectedAreaOfTheSpheresCap) {
   for (V3f c : {V3f(2, 0, 0.2f), V3f(2, 0, -0.2f), V3f(1, 1, 0)})
     EXPECT_GE(sphere_cover(p, n, c, 0.5f), integral(c, 0.5f)) << c;
   EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, -2), 0.5f), 0.f);
+  // No jump where a sphere touches the horizon (a cube sliding on a floor):
+  // just above and just below the tangent give the same cover to 0.1 %.
+  const float d = 2.f, r = 0.5f, ct = r / d, st = std::sqrt(1.f - ct * ct);
+  for (float e : {1e-4f, 1e-3f}) {
+    float above = sphere_cover(p, n, d * V3f(std::sqrt(1.f - (ct + e) * (ct + e)), 0, ct + e), r);
+    float below = sphere_cover(p, n, d * V3f(std::sqrt(1.f - (ct - e) * (ct - e)), 0, ct - e), r);
+    EXPECT_NEAR(above, below, 0.001f * above + 2.f * e) << st;
+  }
+  // Degenerate spheres: a point covers nothing; NaN gives no NaN change.
+  EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, 2), 0.f), 0.f);
+  BoundingSphere bad{V3f(NAN), 0.3f};
+  EXPECT_FALSE(std::isnan(cover_change(p, n, bad, BoundingSphere{V3f(0, 0, 2), 0.3f})));
   EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, 0.2f), 0.5f), 1.f);
 }
 
@@ -214,8 +226,9 @@ TEST(Temporal, CoverChangeSeesASphereSlideAcrossTheView) {
   float g = sphere_cover(p, n, side.c, side.r);
   EXPECT_NEAR(cover_change(p, n, a, side), f + g, 1e-6f);
   // Nudged, but asked only whether it passed more than the two covers: their sum.
-  BoundingSphere nudged{V3f(0.05f, 0, 2), 0.3f};
+  BoundingSphere nudged{V3f(0.2f, 0, 2), 0.3f};
   EXPECT_EQ(cover_change(p, n, a, nudged, 1.f), f + sphere_cover(p, n, nudged.c, nudged.r));
+  EXPECT_LT(cover_change(p, n, a, nudged), f);
   // Came nearer along its direction: the larger cap holds the smaller one.
   BoundingSphere near{V3f(0, 0, 1), 0.3f};
   EXPECT_NEAR(cover_change(p, n, a, near), sphere_cover(p, n, near.c, near.r) - f, 1e-6f);
