@@ -525,7 +525,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     l.instance = inst;
     l.base = base;
     l.hits = std::move(fresh_hits[i]);
-    if (t_.mover_cover > 0.f && inst < 0) l.cover = covers(fresh[i].p, fresh[i].n, inst, now_state);
+    if (t_.mover_cover > 0.f && inst < 0) l.cover = covers(fresh[i].p, fresh[i].n, now_state);
     store_->replace(id, fresh[i]);
     life_[id] = std::move(l);
     if (recording) {
@@ -578,7 +578,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     }
     l.hits = std::move(stash[pixel]);
     if (t_.mover_cover > 0.f && l.instance < 0)  // riding lives are not tested
-      l.cover = covers((*store_)[id].p, (*store_)[id].n, l.instance, now_state);
+      l.cover = covers((*store_)[id].p, (*store_)[id].n, now_state);
     life_[id] = std::move(l);
     if (recording) {
       if (open_.size() <= id) open_.resize(size_t(id) + 1, -1);
@@ -696,15 +696,15 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
 }
 
 std::vector<std::pair<int32_t, BoundingSphere>> TemporalCacheIntegrator::covers(
-    const V3f& p, const V3f& n, int own, const FrameSnapshot& now) const {
+    const V3f& p, const V3f& n, const FrameSnapshot& now) const {
+  // A mover that covered almost none of it stands as none: a crowd's far
+  // members cost no memory, and the change they can show is off by at most this.
+  // (Below the setting's half, so that it is not a change every frame.)
+  const float kept = std::min(1e-3f, 0.5f * t_.mover_cover);
   std::vector<std::pair<int32_t, BoundingSphere>> out;
   for (int32_t i : animated_) {
     const BoundingSphere& m = now.animated[size_t(i)];
-    // A mover that covered almost none of it stands as none: a crowd's far
-    // members cost no memory, and the change they can show is off by at most this.
-    // (Below the setting's half, so that it is not a change every frame.)
-    const float kept = std::min(1e-3f, 0.5f * t_.mover_cover);
-    if (i != own && sphere_cover(p, n, m.c, m.r) > kept) out.emplace_back(i, m);
+    if (sphere_cover(p, n, m.c, m.r) > kept) out.emplace_back(i, m);
   }
   return out;
 }

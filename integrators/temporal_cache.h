@@ -95,8 +95,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
         parts;  // interpolated mode: its versions (a new one each time its radius shrank)
     HemisphereSamples hits;  // transient: until E(t_K + 1) is estimated
     // TemporalParams::mover_cover: the bounding spheres at t_K of the
-    // animated instances that could cover some of the record then (its own
-    // instance left out), by instance.
+    // animated instances that could cover some of the record then, by
+    // instance (fixed records only; riding ones keep none).
     std::vector<std::pair<int32_t, BoundingSphere>> cover;
   };
   const std::vector<Life>& lives() const { return life_; }
@@ -209,8 +209,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).
   void recheck(const FrameContext& ctx, const FrameSnapshot& now);
-  // The movers' covers of a record at (p, n) in `now` (Life::cover).
-  std::vector<std::pair<int32_t, BoundingSphere>> covers(const V3f& p, const V3f& n, int own,
+  // The movers' covers of a fixed record at (p, n) in `now` (Life::cover).
+  std::vector<std::pair<int32_t, BoundingSphere>> covers(const V3f& p, const V3f& n,
                                                          const FrameSnapshot& now) const;
   std::vector<int32_t> animated_;  // this frame's animated instances (with mover_cover)
   // Step 1c of advance(): lives whose movers' cover changed by more than

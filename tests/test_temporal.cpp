@@ -201,11 +201,11 @@ TEST(Temporal, SphereCoverIsTheProjectedAreaOfTheSpheresCap) {
   EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, -2), 0.5f), 0.f);
   // No jump where a sphere touches the horizon (a cube sliding on a floor):
   // just above and just below the tangent give the same cover to 0.1 %.
-  const float d = 2.f, r = 0.5f, ct = r / d, st = std::sqrt(1.f - ct * ct);
+  const float d = 2.f, r = 0.5f, ct = r / d;
   for (float e : {1e-4f, 1e-3f}) {
     float above = sphere_cover(p, n, d * V3f(std::sqrt(1.f - (ct + e) * (ct + e)), 0, ct + e), r);
     float below = sphere_cover(p, n, d * V3f(std::sqrt(1.f - (ct - e) * (ct - e)), 0, ct - e), r);
-    EXPECT_NEAR(above, below, 0.001f * above + 2.f * e) << st;
+    EXPECT_NEAR(above, below, 0.001f * above + 2.f * e) << e;
   }
   // Degenerate spheres: a point covers nothing; NaN gives no NaN change.
   EXPECT_EQ(sphere_cover(p, n, V3f(0, 0, 2), 0.f), 0.f);
