@@ -4,6 +4,7 @@
 add_library(trc_cache STATIC
   hemisphere.cpp
   hemisphere_gather.cpp
+  path_reuse.cpp
   hsh.cpp
   cache_file.cpp
   reprojection.cpp

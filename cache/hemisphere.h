@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "renderer/accel/ray.h"
 #include "renderer/core/math.h"
 
 namespace trc {
@@ -23,6 +24,7 @@ struct HemisphereSamples {
   std::vector<Color> L;     // radiance arriving along the cell's sample
   std::vector<float> dist;  // hit distance, INFINITY for a miss
   uint32_t dropped = 0;     // cells whose shaded radiance was NaN or infinite, taken as 0
+  uint32_t reused = 0;      // cells taken from an earlier gather (GatherParams::from), not traced
   // Kept for the E(t+1) reprojection only (GatherParams::keep_hits): where
   // each cell's ray hit, which instance, and the direct part of L. Transient.
   std::vector<V3f> hit_point;
@@ -38,11 +40,16 @@ struct HemisphereSamples {
   std::vector<uint32_t> stream;
   V3f origin{0},
       normal{0, 0, 1};  // where the gather was made (with the hits): a riding record moves
+  // Kept paths (GatherParams::keep_paths): every ray each cell traced, its
+  // gather ray first; cell c's are path[path_begin[c] .. path_begin[c + 1]).
+  std::vector<uint32_t> path_begin;
+  std::vector<RaySegment> path;
 
   void resize(int m, int n) {
     M = m;
     N = n;
     dropped = 0;
+    reused = 0;
     dir.resize(size_t(m) * size_t(n));
     L.assign(dir.size(), Color(0));
     dist.assign(dir.size(), INFINITY);
@@ -58,7 +65,10 @@ struct HemisphereSamples {
     return hit_point.capacity() * sizeof(V3f) + hit_instance.capacity() * sizeof(int) +
            hit_prim.capacity() * sizeof(int) + hit_uv.capacity() * sizeof(V2f) +
            direct.capacity() * sizeof(Color) + shadow_end.capacity() * sizeof(V3f) +
-           stream.capacity() * sizeof(uint32_t);
+           stream.capacity() * sizeof(uint32_t) + path_bytes();
+  }
+  size_t path_bytes() const {
+    return path_begin.capacity() * sizeof(uint32_t) + path.capacity() * sizeof(RaySegment);
   }
 };
 
@@ -66,6 +76,9 @@ struct HemisphereSamples {
 // what a gather of M x N cells that keeps its hits allocates.
 constexpr size_t kKeptCellBytes = 3 * sizeof(V3f) + 2 * sizeof(Color) + sizeof(float) +
                                   2 * sizeof(int) + sizeof(V2f) + sizeof(uint32_t);
+// What a cell's kept paths take on average (GatherParams::keep_paths): its
+// rays at 4 bounces are about 3.4 on cube_in_a_box, 2.3 on the test cube.
+constexpr size_t kPathCellBytes = 5 * sizeof(RaySegment) + sizeof(uint32_t);
 
 // Direction of cell (j, k) with jitter (u, v) in [0, 1)^2, local frame.
 inline V3f hemisphere_direction(int j, int k, int M, int N, float u, float v) {

@@ -25,8 +25,19 @@ class HitBudget {
     limit_ = bytes;
     origin_ = std::move(origin);
   }
+  uint64_t limit() const { return limit_; }
   // What the kept hits hold now (at a frame's start, once last frame's were dropped).
   void set_held(uint64_t bytes) { held_ = bytes; }
+  // For what a record may keep or not (its paths): takes `bytes` only while
+  // what is held stays within `share` of the limit; safe from worker threads.
+  bool try_reserve(uint64_t bytes, double share) {
+    const uint64_t cap = limit_ == UINT64_MAX ? UINT64_MAX : uint64_t(double(limit_) * share);
+    uint64_t now = held_.load();
+    do {
+      if (now + bytes > cap) return false;
+    } while (!held_.compare_exchange_weak(now, now + bytes));
+    return true;
+  }
   // Before gathering a record whose hits take `bytes`; safe from worker threads.
   void reserve(uint64_t bytes, int frame) {
     uint64_t now = held_.fetch_add(bytes) + bytes;
@@ -37,7 +48,8 @@ class HitBudget {
       << double(bytes) / 1024.0 << " KiB a record), and this frame's records need more than the "
       << double(limit_) / double(uint64_t(1) << 30)
       << " GiB the limit leaves after the frame's own estimate; lower /resolution or "
-         "/ic/hemisphere_m and /ic/hemisphere_n, or raise /limits/memory_gb";
+         "/ic/hemisphere_m and /ic/hemisphere_n, set /trc/reuse_paths false (its paths take "
+         "up to half), or raise /limits/memory_gb";
     throw InputError(origin_, "/limits/memory_gb", o.str());
   }
 

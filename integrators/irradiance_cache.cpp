@@ -305,7 +305,8 @@ IrradianceRecord IrradianceCacheIntegrator::secondary_record(const FrameContext&
 
 void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, const V3f& n,
                                        const V3f& ng, uint64_t key, HemisphereSamples& out,
-                                       uint64_t& rays, bool keep_hits) const {
+                                       uint64_t& rays, bool keep_hits,
+                                       const CellReuse* reuse) const {
   uint64_t shade_rays = 0;
   GatherShader shade;
   SecondaryCache::View view;
@@ -337,6 +338,11 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
   GatherParams gp = p_.gather;
   gp.keep_hits = keep_hits;
   gp.environment = ctx.lights.environment();
+  if (reuse && keep_hits && !p_.secondary.on) {  // (a secondary record's light is no path)
+    gp.keep_paths = reuse->keep_paths;
+    gp.from = reuse->from;
+    gp.same = reuse->same;
+  }
   gather_hemisphere(*ctx.accel, gather_origin(p, ng, ctx.camera.position()), n, ng, gp, key, shade,
                     out, rays);
   rays += shade_rays;
@@ -393,10 +399,10 @@ void IrradianceCacheIntegrator::prepare_tables(const Scene& scene) {
 IrradianceRecord IrradianceCacheIntegrator::compute_record(const FrameContext& ctx, const V3f& p,
                                                            const V3f& n, const V3f& ng,
                                                            float footprint, uint64_t key,
-                                                           uint64_t& rays,
-                                                           HemisphereSamples* keep) const {
+                                                           uint64_t& rays, HemisphereSamples* keep,
+                                                           const CellReuse* reuse) const {
   HemisphereSamples hs;
-  gather(ctx, p, n, ng, key, hs, rays, keep != nullptr);
+  gather(ctx, p, n, ng, key, hs, rays, keep != nullptr, keep ? reuse : nullptr);
   float R_min, R_max;
   screen_radius_limits(footprint, p_.a, p_.min_radius_px, p_.max_radius_px, R_min, R_max);
   IrradianceRecord r = irradiance_record(integrate_hemisphere(hs), p, n, ctx.frame, R_min, R_max);

@@ -74,17 +74,20 @@ class IrradianceCacheIntegrator : public Integrator {
                     const ProgressFn& progress) override;
 
   // A record at (p, n), gathered with the sample stream `key`; exposed for tests.
-  // With `keep`, the gathered hemisphere (with its hits) is returned there.
+  // With `keep`, the gathered hemisphere (with its hits) is returned there,
+  // and with `reuse` also its paths, or cells taken from an earlier gather.
   IrradianceRecord compute_record(const FrameContext& ctx, const V3f& p, const V3f& n,
                                   const V3f& ng, float footprint, uint64_t key, uint64_t& rays,
-                                  HemisphereSamples* keep = nullptr) const;
+                                  HemisphereSamples* keep = nullptr,
+                                  const CellReuse* reuse = nullptr) const;
   // A radiance record at (p, n).
   RadianceRecord compute_radiance_record(const FrameContext& ctx, const V3f& p, const V3f& n,
                                          const V3f& ng, float footprint, uint64_t key,
                                          uint64_t& rays, HemisphereSamples* keep = nullptr) const;
   // The raw hemisphere of a record (tests, benchmarks).
   void gather(const FrameContext& ctx, const V3f& p, const V3f& n, const V3f& ng, uint64_t key,
-              HemisphereSamples& out, uint64_t& rays, bool keep_hits = false) const;
+              HemisphereSamples& out, uint64_t& rays, bool keep_hits = false,
+              const CellReuse* reuse = nullptr) const;
   const RecordStore& store() const { return *store_; }
   const RadianceStore* radiance_store() const { return rstore_.get(); }
   // The BRDF table of a cached exponent, or null.

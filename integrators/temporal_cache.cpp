@@ -5,6 +5,7 @@
 #include <map>
 #include <mutex>
 
+#include "cache/path_reuse.h"
 #include "cache/splat.h"
 #include "integrators/reprojected_hits.h"
 #include "renderer/core/error.h"
@@ -69,6 +70,12 @@ void add_trc_settings(SettingsRegistry& reg) {
            "mover hides beyond the cells that saw it is not in the kept hits its estimates "
            "reproject; riding and radiance records are not tested; 0 never",
            0, 1});
+  reg.add({"/trc/reuse_paths", T::Bool, true,
+           "temporal cache: a fixed irradiance record's replacement takes from its predecessor's "
+           "gather every cell none of whose rays (its path's and their shadow rays) came near "
+           "an object that moved since (cache/path_reuse.h): the same rays, so the same value "
+           "bit for bit, untraced; the paths are kept for lives predicted to end within 32 "
+           "frames, in at most a quarter of the hits' memory; off where the lights changed"});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
            "pass"});
@@ -95,6 +102,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   t.radiance = s.get_bool("/trc/radiance");
   t.ride = s.get_bool("/trc/ride");
   t.recheck = s.get_bool("/trc/recheck");
+  t.reuse_paths = s.get_bool("/trc/reuse_paths");
   return t;
 }
 
@@ -424,6 +432,11 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     now[i] = hemisphere_irradiance(coarse[i]);
   });
   frame_stats_.estimate_seconds = since(te);
+  // Paths kept for replacements: at most a quarter of the hits' memory.
+  const uint64_t limit = hit_budget_.limit();
+  const uint64_t paths_cap = limit == UINT64_MAX ? uint64_t(2) << 30 : limit / 4;
+  uint64_t paths_held = 0;
+  for (const Life& l : life_) paths_held += l.paths.bytes();
   for (size_t i = 0; i < pending.size(); ++i) {
     Life& l = life_[pending[i]];
     const Color& E0 = now[i];
@@ -441,6 +454,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // noise, and multiplied by ages up to delta_max it made the indirect
     // light's RMSE 17 times worse on cube_in_a_box.
     if (t_.gradients != TemporalGradients::None && std::isfinite(l.tau)) l.gE = E1 - E0;
+    // A short life keeps its whole grid, with its paths, for its replacement.
+    if (!l.hits.path_begin.empty() && l.lifespan <= kPathsWithin &&
+        paths_held + l.hits.bytes() <= paths_cap) {
+      paths_held += l.hits.bytes();
+      l.paths = std::move(l.hits);
+      l.hits = HemisphereSamples();
+    }
     if (t_.recheck && l.lifespan > 2) {  // kept, coarse, for the re-check at age 2
       l.hits = std::move(coarse[i]);
       l.check_E0 = E0;
@@ -451,10 +471,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     }
     ++frame_stats_.estimated;
   }
-  if (t_.recheck && t_.delta_max > 2) {
-    births_[ctx.frame] = now_state;
-    recheck(ctx, now_state);
-  }
+  if ((t_.recheck || t_.reuse_paths) && t_.delta_max > 2) births_[ctx.frame] = now_state;
+  if (t_.recheck && t_.delta_max > 2) recheck(ctx, now_state);
   if (!animated_.empty()) end_lives_movers_changed(ctx, now_state);
 
   // 2. Ends of life: replaced at the same location when they were seen last frame, else deleted.
@@ -467,6 +485,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       close_version(id, ctx.frame);
       store_->remove(id);
       life_[id].hits = HemisphereSamples();
+      life_[id].paths = HemisphereSamples();
       life_[id].cover.clear();
       life_[id].next_check = 0;
       ++frame_stats_.deleted;
@@ -476,9 +495,34 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   std::vector<HemisphereSamples> fresh_hits(replace.size());
   hit_budget_.set_held(kept_hit_bytes());  // last frame's full grids are dropped or coarse by now
   for (size_t i = 0; i < replace.size(); ++i) reserve_hits(ctx);
+  std::vector<char> with_paths(replace.size(), 0);  // after every hit's reservation
+  for (size_t i = 0; i < replace.size(); ++i)
+    with_paths[i] = keeps_paths(*ctx.scene, replace[i]) && reserve_paths();
+  // The movers since each kept-paths life's birth frame, once.
+  std::map<int, std::unique_ptr<MoverReach>> reach_since;
+  for (uint32_t id : replace) {
+    const Life& l = life_[id];
+    if (l.paths.path_begin.empty() || reach_since.count(l.born)) continue;
+    auto at = births_.find(l.born);
+    std::vector<MoverPose> movers;
+    reach_since[l.born] =
+        at != births_.end() && mover_poses(at->second, now_state, *ctx.scene, movers)
+            ? std::make_unique<MoverReach>(std::move(movers))
+            : nullptr;
+  }
   in_batches(replace.size(), [&](size_t i) {
     const Life& l = life_[replace[i]];
     uint64_t local = 0;
+    CellReuse reuse;
+    reuse.keep_paths = with_paths[i] != 0;
+    std::vector<uint8_t> same;
+    auto reach = reach_since.find(l.born);
+    if (!l.paths.path_begin.empty() && reach != reach_since.end() && reach->second) {
+      size_t kept = 0;
+      same = unchanged_cells(l.paths, *reach->second, kept);
+      reuse.from = &l.paths;
+      reuse.same = &same;
+    }
     // The predecessor's own sample stream: where nothing changed, the
     // replacement has the very same value, so a replacement alone never pops.
     uint64_t key = l.key;
@@ -486,7 +530,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     const IrradianceRecord& at = (*store_)[replace[i]];
     V3f ng = l.instance >= 0 ? normal_to_world(l.ng, placement_of(ctx, l.instance)) : l.ng;
     fresh[i] = compute_record(ctx, at.p, at.n, ng, l.footprint, key, local,
-                              t_.delta_max > 1 ? &fresh_hits[i] : nullptr);
+                              t_.delta_max > 1 ? &fresh_hits[i] : nullptr, &reuse);
+    if (reuse.keep_paths) settle_paths(fresh_hits[i]);
     // No larger than its predecessor, whose radius its neighbours clamped: in
     // a place where nothing changed, the replacement is the same record; where
     // something came closer, it shrinks. Measured on cube_in_a_box (frames
@@ -498,6 +543,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (size_t i = 0; i < replace.size(); ++i) {
     uint32_t id = replace[i];
     int inst = life_[id].instance;
+    frame_stats_.reused_cells += fresh_hits[i].reused;
+    frame_stats_.replaced_cells += uint64_t(p_.gather.M) * uint64_t(p_.gather.N);
     // A riding life's values are in its object's space (its gradients in its frame).
     IrradianceRecord base = fresh[i];
     if (inst >= 0) {  // the same object-space point and normal exactly, not up to rounding
@@ -547,13 +594,23 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   std::mutex stash_mutex;
   std::map<size_t, HemisphereSamples> stash;
   using P = Placement<RecordStore>;
+  // After a sequence's first frame (few, and mostly where a mover uncovered
+  // something), new records keep their paths too (not riding ones).
+  const bool creation_paths = sequential && paths_on(*ctx.scene);
   P::Make make = [&](size_t pixel, IrradianceRecord& out) {
+    int inst = gb_.instance[pixel];
+    CellReuse keep;
+    keep.keep_paths =
+        creation_paths && !(t_.ride && inst >= 0 && ctx.scene->instance_animated(size_t(inst)) &&
+                            ctx.scene->instance_rigid(size_t(inst)));
     reserve_hits(ctx);
+    keep.keep_paths = keep.keep_paths && reserve_paths();
     uint64_t local = 0;
     HemisphereSamples hs;
     uint64_t key = record_key(ctx, pixel);
     out = compute_record(ctx, gb_.p[pixel], gb_.n[pixel], gb_.ng[pixel], gb_.footprint[pixel], key,
-                         local, t_.delta_max > 1 ? &hs : nullptr);
+                         local, t_.delta_max > 1 ? &hs : nullptr, &keep);
+    if (keep.keep_paths) settle_paths(hs);
     rays += local;
     std::lock_guard<std::mutex> lock(stash_mutex);
     stash[pixel] = std::move(hs);
@@ -623,9 +680,10 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // The births re-checks still need (a record re-checking was born at or after the oldest).
   int oldest = ctx.frame;
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
-    if (store_->alive(id) && life_[id].next_check > 0) {
+    if (store_->alive(id) && (life_[id].next_check > 0 || !life_[id].paths.path_begin.empty())) {
       oldest = std::min(oldest, life_[id].born);
-      frame_stats_.recheck_hit_bytes += life_[id].hits.hit_bytes();
+      if (life_[id].next_check > 0) frame_stats_.recheck_hit_bytes += life_[id].hits.hit_bytes();
+      frame_stats_.path_bytes += life_[id].paths.bytes();
     }
   births_.erase(births_.begin(), births_.lower_bound(oldest));
   if (p_.radiance) advance_radiance(ctx, change);
@@ -636,7 +694,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
 
 uint64_t TemporalCacheIntegrator::kept_hit_bytes() const {
   uint64_t b = 0;
-  for (const Life& l : life_) b += l.hits.bytes();
+  for (const Life& l : life_) b += l.hits.bytes() + l.paths.bytes();
   for (const RadianceLife& l : rlife_) b += l.hits.bytes();
   return b + secondary_.hit_bytes();
 }
@@ -926,6 +984,9 @@ void TemporalCacheIntegrator::render_frame(const FrameContext& ctx, Film& film, 
   stats.add("rechecks", frame_stats_.rechecks);
   stats.add("recheck_ended", frame_stats_.recheck_ended);
   stats.add("cover_ended", frame_stats_.cover_ended);
+  stats.add("reused_cells", double(frame_stats_.reused_cells));
+  stats.add("replaced_cells", double(frame_stats_.replaced_cells));
+  stats.add("path_bytes", double(frame_stats_.path_bytes));
   stats.add("recheck_seconds", frame_stats_.recheck_seconds);
   stats.add("recheck_hit_bytes", double(frame_stats_.recheck_hit_bytes));
   stats.add("estimate_seconds", frame_stats_.estimate_seconds);

@@ -53,6 +53,7 @@ struct TemporalParams {
   float change_z =
       0.f;  // the movers' part of a record's change counts beyond z std errors (0: all)
   float mover_cover = 0.07f;  // a life ends when a mover's cover of it changed by more (0: off)
+  bool reuse_paths = true;    // a replacement keeps the cells no mover came near (cache/path_reuse)
 };
 
 void add_trc_settings(SettingsRegistry& reg);
@@ -98,8 +99,16 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // animated instances that could cover some of the record then, by
     // instance (fixed records only; riding ones keep none).
     std::vector<std::pair<int32_t, BoundingSphere>> cover;
+    // TemporalParams::reuse_paths: its full gather with every cell's rays,
+    // kept from E(t_K + 1) to its replacement (fixed lives predicted to end
+    // within kPathsWithin frames, while the paths' share of memory allows).
+    HemisphereSamples paths;
   };
   const std::vector<Life>& lives() const { return life_; }
+  // A life keeps its paths for its replacement only when its estimate ends
+  // it within this many frames: the short lives near movers are replaced
+  // again and again, and a long one would hold them for one replacement.
+  static constexpr int kPathsWithin = 32;
 
   // A radiance record's life (temporal_radiance.cpp).
   struct RadianceLife {
@@ -205,8 +214,9 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   } rstats_;
   // Re-checks of the radiance lives whose age has come (step 1b of advance_radiance).
   void recheck_radiance(const FrameContext& ctx);
-  FrameSnapshot prev_;                   // the last frame advanced, for the reprojection's shortcut
-  std::map<int, FrameSnapshot> births_;  // the frames re-checking records were born at
+  FrameSnapshot prev_;  // the last frame advanced, for the reprojection's shortcut
+  std::map<int, FrameSnapshot>
+      births_;  // the frames re-checking (or path-keeping) lives were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).
   void recheck(const FrameContext& ctx, const FrameSnapshot& now);
   // The movers' covers of a fixed record at (p, n) in `now` (Life::cover).
@@ -225,6 +235,39 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
       hit_budget_.reserve(uint64_t(p_.gather.M) * uint64_t(p_.gather.N) * kKeptCellBytes,
                           ctx.frame);
   }
+  // A gather's paths (kPathCellBytes a cell), after its hits were reserved:
+  // granted only while all that is held stays within kPathsShare of the
+  // budget, so that the hits keep the rest. True when the gather may keep them.
+  bool reserve_paths() {
+    return t_.delta_max > 1 &&
+           hit_budget_.try_reserve(uint64_t(p_.gather.M) * uint64_t(p_.gather.N) * kPathCellBytes,
+                                   kPathsShare);
+  }
+  static constexpr double kPathsShare = 0.5;
+  // After a gather whose reservation counted its paths (kPathCellBytes a
+  // cell): what they take beyond that is reserved now, or they are dropped.
+  void settle_paths(HemisphereSamples& hs) {
+    const uint64_t counted = uint64_t(hs.L.size()) * kPathCellBytes, used = hs.path_bytes();
+    if (used > counted && !hit_budget_.try_reserve(used - counted, kPathsShare)) {
+      hs.path = std::vector<RaySegment>();
+      hs.path_begin = std::vector<uint32_t>();
+    }
+  }
+  // Whether this job's gathers keep their paths at all: not with more than
+  // kPathMovers animated instances, where testing every ray against each of
+  // them costs more than the rays it spares (spheres, 66 movers: its record
+  // pass 10 % slower, with a third of the replacements' cells taken).
+  static constexpr size_t kPathMovers = 8;
+  bool paths_on(const Scene& scene) const {
+    if (!t_.reuse_paths || t_.delta_max <= 2 || p_.secondary.on) return false;
+    size_t animated = 0;
+    for (size_t i = 0; i < scene.instances.size(); ++i) animated += scene.instance_animated(i);
+    return animated <= kPathMovers;
+  }
+  // Whether replacing life `id` keeps the new gather's paths.
+  bool keeps_paths(const Scene& scene, uint32_t id) const {
+    return life_[id].instance < 0 && paths_on(scene);
+  }
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;
@@ -237,6 +280,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     size_t recheck_hit_bytes = 0;  // hits kept for them, after the frame
     size_t hit_bytes_peak = 0;
     double estimate_seconds = 0;
+    uint64_t reused_cells = 0, replaced_cells = 0;  // replacements' cells taken, and all of them
+    size_t path_bytes = 0;                          // paths kept for replacements, after the frame
   } frame_stats_;
   // Interpolated mode: what the record pass did at each frame, reported with
   // that frame's shading (the shading pass itself only loads versions). Kept

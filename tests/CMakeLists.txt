@@ -26,6 +26,7 @@ add_executable(trc_tests
   test_temporal.cpp
   test_temporal_cache.cpp
   test_sphere_bvh.cpp
+  test_path_reuse.cpp
   test_riding_records.cpp
   test_lifespans.cpp
   test_temporal_passes.cpp

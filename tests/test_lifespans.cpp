@@ -362,3 +362,60 @@ TEST(Lifespans, AMoverThatNoKeptHitSawEndsTheLivesItComesNear) {
   EXPECT_GE(ended, first / 2);
   EXPECT_LT(std::abs(with - fresh), 0.2 * (without - fresh));
 }
+
+TEST(Lifespans, AReplacementTakesTheCellsNoMoverCameNear) {
+  // The rising plate ends lives (mover_cover, re-checks); each replacement
+  // takes from its predecessor's gather the cells whose rays the plate came
+  // near neither then nor now, and traces the rest. The images are the same
+  // bit for bit as with every cell traced again, in fewer rays.
+  std::string file = rising_occluder("lifespans_reuse");
+  auto run = [&](bool reuse, std::vector<Film>& frames, double* reused, double* replaced,
+                 double* rays) {
+    auto s = sets(true);
+    s.push_back({"/trc/reuse_paths", reuse});
+    Seq seq(file, s);
+    *reused = *replaced = *rays = 0;
+    for (int f = 0; f <= 25; ++f) {
+      FrameStats st;
+      frames.push_back(seq.frame(f, &st));
+      *reused += stat(st, "reused_cells");
+      *replaced += stat(st, "replaced_cells");
+      *rays += stat(st, "record_rays");
+    }
+  };
+  std::vector<Film> on, off;
+  double reused, replaced, rays, reused_off, replaced_off, rays_off;
+  run(true, on, &reused, &replaced, &rays);
+  run(false, off, &reused_off, &replaced_off, &rays_off);
+  std::printf("replaced cells %.0f, %.0f of them taken; record rays %.0f against %.0f\n", replaced,
+              reused, rays, rays_off);
+  ASSERT_EQ(replaced, replaced_off);
+  ASSERT_GT(replaced, 0.);
+  EXPECT_EQ(reused_off, 0.);
+  // The lives the plate ended saw it: most of their cells' rays (to the
+  // ceiling, and the shadow rays to the lamp above it) pass where it rose.
+  EXPECT_GT(reused, 0.05 * replaced);
+  EXPECT_LT(reused, 0.5 * replaced);
+  EXPECT_LT(rays, rays_off);
+  for (size_t f = 0; f < on.size(); ++f) {
+    ASSERT_EQ(on[f].beauty, off[f].beauty) << "frame " << f;
+    ASSERT_EQ(on[f].indirect, off[f].indirect) << "frame " << f;
+  }
+}
+
+TEST(Lifespans, AReplacementTakesNoCellWhereTheLightsMoved) {
+  // The point light slides after the first second: every path's light
+  // samples change, so no replacement may take a cell.
+  std::string file = starting_light("lifespans_reuse_light");
+  auto s = sets(true);
+  Seq seq(file, s);
+  double reused = 0, replaced = 0;
+  for (int f = 8; f <= 16; ++f) {
+    FrameStats st;
+    seq.frame(f, &st);
+    reused += stat(st, "reused_cells");
+    replaced += stat(st, "replaced_cells");
+  }
+  EXPECT_GT(replaced, 0.);
+  EXPECT_EQ(reused, 0.);
+}

@@ -497,14 +497,17 @@ TEST(TemporalCache, KeptHitsStayWithinTheMemoryBudgetOrTheJobStops) {
   const uint64_t per_record = 16 * 16 * kKeptCellBytes;
   auto held = [](const TemporalCacheIntegrator& tc) {
     uint64_t b = 0;
-    for (const auto& l : tc.lives()) b += l.hits.bytes();
+    for (const auto& l : tc.lives()) b += l.hits.bytes() + l.paths.bytes();
     return b;
   };
-  // Unlimited: the peak of what is held after a frame, over 6 frames.
+  // Unlimited: the peak of what is held after a frame, over 6 frames (the
+  // grids alone: without the paths that /trc/reuse_paths keeps).
   uint64_t peak = 0;
   int first_records = 0;
   {
-    Seq seq(kCube, small("trc"));
+    auto s = small("trc");
+    s.push_back({"/trc/reuse_paths", false});
+    Seq seq(kCube, s);
     const auto& tc = dynamic_cast<const TemporalCacheIntegrator&>(*seq.integrator);
     for (int f = 0; f < 6; ++f) {
       seq.frame(f);
@@ -520,6 +523,7 @@ TEST(TemporalCache, KeptHitsStayWithinTheMemoryBudgetOrTheJobStops) {
     }
   }
   ASSERT_GT(first_records, 10);
+
   // A quarter above the peak (the records placement made and discarded
   // reserve too) runs all 6 frames: the reservations restart each frame from
   // what is held (6 frames' reservations added up would pass it).

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <mutex>
 
+#include "renderer/accel/ray_log.h"
 #include "renderer/core/error.h"
 #include "renderer/core/log.h"
 #include "renderer/scene/deform.h"
@@ -226,7 +227,9 @@ bool Accel::replay(const RecordedRay& r) const {
 
 Hit Accel::intersect(const Ray& ray) const {
   if (sink_) record(ray, false);
-  return closest_hit(scn(scene_handle_), ray);
+  Hit h = closest_hit(scn(scene_handle_), ray);
+  RayLog::add(ray, h.valid() ? h.t : ray.tfar);
+  return h;
 }
 
 void Accel::intersect16(const Ray* rays, int count, Hit* hits) const {
@@ -265,12 +268,14 @@ void Accel::intersect16(const Ray* rays, int count, Hit* hits) const {
     h.u = rh.hit.u[i];
     h.v = rh.hit.v[i];
   }
+  for (int i = 0; i < count; ++i) RayLog::add(rays[i], hits[i].valid() ? hits[i].t : rays[i].tfar);
 }
 
 Hit Accel::intersect_emitters(const Ray& ray) const {
   if (!emitters_handle_) return Hit();
   if (sink_) record(ray, false, true);
   Hit h = closest_hit(scn(emitters_handle_), ray);
+  RayLog::add(ray, h.valid() ? h.t : ray.tfar);
   if (h.valid()) h.instance = emitter_instance_[size_t(h.instance)];
   return h;
 }
@@ -281,7 +286,8 @@ bool Accel::occluded(const Ray& ray) const {
   rtcInitIntersectContext(&ctx);
   RTCRay r = to_rtc(ray);
   rtcOccluded1(scn(scene_handle_), &ctx, &r);
-  return r.tfar < 0.f;  // Embree sets tfar to -inf on a hit
+  RayLog::add(ray, ray.tfar);  // a mover anywhere along it could block it
+  return r.tfar < 0.f;         // Embree sets tfar to -inf on a hit
 }
 
 }  // namespace trc

@@ -12,6 +12,13 @@ struct Ray {
   float tnear = 0, tfar = INFINITY;
 };
 
+// Where a traced ray went: the points o + s d for s in [0, t] (t = INFINITY:
+// it escaped; for a shadow ray, its whole extent).
+struct RaySegment {
+  V3f o, d;
+  float t = INFINITY;
+};
+
 // What a ray hit: the instance (glTF node + primitive) and the triangle,
 // so later passes can move the point with its object's transform.
 struct Hit {

@@ -79,9 +79,9 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
   // (A default snapshot, frame -1, is no frame: its instances are not there.)
   bool frames_ok = any_frames ? before.frame >= 0 && after.frame > before.frame
                               : before.frame + 1 == after.frame;
-  if (!frames_ok || before.animated.size() != scene.instances.size() ||
-      after.animated.size() != scene.instances.size() || !same_lights(before.lights, after.lights))
-    return c;
+  std::vector<BoundingSphere> movers;
+  std::vector<char> moved;
+  if (!frames_ok || !movers_between(before, after, scene, movers, &moved)) return c;
   // The sky's shadow rays have no end point either: any mover may cross them.
   if (after.lights.environment()) return c;
   Imath::Box3f lb;
@@ -96,19 +96,32 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
     lb.extendBy(e.p0 + e.e2);
   }
   c.lights = sphere_of(lb);
-  const FrameSnapshot& now = after;
-  c.moved.assign(scene.instances.size(), 0);
-  std::vector<BoundingSphere> movers;
+  c.moved = std::move(moved);
+  c.set_movers(std::move(movers));
+  c.usable = true;
+  return c;
+}
+
+bool movers_between(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene,
+                    std::vector<BoundingSphere>& movers, std::vector<char>* moved, bool apart) {
+  movers.clear();
+  if (before.frame < 0 || after.frame < 0 || before.animated.size() != scene.instances.size() ||
+      after.animated.size() != scene.instances.size() || !same_lights(before.lights, after.lights))
+    return false;
+  if (moved) moved->assign(scene.instances.size(), 0);
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     if (before.animated[i].r < 0.f) continue;
     size_t node = size_t(scene.instances[i].node);
     if (before.state.world[node] == after.state.world[node] && !scene.instances[i].deformed)
       continue;
-    c.moved[i] = 1;
+    if (moved) (*moved)[i] = 1;
     // One sphere around both (they nearly coincide for a frame's motion).
-    const BoundingSphere &a = before.animated[i], &b = now.animated[i];
+    const BoundingSphere &a = before.animated[i], &b = after.animated[i];
     float d = (b.c - a.c).length();
-    if (d + b.r <= a.r)
+    if (apart) {
+      movers.push_back(a);
+      movers.push_back(b);
+    } else if (d + b.r <= a.r)
       movers.push_back(a);
     else if (d + a.r <= b.r)
       movers.push_back(b);
@@ -117,9 +130,7 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
       movers.push_back({a.c + (b.c - a.c) * ((r - a.r) / d), r});
     }
   }
-  c.set_movers(std::move(movers));
-  c.usable = true;
-  return c;
+  return true;
 }
 
 void FrameChange::set_movers(std::vector<BoundingSphere> m) {

@@ -1,0 +1,118 @@
+#include "cache/path_reuse.h"
+
+#include <algorithm>
+
+namespace trc {
+
+namespace {
+// Whether q is within sqrt(r2) of the segment from a along ab (len2 = |ab|^2),
+// without a division: the test of every kept ray.
+inline bool within(const V3f& q, const V3f& a, const V3f& ab, float len2, float r2) {
+  V3f aq = q - a;
+  float t = aq.dot(ab);
+  if (t <= 0.f) return aq.dot(aq) <= r2;
+  if (t >= len2) {
+    V3f bq = aq - ab;
+    return bq.dot(bq) <= r2;
+  }
+  return (aq.dot(aq) - r2) * len2 <= t * t;
+}
+}  // namespace
+
+bool mover_poses(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene,
+                 std::vector<MoverPose>& out) {
+  out.clear();
+  std::vector<BoundingSphere> spheres;
+  std::vector<char> moved;
+  if (!movers_between(before, after, scene, spheres, &moved)) return false;
+  for (size_t i = 0; i < moved.size(); ++i) {
+    if (!moved[i]) continue;
+    for (const FrameSnapshot* s : {&before, &after}) {
+      MoverPose m;
+      m.sphere = s->animated[i];
+      const Mesh& mesh = scene.meshes[size_t(scene.instances[i].mesh)];
+      if (scene.instance_rigid(i) && !mesh.positions.empty()) {
+        m.boxed = true;
+        m.to_object = s->state.world[size_t(scene.instances[i].node)].inverse();
+        m.box = Imath::Box3f(mesh.lo, mesh.hi);
+        // A world distance d is at most d |inverse|_F in object space.
+        float f = 0;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) f += m.to_object[r][c] * m.to_object[r][c];
+        m.margin = (1e-4f + 1e-3f * m.sphere.r + 1e-5f * (max_abs(m.sphere.c) + m.sphere.r)) *
+                   std::sqrt(f);
+      }
+      out.push_back(m);
+    }
+  }
+  return true;
+}
+
+MoverReach::MoverReach(std::vector<MoverPose> movers) : movers_(std::move(movers)) {
+  if (movers_.empty()) return;
+  Imath::Box3f b;
+  float rmax = 0;
+  std::vector<BoundingSphere> spheres;
+  for (const MoverPose& m : movers_) {
+    b.extendBy(m.sphere.c - V3f(m.sphere.r));
+    b.extendBy(m.sphere.c + V3f(m.sphere.r));
+    rmax = std::max(rmax, m.sphere.r);
+    spheres.push_back(m.sphere);
+  }
+  all_.c = (b.min + b.max) * 0.5f;
+  all_.r = 0.5f * (b.max - b.min).length();
+  // At least the exact test's absolute margin below.
+  tree_ = SphereBvh(spheres, 1e-3f * rmax + 2e-4f);
+}
+
+bool MoverReach::near_pose(const MoverPose& m, const V3f& a, const V3f& b, float scale) const {
+  float reach = m.sphere.r * 1.001f + 1e-4f + 1e-5f * scale;  // ray offsets and rounding
+  const V3f ab = b - a;
+  if (!within(m.sphere.c, a, ab, ab.dot(ab), reach * reach)) return false;
+  if (!m.boxed) return true;
+  V3f oa = transform_point(m.to_object, a), ob = transform_point(m.to_object, b);
+  float g = m.margin + 1e-5f * std::max(max_abs(oa), max_abs(ob));  // the transform's rounding
+  return segment_meets_box(oa, ob, Imath::Box3f(m.box.min - V3f(g), m.box.max + V3f(g)));
+}
+
+bool MoverReach::near(const RaySegment& s) const {
+  if (movers_.empty()) return false;
+  V3f a = s.o, b;
+  if (std::isfinite(s.t)) {
+    b = s.o + s.d * s.t;
+  } else {
+    float len = s.d.length();
+    if (!(len > 0.f)) return true;  // no direction: take it as changed
+    b = s.o + s.d * (((s.o - all_.c).length() + all_.r) * 1.01f / len);
+  }
+  if (!std::isfinite(b.x + b.y + b.z)) return true;
+  const float scale = std::max(max_abs(a), max_abs(b));
+  if (movers_.size() <= 16) {  // the tree's boxes cost more than the tests they spare
+    for (const MoverPose& m : movers_)
+      if (near_pose(m, a, b, scale)) return true;
+    return false;
+  }
+  const V3f grow(1e-5f * scale);
+  auto meets = [&](const Imath::Box3f& node) {
+    return segment_meets_box(a, b, Imath::Box3f(node.min - grow, node.max + grow));
+  };
+  return tree_.any(meets, [&](uint32_t i) { return near_pose(movers_[i], a, b, scale); });
+}
+
+std::vector<uint8_t> unchanged_cells(const HemisphereSamples& g, const MoverReach& reach,
+                                     size_t& kept) {
+  const size_t cells = g.L.size();
+  std::vector<uint8_t> same(cells, 0);
+  kept = 0;
+  if (g.path_begin.size() != cells + 1) return same;
+  for (size_t c = 0; c < cells; ++c) {
+    bool near = false;
+    for (uint32_t k = g.path_begin[c]; k < g.path_begin[c + 1] && !near; ++k)
+      near = reach.near(g.path[k]);
+    same[c] = !near;
+    kept += !near;
+  }
+  return same;
+}
+
+}  // namespace trc
