@@ -75,7 +75,8 @@ void add_trc_settings(SettingsRegistry& reg) {
            "gather every cell none of whose rays (its path's and their shadow rays) came near "
            "an object that moved since (cache/path_reuse.h): the same rays, so the same value "
            "bit for bit, untraced; the paths are kept for lives predicted to end within 32 "
-           "frames, in at most a quarter of the hits' memory; off where the lights changed"});
+           "frames, within half of the hits' memory budget (a quarter across frames), and not "
+           "with more than 8 animated instances; off where the lights changed"});
   reg.add({"/trc/cache_in", T::String, "",
            "temporal cache, interpolated: shade from this cache file instead of running the record "
            "pass"});
