@@ -8,7 +8,7 @@ namespace {
 // Whether `from` can give cells to a gather at (p, n) of M x N cells.
 bool can_reuse(const GatherParams& params, const V3f& p, const V3f& n) {
   const HemisphereSamples* f = params.from;
-  if (!f || !params.same || !params.keep_hits || !params.keep_paths) return false;
+  if (!f || !params.same || !params.keep_hits) return false;
   size_t cells = size_t(params.M) * size_t(params.N);
   return f->M == params.M && f->N == params.N && f->origin == p && f->normal == n &&
          params.same->size() == cells && f->path_begin.size() == cells + 1 &&
@@ -92,8 +92,9 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
         out.hit_uv[c] = f.hit_uv[c];
         out.direct[c] = f.direct[c];
         out.shadow_end[c] = f.shadow_end[c];
-        out.path.insert(out.path.end(), f.path.begin() + f.path_begin[c],
-                        f.path.begin() + f.path_begin[c + 1]);
+        if (paths)
+          out.path.insert(out.path.end(), f.path.begin() + f.path_begin[c],
+                          f.path.begin() + f.path_begin[c + 1]);
         ++out.reused;
         continue;
       }

@@ -45,8 +45,9 @@ struct GatherParams {
   // Cells taken from an earlier gather of the same record instead of traced:
   // where same[c] is set, cell c's radiance, hit and path are `from`'s, which
   // the caller knows a new trace would repeat ray for ray (cache/path_reuse.h).
-  // Used only when `from` kept its hits and paths and was made with the same
-  // origin, normal and size (and, the caller's part, the same key).
+  // Used only with keep_hits, when `from` kept its hits and paths and was
+  // made with the same origin, normal and size (and, the caller's part, the
+  // same key and lights).
   const HemisphereSamples* from = nullptr;
   const std::vector<uint8_t>* same = nullptr;
 };

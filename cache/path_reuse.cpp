@@ -5,17 +5,14 @@
 namespace trc {
 
 namespace {
-// Whether q is within sqrt(r2) of the segment from a along ab (len2 = |ab|^2),
-// without a division: the test of every kept ray.
+// Whether q is within sqrt(r2) of the segment from a along ab (len2 = |ab|^2).
+// From the closest point itself, not |aq|^2 less its projection's square:
+// that difference loses a thin ray's distance to a small mover far along it.
 inline bool within(const V3f& q, const V3f& a, const V3f& ab, float len2, float r2) {
   V3f aq = q - a;
-  float t = aq.dot(ab);
-  if (t <= 0.f) return aq.dot(aq) <= r2;
-  if (t >= len2) {
-    V3f bq = aq - ab;
-    return bq.dot(bq) <= r2;
-  }
-  return (aq.dot(aq) - r2) * len2 <= t * t;
+  float s = len2 > 0.f ? std::clamp(aq.dot(ab) / len2, 0.f, 1.f) : 0.f;
+  V3f e = aq - ab * s;
+  return e.dot(e) <= r2;
 }
 }  // namespace
 
@@ -31,9 +28,14 @@ bool mover_poses(const FrameSnapshot& before, const FrameSnapshot& after, const 
       MoverPose m;
       m.sphere = s->animated[i];
       const Mesh& mesh = scene.meshes[size_t(scene.instances[i].mesh)];
-      if (scene.instance_rigid(i) && !mesh.positions.empty()) {
+      const M44f& world = s->state.world[size_t(scene.instances[i].node)];
+      // A morph mesh is deformed even with its weights at rest (its box is
+      // the base positions'), and a flattened transform has no inverse.
+      const float det = world.determinant();
+      if (scene.instance_rigid(i) && mesh.targets == 0 && !mesh.positions.empty() &&
+          std::isfinite(det) && std::abs(det) > 1e-12f) {
         m.boxed = true;
-        m.to_object = s->state.world[size_t(scene.instances[i].node)].inverse();
+        m.to_object = world.inverse();
         m.box = Imath::Box3f(mesh.lo, mesh.hi);
         // A world distance d is at most d |inverse|_F in object space.
         float f = 0;
@@ -41,6 +43,7 @@ bool mover_poses(const FrameSnapshot& before, const FrameSnapshot& after, const 
           for (int c = 0; c < 3; ++c) f += m.to_object[r][c] * m.to_object[r][c];
         m.margin = (1e-4f + 1e-3f * m.sphere.r + 1e-5f * (max_abs(m.sphere.c) + m.sphere.r)) *
                    std::sqrt(f);
+        if (!std::isfinite(m.margin)) m.boxed = false;
       }
       out.push_back(m);
     }
@@ -61,8 +64,8 @@ MoverReach::MoverReach(std::vector<MoverPose> movers) : movers_(std::move(movers
   }
   all_.c = (b.min + b.max) * 0.5f;
   all_.r = 0.5f * (b.max - b.min).length();
-  // At least the exact test's absolute margin below.
-  tree_ = SphereBvh(spheres, 1e-3f * rmax + 2e-4f);
+  // At least the exact test's absolute margin below; only where near() uses it.
+  if (movers_.size() > kLoopPoses) tree_ = SphereBvh(spheres, 1e-3f * rmax + 2e-4f);
 }
 
 bool MoverReach::near_pose(const MoverPose& m, const V3f& a, const V3f& b, float scale) const {
@@ -87,7 +90,7 @@ bool MoverReach::near(const RaySegment& s) const {
   }
   if (!std::isfinite(b.x + b.y + b.z)) return true;
   const float scale = std::max(max_abs(a), max_abs(b));
-  if (movers_.size() <= 16) {  // the tree's boxes cost more than the tests they spare
+  if (movers_.size() <= kLoopPoses) {
     for (const MoverPose& m : movers_)
       if (near_pose(m, a, b, scale)) return true;
     return false;

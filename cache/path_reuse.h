@@ -45,6 +45,8 @@ class MoverReach {
   bool empty() const { return movers_.empty(); }
 
  private:
+  // Up to this many poses a loop: the tree's boxes cost more than the tests they spare.
+  static constexpr size_t kLoopPoses = 16;
   bool near_pose(const MoverPose& m, const V3f& a, const V3f& b, float scale) const;
   std::vector<MoverPose> movers_;
   SphereBvh tree_;

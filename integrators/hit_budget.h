@@ -38,6 +38,9 @@ class HitBudget {
     } while (!held_.compare_exchange_weak(now, now + bytes));
     return true;
   }
+  // Bytes given back (what a caller freed of what it held).
+  void release(uint64_t bytes) { held_.fetch_sub(bytes); }
+  uint64_t held() const { return held_.load(); }
   // Before gathering a record whose hits take `bytes`; safe from worker threads.
   void reserve(uint64_t bytes, int frame) {
     uint64_t now = held_.fetch_add(bytes) + bytes;

@@ -380,6 +380,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   }
   std::atomic<uint64_t> rays{0};
   t0 = std::chrono::steady_clock::now();
+  paths_now_ = paths_on(*ctx.scene);
 
   // 0. Riding records move with their instances (the octree follows; each
   // keeps the radius its neighbours clamped it to).
@@ -498,7 +499,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   for (size_t i = 0; i < replace.size(); ++i) reserve_hits(ctx);
   std::vector<char> with_paths(replace.size(), 0);  // after every hit's reservation
   for (size_t i = 0; i < replace.size(); ++i)
-    with_paths[i] = keeps_paths(*ctx.scene, replace[i]) && reserve_paths();
+    with_paths[i] = keeps_paths(replace[i]) && reserve_paths();
   // The movers since each kept-paths life's birth frame, once.
   std::map<int, std::unique_ptr<MoverReach>> reach_since;
   for (uint32_t id : replace) {
@@ -597,7 +598,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   using P = Placement<RecordStore>;
   // After a sequence's first frame (few, and mostly where a mover uncovered
   // something), new records keep their paths too (not riding ones).
-  const bool creation_paths = sequential && paths_on(*ctx.scene);
+  const bool creation_paths = sequential && paths_now_;
   P::Make make = [&](size_t pixel, IrradianceRecord& out) {
     int inst = gb_.instance[pixel];
     CellReuse keep;

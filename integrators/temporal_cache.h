@@ -30,6 +30,7 @@
 #pragma once
 
 #include <map>
+#include <mutex>
 
 #include "cache/cache_file.h"
 #include "cache/record_motion.h"
@@ -230,11 +231,26 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // the secondary cache's.
   uint64_t kept_hit_bytes() const;
   // Before gathering a record that keeps its hits (delta_max > 1).
+  // Paths only spare rays: where the hits need the memory, the lives' kept
+  // paths go first (safe from the placement's workers: no one reads them
+  // there), and only then does the job stop.
   void reserve_hits(const FrameContext& ctx) {
-    if (t_.delta_max > 1)
-      hit_budget_.reserve(uint64_t(p_.gather.M) * uint64_t(p_.gather.N) * kKeptCellBytes,
-                          ctx.frame);
+    if (t_.delta_max <= 1) return;
+    const uint64_t bytes = uint64_t(p_.gather.M) * uint64_t(p_.gather.N) * kKeptCellBytes;
+    if (hit_budget_.try_reserve(bytes, 1.0)) return;
+    {
+      std::lock_guard<std::mutex> lock(paths_mutex_);
+      uint64_t freed = 0;
+      for (Life& l : life_) {
+        freed += l.paths.bytes();
+        l.paths = HemisphereSamples();
+      }
+      hit_budget_.release(freed);
+    }
+    hit_budget_.reserve(bytes, ctx.frame);
   }
+  std::mutex paths_mutex_;
+  bool paths_now_ = false;  // this frame's paths_on()
   // A gather's paths (kPathCellBytes a cell), after its hits were reserved:
   // granted only while all that is held stays within kPathsShare of the
   // budget, so that the hits keep the rest. True when the gather may keep them.
@@ -265,9 +281,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     return animated <= kPathMovers;
   }
   // Whether replacing life `id` keeps the new gather's paths.
-  bool keeps_paths(const Scene& scene, uint32_t id) const {
-    return life_[id].instance < 0 && paths_on(scene);
-  }
+  bool keeps_paths(uint32_t id) const { return life_[id].instance < 0 && paths_now_; }
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;
   int last_frame_ = -1;

@@ -409,13 +409,15 @@ TEST(Lifespans, AReplacementTakesNoCellWhereTheLightsMoved) {
   std::string file = starting_light("lifespans_reuse_light");
   auto s = sets(true);
   Seq seq(file, s);
-  double reused = 0, replaced = 0;
-  for (int f = 8; f <= 16; ++f) {
+  double reused = 0, replaced = 0, paths = 0;
+  for (int f = 8; f <= 20; ++f) {
     FrameStats st;
     seq.frame(f, &st);
     reused += stat(st, "reused_cells");
     replaced += stat(st, "replaced_cells");
+    paths += stat(st, "path_bytes");
   }
   EXPECT_GT(replaced, 0.);
+  EXPECT_GT(paths, 0.);  // the short lives kept their paths: the lights refused them
   EXPECT_EQ(reused, 0.);
 }

@@ -4,9 +4,12 @@
 // such cells gives what tracing them again gives, bit for bit.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "cache/hemisphere_gather.h"
 #include "cache/path_reuse.h"
 #include "gltf_builder.h"
+#include "integrators/hit_budget.h"
 #include "integrators/irradiance_cache.h"
 #include "renderer/render/session.h"
 #include "renderer/scene/gltf_loader.h"
@@ -54,6 +57,15 @@ TEST(PathReuse, ASegmentIsNearAMoverOnlyWhereItComesWithinItsSphere) {
   EXPECT_FALSE(reach.near({V3f(-5, 0, 0), V3f(-1, 0, 0), INFINITY}));         // away from it
   EXPECT_FALSE(reach.near({V3f(-5, 0, 0), V3f(0, 1, 0), INFINITY}));          // beside it
   EXPECT_FALSE(MoverReach({}).near(seg(V3f(-5, 0, 0), V3f(5, 0, 0))));        // no mover
+}
+
+TEST(PathReuse, AThinRayFarAlongStillMeetsASmallMover) {
+  // 1 cm across, 100 m along the ray: |aq|^2 less the projection's square
+  // would lose the 5 mm in float rounding.
+  MoverReach reach({sphere_pose(V3f(0), 0.01f)});
+  EXPECT_TRUE(reach.near(seg(V3f(-100, 0.005f, 0), V3f(100, 0.005f, 0))));
+  EXPECT_TRUE(reach.near({V3f(-100, 0.005f, 0.003f), V3f(1, 0, 0), INFINITY}));
+  EXPECT_FALSE(reach.near(seg(V3f(-100, 0.02f, 0), V3f(100, 0.02f, 0))));
 }
 
 TEST(PathReuse, ARigidMoversBoxSparesTheRaysItsSphereWouldCatch) {
@@ -150,6 +162,17 @@ TEST(PathReuse, CopiedCellsAreTheCellsATraceGivesAgain) {
       ASSERT_EQ(g->dist[c], first.dist[c]) << c;
       ASSERT_EQ(g->hit_point[c], first.hit_point[c]) << c;
       ASSERT_EQ(g->direct[c], first.direct[c]) << c;
+      ASSERT_EQ(g->hit_instance[c], first.hit_instance[c]) << c;
+      ASSERT_EQ(g->hit_prim[c], first.hit_prim[c]) << c;
+      ASSERT_EQ(g->hit_uv[c], first.hit_uv[c]) << c;
+      // (NaN where no emitter was sampled: the point light's: compared as bits)
+      ASSERT_EQ(std::memcmp(&g->shadow_end[c], &first.shadow_end[c], sizeof(V3f)), 0) << c;
+    }
+    ASSERT_EQ(g->path.size(), first.path.size());
+    for (size_t k = 0; k < first.path.size(); ++k) {
+      ASSERT_EQ(g->path[k].o, first.path[k].o) << k;
+      ASSERT_EQ(g->path[k].d, first.path[k].d) << k;
+      ASSERT_EQ(g->path[k].t, first.path[k].t) << k;
     }
   }
   // From another place (another origin) nothing is taken.
@@ -158,4 +181,18 @@ TEST(PathReuse, CopiedCellsAreTheCellsATraceGivesAgain) {
   ic.gather(ctx, at + V3f(0.1f, 0, 0), n, n, 4321, moved, rays_moved, true, &from_all);
   EXPECT_EQ(moved.reused, 0u);
   EXPECT_GT(rays_moved, 2 * cells);
+}
+
+TEST(PathReuse, PathsTakeOnlyWhatTheHitsLeave) {
+  HitBudget b;
+  b.set_limit(1000, "job.json");
+  EXPECT_TRUE(b.try_reserve(400, 0.5));
+  EXPECT_FALSE(b.try_reserve(200, 0.5));  // past half: no paths
+  EXPECT_EQ(b.held(), 400u);
+  b.reserve(500, 0);  // the hits may take the rest
+  EXPECT_FALSE(b.try_reserve(200, 1.0));
+  b.release(400);  // the paths freed
+  EXPECT_EQ(b.held(), 500u);
+  EXPECT_TRUE(b.try_reserve(500, 1.0));
+  EXPECT_THROW(b.reserve(1, 0), InputError);
 }

@@ -103,9 +103,9 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
 }
 
 bool movers_between(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene,
-                    std::vector<BoundingSphere>& movers, std::vector<char>* moved, bool apart) {
+                    std::vector<BoundingSphere>& movers, std::vector<char>* moved) {
   movers.clear();
-  if (before.frame < 0 || after.frame < 0 || before.animated.size() != scene.instances.size() ||
+  if (before.animated.size() != scene.instances.size() ||
       after.animated.size() != scene.instances.size() || !same_lights(before.lights, after.lights))
     return false;
   if (moved) moved->assign(scene.instances.size(), 0);
@@ -118,10 +118,7 @@ bool movers_between(const FrameSnapshot& before, const FrameSnapshot& after, con
     // One sphere around both (they nearly coincide for a frame's motion).
     const BoundingSphere &a = before.animated[i], &b = after.animated[i];
     float d = (b.c - a.c).length();
-    if (apart) {
-      movers.push_back(a);
-      movers.push_back(b);
-    } else if (d + b.r <= a.r)
+    if (d + b.r <= a.r)
       movers.push_back(a);
     else if (d + a.r <= b.r)
       movers.push_back(b);

@@ -57,12 +57,10 @@ FrameChange frame_change(const FrameSnapshot& before, const FrameSnapshot& after
 
 bool same_lights(const FrameLights& a, const FrameLights& b);
 // The instances that moved (or deformed) between two snapshots of `scene`,
-// each as one sphere around it at both frames, or with `apart` as its two
-// spheres (and, with `moved`, per instance whether it did). False, with
-// none, when the snapshots cannot be compared (no frame, other instances)
-// or their lights differ.
+// each as one sphere around it at both frames (and, with `moved`, per
+// instance whether it did). False, with none, when the snapshots cannot be
+// compared (no frame, other instances) or their lights differ.
 bool movers_between(const FrameSnapshot& before, const FrameSnapshot& after, const Scene& scene,
-                    std::vector<BoundingSphere>& movers, std::vector<char>* moved = nullptr,
-                    bool apart = false);
+                    std::vector<BoundingSphere>& movers, std::vector<char>* moved = nullptr);
 
 }  // namespace trc
