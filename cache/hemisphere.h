@@ -76,8 +76,9 @@ struct HemisphereSamples {
 // what a gather of M x N cells that keeps its hits allocates.
 constexpr size_t kKeptCellBytes = 3 * sizeof(V3f) + 2 * sizeof(Color) + sizeof(float) +
                                   2 * sizeof(int) + sizeof(V2f) + sizeof(uint32_t);
-// What a cell's kept paths take on average (GatherParams::keep_paths): its
-// rays at 4 bounces are about 3.4 on cube_in_a_box, 2.3 on the test cube.
+// What a cell's kept paths take on average (CellReuse::keep_paths), with
+// room: at 4 bounces a cell logs about 4.4 rays (124 bytes) on the tests'
+// cube, after its gather shrinks the list to fit (settle_paths counts more).
 constexpr size_t kPathCellBytes = 5 * sizeof(RaySegment) + sizeof(uint32_t);
 
 // Direction of cell (j, k) with jitter (u, v) in [0, 1)^2, local frame.

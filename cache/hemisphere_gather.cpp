@@ -7,11 +7,11 @@ namespace trc {
 namespace {
 // Whether `from` can give cells to a gather at (p, n) of M x N cells.
 bool can_reuse(const GatherParams& params, const V3f& p, const V3f& n) {
-  const HemisphereSamples* f = params.from;
-  if (!f || !params.same || !params.keep_hits) return false;
+  const HemisphereSamples* f = params.reuse.from;
+  if (!f || !params.reuse.same || !params.keep_hits) return false;
   size_t cells = size_t(params.M) * size_t(params.N);
   return f->M == params.M && f->N == params.N && f->origin == p && f->normal == n &&
-         params.same->size() == cells && f->path_begin.size() == cells + 1 &&
+         params.reuse.same->size() == cells && f->path_begin.size() == cells + 1 &&
          f->hit_instance.size() == cells && f->shadow_end.size() == cells;
 }
 }  // namespace
@@ -21,7 +21,7 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
                        HemisphereSamples& out, uint64_t& rays) {
   out.resize(params.M, params.N);
   const size_t cells = out.dir.size();
-  const bool paths = params.keep_hits && params.keep_paths;
+  const bool paths = params.keep_hits && params.reuse.keep_paths;
   const bool reuse = can_reuse(params, p, n);
   if (params.keep_hits) {
     out.hit_point.assign(cells, V3f(0));
@@ -57,7 +57,7 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     int count = 0;
     for (size_t i = start; i < end; ++i) {
       char& k = kind[i - start];
-      if (reuse && (*params.same)[i]) {
+      if (reuse && (*params.reuse.same)[i]) {
         k = kReused;
         continue;
       }
@@ -83,7 +83,7 @@ void gather_hemisphere(const Accel& accel, const V3f& p, const V3f& n, const V3f
     for (size_t c = start; c < end; ++c) {
       if (paths) out.path_begin[c] = uint32_t(out.path.size());
       if (kind[c - start] == kReused) {
-        const HemisphereSamples& f = *params.from;
+        const HemisphereSamples& f = *params.reuse.from;
         out.L[c] = f.L[c];
         out.dist[c] = f.dist[c];
         out.hit_point[c] = f.hit_point[c];

@@ -34,29 +34,26 @@ inline uint64_t hit_direct_key(uint64_t record_key, size_t cell) {
   return hash_key(record_key ^ 0x6469726563ull, cell);  // "direc"
 }
 
+// What a kept gather does beyond its hits. With keep_paths, every ray each
+// cell traces is logged into out.path (a RayLog around its shading). Cells
+// taken from an earlier gather of the same record instead of traced: where
+// same[c] is set, cell c's radiance, hit and path are `from`'s, which the
+// caller knows a new trace would repeat ray for ray (cache/path_reuse.h).
+// Used only when `from` kept its hits and paths and was made with the same
+// origin, normal and size (and, the caller's part, the same key and lights).
+struct CellReuse {
+  bool keep_paths = false;
+  const HemisphereSamples* from = nullptr;
+  const std::vector<uint8_t>* same = nullptr;
+};
+
 struct GatherParams {
   int M = 64, N = 64;
   bool packets = true;
   bool keep_hits = false;  // fill the samples' hit points for the E(t+1) reprojection
   const Environment* environment = nullptr;  // a ray that escapes takes its radiance
-  // With keep_hits: every ray each cell traces, logged into out.path (a RayLog
-  // around its shading).
-  bool keep_paths = false;
-  // Cells taken from an earlier gather of the same record instead of traced:
-  // where same[c] is set, cell c's radiance, hit and path are `from`'s, which
-  // the caller knows a new trace would repeat ray for ray (cache/path_reuse.h).
-  // Used only with keep_hits, when `from` kept its hits and paths and was
-  // made with the same origin, normal and size (and, the caller's part, the
-  // same key and lights).
-  const HemisphereSamples* from = nullptr;
-  const std::vector<uint8_t>* same = nullptr;
-};
-
-// What a caller asks of a kept gather beyond its hits (GatherParams' last three).
-struct CellReuse {
-  bool keep_paths = false;
-  const HemisphereSamples* from = nullptr;
-  const std::vector<uint8_t>* same = nullptr;
+  // With keep_hits: the cells' paths and the cells taken from an earlier gather.
+  CellReuse reuse;
 };
 
 // Fills `out` (local directions, radiance, distances). A cell whose shaded

@@ -102,18 +102,15 @@ bool MoverReach::near(const RaySegment& s) const {
   return tree_.any(meets, [&](uint32_t i) { return near_pose(movers_[i], a, b, scale); });
 }
 
-std::vector<uint8_t> unchanged_cells(const HemisphereSamples& g, const MoverReach& reach,
-                                     size_t& kept) {
+std::vector<uint8_t> unchanged_cells(const HemisphereSamples& g, const MoverReach& reach) {
   const size_t cells = g.L.size();
   std::vector<uint8_t> same(cells, 0);
-  kept = 0;
   if (g.path_begin.size() != cells + 1) return same;
   for (size_t c = 0; c < cells; ++c) {
     bool near = false;
     for (uint32_t k = g.path_begin[c]; k < g.path_begin[c + 1] && !near; ++k)
       near = reach.near(g.path[k]);
     same[c] = !near;
-    kept += !near;
   }
   return same;
 }

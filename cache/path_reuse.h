@@ -42,7 +42,6 @@ class MoverReach {
   // Whether the segment comes within a mover's sphere (with a margin for ray
   // offsets and rounding). A ray to infinity is tested to beyond every mover.
   bool near(const RaySegment& s) const;
-  bool empty() const { return movers_.empty(); }
 
  private:
   // Up to this many poses a loop: the tree's boxes cost more than the tests they spare.
@@ -54,8 +53,7 @@ class MoverReach {
 };
 
 // Per cell of `g` (its path_begin and path filled): 1 when none of its rays
-// is near a mover. `kept` counts them.
-std::vector<uint8_t> unchanged_cells(const HemisphereSamples& g, const MoverReach& reach,
-                                     size_t& kept);
+// is near a mover.
+std::vector<uint8_t> unchanged_cells(const HemisphereSamples& g, const MoverReach& reach);
 
 }  // namespace trc

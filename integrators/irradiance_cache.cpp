@@ -338,11 +338,8 @@ void IrradianceCacheIntegrator::gather(const FrameContext& ctx, const V3f& p, co
   GatherParams gp = p_.gather;
   gp.keep_hits = keep_hits;
   gp.environment = ctx.lights.environment();
-  if (reuse && keep_hits && !p_.secondary.on) {  // (a secondary record's light is no path)
-    gp.keep_paths = reuse->keep_paths;
-    gp.from = reuse->from;
-    gp.same = reuse->same;
-  }
+  if (reuse && keep_hits && !p_.secondary.on)  // (a secondary record's light is no path)
+    gp.reuse = *reuse;
   gather_hemisphere(*ctx.accel, gather_origin(p, ng, ctx.camera.position()), n, ng, gp, key, shade,
                     out, rays);
   rays += shade_rays;

@@ -520,8 +520,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     std::vector<uint8_t> same;
     auto reach = reach_since.find(l.born);
     if (!l.paths.path_begin.empty() && reach != reach_since.end() && reach->second) {
-      size_t kept = 0;
-      same = unchanged_cells(l.paths, *reach->second, kept);
+      same = unchanged_cells(l.paths, *reach->second);
       reuse.from = &l.paths;
       reuse.same = &same;
     }

@@ -4,6 +4,7 @@
 // such cells gives what tracing them again gives, bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "cache/hemisphere_gather.h"
@@ -97,12 +98,11 @@ TEST(PathReuse, ACellIsUnchangedOnlyWhenNoneOfItsRaysIsNear) {
   g.path = {seg(V3f(0, 5, 0), V3f(1, 5, 0)), seg(V3f(1, 5, 0), V3f(1, 6, 0)),
             seg(V3f(0, 5, 0), V3f(0, 4, 0)), seg(V3f(0, 4, 0), V3f(0, -4, 0))};
   g.path_begin = {0, 2, 4, 4};
-  size_t kept = 0;
-  std::vector<uint8_t> same = unchanged_cells(g, MoverReach({sphere_pose(V3f(0), 1.f)}), kept);
+  std::vector<uint8_t> same = unchanged_cells(g, MoverReach({sphere_pose(V3f(0), 1.f)}));
   EXPECT_EQ(same, (std::vector<uint8_t>{1, 0, 1}));
-  EXPECT_EQ(kept, 2u);
+  EXPECT_EQ(std::count(same.begin(), same.end(), 1), 2);
   g.path_begin.clear();  // no paths kept: nothing is known unchanged
-  EXPECT_EQ(unchanged_cells(g, MoverReach({}), kept), (std::vector<uint8_t>{0, 0, 0}));
+  EXPECT_EQ(unchanged_cells(g, MoverReach({})), (std::vector<uint8_t>{0, 0, 0}));
 }
 
 TEST(PathReuse, CopiedCellsAreTheCellsATraceGivesAgain) {

@@ -268,7 +268,9 @@ void Accel::intersect16(const Ray* rays, int count, Hit* hits) const {
     h.u = rh.hit.u[i];
     h.v = rh.hit.v[i];
   }
-  for (int i = 0; i < count; ++i) RayLog::add(rays[i], hits[i].valid() ? hits[i].t : rays[i].tfar);
+  if (RayLog::open())
+    for (int i = 0; i < count; ++i)
+      RayLog::add(rays[i], hits[i].valid() ? hits[i].t : rays[i].tfar);
 }
 
 Hit Accel::intersect_emitters(const Ray& ray) const {

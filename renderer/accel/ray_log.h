@@ -26,6 +26,7 @@ class RayLog {
   RayLog(const RayLog&) = delete;
   RayLog& operator=(const RayLog&) = delete;
 
+  static bool open() { return detail::g_ray_log != nullptr; }
   // The accel's calls: a ray and how far it went (its hit, or its tfar).
   static void add(const Ray& r, float t) {
     if (std::vector<RaySegment>* s = detail::g_ray_log) s->push_back({r.o, r.d, t});
