@@ -142,12 +142,8 @@ class RecordCandidates {
 // True when S(p) is not empty (placement's coverage test), for any record kind.
 template <class Store>
 bool covered(const Store& store, const V3f& p, const V3f& n) {
-  bool any = false;
   float a = store.accuracy(), w;
-  store.octree().query(p, [&](uint32_t id) {
-    if (!any && record_weight(store[id], p, n, a, w)) any = true;
-  });
-  return any;
+  return store.octree().any(p, [&](uint32_t id) { return record_weight(store[id], p, n, a, w); });
 }
 
 // Each record's coverage (pixels of `mask` whose S(p) holds it) from the

@@ -40,6 +40,14 @@ class SphereOctree {
     for (const Item& it : overflow_) fn(it.id);
     query_node(0, p, 0.f, fn);
   }
+  // Whether pred(id) holds for some item whose sphere contains p (the same
+  // superset as query's); stops at the first that does.
+  template <class F>
+  bool any(const V3f& p, F&& pred) const {
+    for (const Item& it : overflow_)
+      if (pred(it.id)) return true;
+    return any_node(0, p, pred);
+  }
   // fn(id) for every item whose sphere intersects the sphere (c, r), likewise.
   template <class F>
   void query_sphere(const V3f& c, float r, F&& fn) const {
@@ -82,6 +90,20 @@ class SphereOctree {
     }
     for (int32_t c : n.child)
       if (c != kNone) query_node(c, p, r, fn);
+  }
+
+  template <class F>
+  bool any_node(int32_t ni, const V3f& p, F& pred) const {
+    const Node& n = nodes_[size_t(ni)];
+    float reach = 2.f * n.half;
+    if (std::abs(p.x - n.center.x) > reach || std::abs(p.y - n.center.y) > reach ||
+        std::abs(p.z - n.center.z) > reach)
+      return false;
+    for (const Item& it : n.items)
+      if ((p - it.center).length2() <= it.reach * it.reach && pred(it.id)) return true;
+    for (int32_t c : n.child)
+      if (c != kNone && any_node(c, p, pred)) return true;
+    return false;
   }
 
   std::vector<Node> nodes_;

@@ -68,18 +68,31 @@ struct Placement {
                               bool ramp = false) {
     PlacementStats stats;
     int width = ramp ? 1 : batch;  // the next batch's size
+    // The full-resolution look-up, again only once a record was added: the
+    // store changes by nothing else, and a frame that adds none (most of a
+    // temporal sequence's) would otherwise test every pixel three times.
+    std::vector<size_t> full;
+    int full_at = -1;  // stats.created when `full` was taken
+    auto uncovered_full = [&] {
+      if (full_at != stats.created) {
+        full = uncovered(store, gb, mask, coverage, 1);
+        full_at = stats.created;
+      }
+      return full;
+    };
     for (int step = coarsest_step; step >= 1; step /= 2) {
-      std::vector<size_t> cand = uncovered(store, gb, mask, coverage, step);
+      std::vector<size_t> cand =
+          step == 1 ? uncovered_full() : uncovered(store, gb, mask, coverage, step);
       fill(store, gb, make, cand, batch, width, shrink, inserted, batch_done, stats);
     }
     // Holes that shrinking neighbours opened; the last pass shrinks no one, so
     // it cannot open new ones: every pixel it visits ends covered.
     for (int pass = 0; pass < 3; ++pass) {
-      std::vector<size_t> cand = uncovered(store, gb, mask, coverage, 1);
+      std::vector<size_t> cand = uncovered_full();
       if (cand.empty()) break;
       fill(store, gb, make, cand, batch, width, shrink && pass < 2, inserted, batch_done, stats);
     }
-    stats.holes = int(uncovered(store, gb, mask, coverage, 1).size());
+    stats.holes = int(uncovered_full().size());
     return stats;
   }
 

@@ -75,6 +75,25 @@ TEST(Octree, MatchesBruteForceThroughInsertRemoveUpdate) {
     total += b.size();
   }
   EXPECT_GT(total, 1000u);  // the queries actually found spheres
+  // any(): whether some containing sphere passes a predicate, stopping at the
+  // first (here: an id divisible by 3), against the brute-force set.
+  size_t found = 0, any_calls = 0, all_calls = 0;
+  for (int q = 0; q < 3000; ++q) {
+    V3f p(u() * 24 - 12, u() * 24 - 12, u() * 24 - 12);
+    auto b = brute(s, p, 0);
+    bool want = std::any_of(b.begin(), b.end(), [](uint32_t id) { return id % 3 == 0; });
+    int calls = 0;
+    bool got = tree.any(p, [&](uint32_t id) {
+      ++calls;
+      return (s[id].c - p).length() < s[id].r && id % 3 == 0;
+    });
+    ASSERT_EQ(got, want) << "query " << q;
+    found += got;
+    any_calls += calls;
+    tree.query(p, [&](uint32_t) { ++all_calls; });
+  }
+  EXPECT_GT(found, 300u);
+  EXPECT_LT(double(any_calls), 0.8 * double(all_calls));  // it stopped early
   EXPECT_GT(tree.memory_bytes(), 0u);
 }
 

@@ -8,8 +8,11 @@
 
 #include "gltf_builder.h"
 #include "renderer/core/error.h"
+#include "renderer/core/files.h"
 #include "renderer/film/color.h"
 #include "renderer/film/image_io.h"
+#include "renderer/render/session.h"
+#include "test_job.h"
 
 using namespace trc;
 using namespace trc::test;
@@ -116,6 +119,62 @@ TEST(Output, ResumeSkipsFinishedFramesWithoutRewriting) {
   EXPECT_EQ(fs::file_size(dir + "/r.0000.exr"), size0);
   EXPECT_TRUE(fs::exists(dir + "/r.0001.exr"));
   EXPECT_TRUE(fs::exists(dir + "/r.0002.exr"));
+}
+
+namespace {
+// A 3-frame path-traced job writing into `dir`, on `threads` threads.
+TestJob three_frames(const std::string& dir, int threads) {
+  return TestJob(cube(), {{"/integrator", "path"},
+                          {"/resolution", Json::array({16, 12})},
+                          {"/spp", 1},
+                          {"/frames/start", 0},
+                          {"/frames/end", 2},
+                          {"/threads", threads},
+                          {"/output/preview", false},
+                          {"/output/path", dir + "/w.####.exr"}});
+}
+std::vector<float> pixels(const std::string& path) {
+  ImageData img = read_image(path);
+  return img.pixels;
+}
+}  // namespace
+
+TEST(Output, FramesWrittenWhileTheNextRendersAreTheOnesOneThreadWrites) {
+  // Two threads: each frame's files are written while the next one renders.
+  std::string a = temp_dir("out_overlap"), b = temp_dir("out_serial");
+  for (const auto& [dir, threads] : {std::pair{a, 2}, std::pair{b, 1}}) {
+    TestJob j = three_frames(dir, threads);
+    auto in = create_integrator(j.settings);
+    Session session(j.scene, j.job, j.settings);
+    EXPECT_EQ(session.run(*in, true), 3);
+  }
+  for (const char* f : {"/w.0000.exr", "/w.0001.exr", "/w.0002.exr"}) {
+    std::vector<float> pa = pixels(a + f), pb = pixels(b + f);
+    ASSERT_EQ(pa.size(), 16u * 12u * 16u) << f;
+    EXPECT_EQ(pa, pb) << f;
+  }
+  EXPECT_NE(pixels(a + "/w.0000.exr"), pixels(a + "/w.0001.exr"));  // the cube moved
+}
+
+TEST(Output, AFailedWriteStopsTheJobAndKeepsTheFramesBefore) {
+  // Frame 1's temporary file cannot be created (a folder holds its name), so
+  // its write fails on the writer thread while frame 2 renders: the job
+  // throws naming frame 1, frame 0 stays whole, and frame 2 is not published.
+  std::string dir = temp_dir("out_failed_write");
+  TestJob j = three_frames(dir, 2);
+  fs::create_directories(temporary_name(dir + "/w.0001.exr"));
+  auto in = create_integrator(j.settings);
+  Session session(j.scene, j.job, j.settings);
+  std::string msg;
+  try {
+    session.run(*in, true);
+  } catch (const RenderError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("w.0001.exr"), std::string::npos) << msg;
+  EXPECT_EQ(pixels(dir + "/w.0000.exr").size(), 16u * 12u * 16u);
+  EXPECT_FALSE(fs::exists(dir + "/w.0001.exr"));
+  EXPECT_FALSE(fs::exists(dir + "/w.0002.exr"));
 }
 
 TEST(Output, OcioEnvironmentOverridesTheBuiltinConfig) {

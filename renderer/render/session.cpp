@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <sstream>
 
 #include "renderer/core/error.h"
@@ -99,8 +100,8 @@ Film Session::render(Integrator& integrator, const FrameContext& ctx, FrameStats
   return film;
 }
 
-void Session::write(const FrameContext& ctx, const Film& film, const FrameStats& stats,
-                    double seconds, const Integrator& integrator) {
+ImageMetadata Session::metadata(const FrameContext& ctx, const FrameStats& stats, double seconds,
+                                const Integrator& integrator) const {
   ImageMetadata meta;
   meta.strings = {{"trc/scene", scene_.file},
                   {"trc/settings_file", job_.settings_file},
@@ -115,11 +116,20 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
   meta.has_camera = true;
   meta.world_to_camera = ctx.camera.world_to_camera();
   meta.world_to_ndc = ctx.camera.world_to_ndc();
+  return meta;
+}
+
+void Session::write(const FrameContext& ctx, const Film& film, const FrameStats& stats,
+                    double seconds, const Integrator& integrator) {
+  publish(ctx.frame, film, metadata(ctx, stats, seconds, integrator));
+}
+
+void Session::publish(int frame, const Film& film, const ImageMetadata& meta) const {
   // Both files are encoded and written under temporary names before either is
   // published (the EXR first: encode_exr refuses a non-finite pixel before
   // anything is on disk): a failed write (a full disk) leaves no preview of a frame
   // without its EXR, and never replaces a good file with a partial one.
-  std::string exr = job_.frame_path(ctx.frame), png = job_.preview_path(ctx.frame);
+  std::string exr = job_.frame_path(frame), png = job_.preview_path(frame);
   std::string exr_bytes = encode_exr(exr, film, meta, job_.half), png_tmp;
   if (job_.preview) {
     static const DisplayTransform display;
@@ -147,10 +157,11 @@ void Session::write(const FrameContext& ctx, const Film& film, const FrameStats&
 
 uint64_t Session::memory_estimate(const Integrator& integrator) const {
   // Film layers (beauty, direct, indirect, albedo, normal, depth: 64 B), up to
-  // three debug AOVs, the interleaved EXR buffer (up to 28 floats), the PNG.
+  // three debug AOVs, the interleaved EXR buffer (up to 28 floats), the PNG;
+  // twice where a frame is written while the next renders.
   uint64_t pixels = uint64_t(job_.width) * uint64_t(job_.height);
-  return pixels * (64 + 3 * 12 + 28 * 4 + 12) + integrator.working_bytes(job_) +
-         (environment_ ? environment_->bytes() : 0);
+  return pixels * (64 + 3 * 12 + 28 * 4 + 12) * (overlap_writes() ? 2 : 1) +
+         integrator.working_bytes(job_) + (environment_ ? environment_->bytes() : 0);
 }
 
 void Session::check_job(Integrator& integrator, const std::vector<int>& todo) const {
@@ -191,6 +202,24 @@ int Session::run(Integrator& integrator, bool plain_progress) {
   integrator.begin_sequence(todo, [this](int f) { return frame(f); });
   Progress progress(int(frames.size()), plain_progress);
   int rendered = 0;
+  // A frame's files are encoded and written on a thread of their own while
+  // the next frame renders (zip compression is serial: at 80x60 it was a
+  // twentieth of a 400-frame job's wall time). One at a time, in order; a
+  // failed write is thrown once the next frame is rendered, and the frame
+  // done line comes when its files are.
+  struct Pending {
+    std::future<void> done;
+    int frame = 0;
+    double seconds = 0;
+    uint64_t rays = 0;
+    std::string extra;
+  } pending;
+  auto finish_pending = [&] {
+    if (!pending.done.valid()) return;
+    pending.done.get();
+    progress.frame_done(pending.frame, pending.seconds, pending.rays, pending.extra);
+    ++rendered;
+  };
   for (int f : frames) {
     std::string path = job_.frame_path(f);
     if (job_.resume && std::filesystem::exists(path)) {
@@ -206,12 +235,25 @@ int Session::run(Integrator& integrator, bool plain_progress) {
     if (stats.dropped_samples)
       log::warn("frame " + std::to_string(f) + ": " + std::to_string(stats.dropped_samples) +
                 " non-finite samples dropped");
-    write(ctx, film, stats, seconds, integrator);
+    ImageMetadata meta = metadata(ctx, stats, seconds, integrator);
     std::ostringstream extra;
     for (const auto& [k, v] : stats.numbers) extra << ", " << k << " " << v;
-    progress.frame_done(f, seconds, stats.rays, extra.str());
-    ++rendered;
+    finish_pending();
+    if (!overlap_writes()) {
+      publish(f, film, meta);
+      progress.frame_done(f, seconds, stats.rays, extra.str());
+      ++rendered;
+      continue;
+    }
+    pending.done = std::async(
+        std::launch::async,
+        [this, f, film = std::move(film), meta = std::move(meta)] { publish(f, film, meta); });
+    pending.frame = f;
+    pending.seconds = seconds;
+    pending.rays = stats.rays;
+    pending.extra = extra.str();
   }
+  finish_pending();
   progress.finish();
   return rendered;
 }

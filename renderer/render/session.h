@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "renderer/core/progress.h"
+#include "renderer/film/image_io.h"
 #include "renderer/render/emitter_pairs.h"
 #include "renderer/render/integrator.h"
 #include "renderer/render/settings.h"
@@ -45,6 +46,14 @@ class Session {
   Accel& accel() { return *accel_; }
 
  private:
+  ImageMetadata metadata(const FrameContext& ctx, const FrameStats& stats, double seconds,
+                         const Integrator& integrator) const;
+  // write()'s files, from the film and its metadata alone (safe on another thread).
+  void publish(int frame, const Film& film, const ImageMetadata& meta) const;
+  // Whether run() writes a frame while the next renders: not under one
+  // thread, which promises one core.
+  bool overlap_writes() const { return job_.threads != 1; }
+
   const Scene& scene_;
   const Job& job_;
   const Settings& settings_;
