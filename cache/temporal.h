@@ -113,6 +113,25 @@ inline Recheck recheck_life(float total, int age, float a_t, int delta_max) {
   return r;
 }
 
+// Interpolated temporal gradients (issue 16): a life is drawn as a straight
+// line from E(t_K) to its successor's E, so what it cannot draw is E's bend
+// away from a line, not E's change. A re-check at `age` that measured E
+// takes the line from E0 to E as the one drawn and returns the largest
+// relative distance (per channel, as temporal_ratio) of the earlier
+// measurements `seen` (age, E at that age) from it: a steady change (a
+// record riding a turning cube) keeps its life, a change that speeds up,
+// stops or reverses ends it. NaN, infinite or negative values give infinity.
+inline float chord_deviation(const Color& E0, const std::vector<std::pair<int, Color>>& seen,
+                             int age, const Color& E) {
+  float worst = 0.f;
+  for (const auto& [a, Ea] : seen) {
+    Color line = E0 + (E - E0) * (float(a) / float(age));
+    worst = std::max(worst, std::abs(temporal_ratio(line, Ea) - 1.f));
+    if (!std::isfinite(worst)) break;
+  }
+  return std::isnan(worst) ? std::numeric_limits<float>::infinity() : worst;
+}
+
 // The share of a record's irradiance weight (cos / pi over its hemisphere)
 // that a sphere (c, r) can cover from (p, n): exactly sin^2(alpha) cos(theta)
 // for a sphere of angular radius alpha wholly above the horizon (the

@@ -54,6 +54,11 @@ void add_trc_settings(SettingsRegistry& reg) {
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
        "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
        "up to delta_max"});
+  reg.add({"/trc/trend", T::Bool, true,
+           "temporal cache, interpolated mode with re-checks: a life is drawn as a line to its "
+           "successor, so its re-checks measure the change against its first frame's trend "
+           "(E0 + age (E1 - E0)) and every life whose first frame changed it by less than a_t is "
+           "re-checked at age 2; false measures it against E(t_K), the paper's rule"});
   reg.add({"/trc/change_z", T::Number, 0,
            "temporal cache: the part of an irradiance record's measured change of E that comes "
            "from gather cells where geometry moved counts only beyond this many standard errors "
@@ -104,6 +109,7 @@ TemporalParams trc_params(const Settings& s, const Job& job) {
   t.ride = s.get_bool("/trc/ride");
   t.recheck = s.get_bool("/trc/recheck");
   t.reuse_paths = s.get_bool("/trc/reuse_paths");
+  t.trend = s.get_bool("/trc/trend");
   return t;
 }
 
@@ -448,6 +454,10 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     const Color E1 = significant_change(E0, next[i], split[i], t_.change_z);
     l.tau = temporal_ratio(E0, E1);  // colour-aware: the largest channel change
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
+    // Under the trend rule a life of 2 is not decided yet: its re-check at
+    // age 2 measures how far E bent from a line (a life of 1 changed by a_t
+    // in one frame: that may be a jump, which no line draws).
+    if (trend_on() && l.lifespan == 2 && t_.delta_max > 2) l.lifespan = 3;
     l.estimated = true;
     // Paper eq. 15: the change of E from t_K to t_K + 1, per frame. In
     // interpolated mode this is the fallback of records no successor replaces.
@@ -466,6 +476,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     if (t_.recheck && l.lifespan > 2) {  // kept, coarse, for the re-check at age 2
       l.hits = std::move(coarse[i]);
       l.check_E0 = E0;
+      if (trend_on()) l.seen = {{1, E1}};
       l.next_check = 2;
     } else {
       l.hits = HemisphereSamples();
@@ -731,9 +742,16 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
   for (size_t i = 0; i < due.size(); ++i) {
     Life& l = life_[due[i]];
     int age = ctx.frame - l.born;
-    // The change accumulated since birth, measured (cache/temporal.h).
-    Recheck rc =
-        recheck_life(std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f), age, t_.a_t, t_.delta_max);
+    // The change accumulated since birth, measured (cache/temporal.h): under
+    // /trc/trend the bend from a line, and the distance from E(t_K) up to
+    // kTrendReach a_t (what bends between re-checks is not seen: over
+    // cube_in_a_box's 400 frames no such bound had a 0.45 % higher indirect
+    // RMSE than delta_max 20, 4 a_t 0.12 %, 2 a_t 0.02 %); else the distance.
+    float total = std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f);
+    float change =
+        trend_on() ? std::max(chord_deviation(l.check_E0, l.seen, age, E[i]), total / kTrendReach)
+                   : total;
+    Recheck rc = recheck_life(change, age, t_.a_t, t_.delta_max);
     ++frame_stats_.rechecks;
     l.lifespan = rc.lifespan;  // ended: step 2 replaces it now
     l.next_check = rc.next_check;
@@ -749,7 +767,12 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
           l.gE[c] = l.check_E0[c] > 0.f ? l.base.E[c] * (E[i][c] / l.check_E0[c] - 1.f) / float(age)
                                         : 0.f;
     }
-    if (l.next_check == 0) l.hits = HemisphereSamples();
+    if (l.next_check == 0) {
+      l.hits = HemisphereSamples();
+      l.seen.clear();
+    } else if (trend_on()) {
+      l.seen.emplace_back(age, E[i]);
+    }
   }
   frame_stats_.recheck_seconds = since(t0);
 }

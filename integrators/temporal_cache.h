@@ -55,7 +55,13 @@ struct TemporalParams {
       0.f;  // the movers' part of a record's change counts beyond z std errors (0: all)
   float mover_cover = 0.07f;  // a life ends when a mover's cover of it changed by more (0: off)
   bool reuse_paths = true;    // a replacement keeps the cells no mover came near (cache/path_reuse)
+  // Interpolated mode with re-checks: a life whose first frame changed it by
+  // less than a_t is re-checked at age 2 and its re-checks measure how far E
+  // bent from a line (chord_deviation), not how far it went from E(t_K).
+  bool trend = true;
 };
+// Under TemporalParams::trend a life still ends once E went this many a_t from E(t_K).
+constexpr float kTrendReach = 2.f;
 
 void add_trc_settings(SettingsRegistry& reg);
 TemporalParams trc_params(const Settings& s, const Job& job);
@@ -90,6 +96,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // and E(t_K) on the coarse grid its hits are kept in until then.
     int next_check = 0;
     Color check_E0{0};
+    // TemporalParams::trend: E on that grid at the ages measured so far (1 and the re-checks').
+    std::vector<std::pair<int, Color>> seen;
 
     float footprint = 0;
     uint64_t key = 0;  // the record's sample stream
@@ -281,6 +289,10 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     return animated <= kPathMovers;
   }
   // Whether replacing life `id` keeps the new gather's paths.
+  // Re-checks measure the change from the first frame's trend (TemporalParams::trend).
+  bool trend_on() const {
+    return t_.trend && t_.recheck && t_.gradients == TemporalGradients::Interpolated;
+  }
   bool keeps_paths(uint32_t id) const { return life_[id].instance < 0 && paths_now_; }
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;

@@ -17,7 +17,7 @@ namespace {
 
 // A floor seen from above; a diffuse ceiling plate lit by a point light
 // between them, at rest for the first second, then sliding 1 m a second.
-std::string starting_light(const std::string& name, bool glossy_floor = false) {
+std::string starting_light(const std::string& name, bool glossy_floor = false, int fps = 10) {
   std::string dir = temp_dir(name);
   GltfBuilder b;
   int grey = b.lambert(0.8f);
@@ -38,7 +38,7 @@ std::string starting_light(const std::string& name, bool glossy_floor = false) {
   b.camera({0, 0.9f, 0}, 0.8f, {-0.7071068f, 0, 0, 0.7071068f});
   b.animate_translation(lamp, {0, 1, 3}, {-1, 0.6f, 0, -1, 0.6f, 0, 1, 0.6f, 0});
   b.write(dir);
-  return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", 10}, {"resolution", {16, 12}}});
+  return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", fps}, {"resolution", {16, 12}}});
 }
 
 std::vector<std::pair<std::string, Json>> sets(bool recheck) {
@@ -90,6 +90,56 @@ TEST(Lifespans, ReChecksEndALifeTheOneFrameEstimateWouldKeep) {
       EXPECT_LT(born_first, first / 2);
     }
   }
+}
+
+TEST(Lifespans, ASteadyChangeKeepsItsLifeWhereItsBendIsMeasured) {
+  // After one second the light slides at a steady speed: each record's E
+  // moves along a nearly straight line, which interpolated mode draws from a
+  // record to its successor. Re-checks that measure the bend from that line
+  // (/trc/trend) keep those lives longer than the paper's rule (the distance
+  // from E(t_K)), and the indirect light stays as close to per-frame
+  // records' (delta_max 1) as under the paper's rule.
+  const int fps = 40, first = fps, last = 2 * fps;  // 2.5 cm a frame from frame 40
+  std::string file = starting_light("lifespans_trend", false, fps);
+  auto run = [&](std::vector<std::pair<std::string, Json>> extra, int* replaced) {
+    auto s = sets(true);
+    s.push_back({"/trc/gradients", "interpolated"});
+    s.push_back({"/frames/start", 0});
+    s.push_back({"/frames/end", last});
+    for (auto& e : extra) s.push_back(e);
+    Seq seq(file, s);
+    std::vector<int> frames;
+    for (int f = 0; f <= last; ++f) frames.push_back(f);
+    seq.integrator->begin_sequence(frames, [&](int f) { return seq.session->frame(f); });
+    std::vector<Film> out;
+    for (int f : frames) {
+      FrameStats st;
+      out.push_back(seq.frame(f, &st));
+      if (replaced && f >= first) *replaced += int(stat(st, "records_replaced"));
+    }
+    return out;
+  };
+  int by_trend = 0, by_distance = 0;
+  auto trend = run({}, &by_trend);
+  auto paper = run({{"/trc/trend", false}}, &by_distance);
+  auto truth = run({{"/trc/delta_max", 1}}, nullptr);
+  auto rmse = [&](const std::vector<Film>& a) {
+    double se = 0, n = 0;
+    for (int f = first; f <= last; ++f)
+      for (size_t i = 0; i < a[size_t(f)].indirect.size(); ++i) {
+        Color d = a[size_t(f)].indirect[i] - truth[size_t(f)].indirect[i];
+        se += double(d.dot(d)) / 3.0;
+        n += 1;
+      }
+    return std::sqrt(se / n);
+  };
+  double e_trend = rmse(trend), e_paper = rmse(paper);
+  std::printf(
+      "replacements: trend %d, paper %d; indirect RMSE against per-frame records: %.5f, %.5f\n",
+      by_trend, by_distance, e_trend, e_paper);
+  ASSERT_GT(by_distance, 20);
+  EXPECT_LT(by_trend, by_distance * 3 / 4);
+  EXPECT_LT(e_trend, 1.25 * e_paper);
 }
 
 TEST(Lifespans, AStaticSceneIsReCheckedOnlyAtDoublingAges) {
@@ -229,11 +279,13 @@ TEST(Lifespans, TheRecordPassReportsItsKeepingWithEachFrame) {
   // mode's one pass, frame by frame, and the pass's time and rays. A cache
   // file read in by another process carries no such figures: zeros. With
   // radiance records too (a glossy floor), whose keeping is reported the same way.
+  // (The paper's re-check rule: /trc/trend is interpolated mode's alone.)
   std::string file = starting_light("lifespans_pass", true);
   const std::string cache = temp_dir("lifespans_pass_cache") + "/r.trccache";
   auto run = [&](const std::string& gradients, const std::string& in = "") {
     auto s = sets(true);
     s.push_back({"/trc/gradients", gradients});
+    s.push_back({"/trc/trend", false});
     s.push_back({"/trc/radiance", true});
     s.push_back({"/frames/start", 0});
     s.push_back({"/frames/end", 20});

@@ -90,6 +90,27 @@ TEST(Temporal, RadianceTauIsPerChannelAndGuardsBothFrames) {
   EXPECT_TRUE(std::isinf(radiance_temporal_ratio(lbad, std::vector<float>{1.f, 0.f})));
 }
 
+TEST(Temporal, ChordDeviationIsTheBendFromALine) {
+  // A steady ramp, measured at ages 1 and 2, then at 4: on the line, no bend.
+  const Color E0(1.f);
+  std::vector<std::pair<int, Color>> seen = {{1, Color(1.1f)}, {2, Color(1.2f)}};
+  EXPECT_NEAR(chord_deviation(E0, seen, 4, Color(1.4f)), 0.f, 1e-6f);
+  // It stopped at age 1: the line from 1 to 1.2 passes 1.1 there, 1.0 is 9 % off.
+  EXPECT_NEAR(chord_deviation(E0, {{1, Color(1.f)}}, 2, Color(1.2f)), 1.f - 1.f / 1.1f, 1e-6f);
+  // The largest distance over the measurements decides; a channel alone is enough.
+  seen = {{1, Color(1.f, 1.f, 1.05f)}, {2, Color(1.f, 1.f, 1.2f)}};
+  EXPECT_NEAR(chord_deviation(E0, seen, 4, Color(1.f, 1.f, 1.2f)), 1.2f / 1.1f - 1.f, 1e-6f);
+  EXPECT_NEAR(chord_deviation(E0, seen, 4, Color(1.f)), 0.2f, 1e-6f);
+  // Dark and static: no bend; light from nothing mid-life, NaN or a negative value: infinite.
+  EXPECT_EQ(chord_deviation(Color(0.f), {{1, Color(0.f)}}, 2, Color(0.f)), 0.f);
+  EXPECT_TRUE(std::isinf(chord_deviation(Color(0.f), {{1, Color(1.f)}}, 2, Color(0.f))));
+  EXPECT_TRUE(std::isinf(chord_deviation(E0, {{1, Color(NAN)}}, 2, Color(1.f))));
+  EXPECT_TRUE(std::isinf(chord_deviation(E0, {{1, Color(1.f)}}, 2, Color(NAN))));
+  EXPECT_TRUE(std::isinf(chord_deviation(E0, {{1, Color(-1.f)}}, 2, Color(1.f))));
+  // Nothing measured between: nothing to bend.
+  EXPECT_EQ(chord_deviation(E0, {}, 2, Color(3.f)), 0.f);
+}
+
 TEST(Temporal, RecheckByHand) {
   // Age 2, 6.25 % changed since birth, a_t = 0.25: tau = 1 + 1/32 a frame,
   // ages below 8 qualify: lives 8 frames, checked again at 4 (exact in floats).
