@@ -54,11 +54,12 @@ void add_trc_settings(SettingsRegistry& reg) {
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
        "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
        "up to delta_max"});
-  reg.add({"/trc/trend", T::Bool, true,
-           "temporal cache, interpolated mode with re-checks: a life is drawn as a line to its "
-           "successor, so its re-checks measure the change against its first frame's trend "
-           "(E0 + age (E1 - E0)) and every life whose first frame changed it by less than a_t is "
-           "re-checked at age 2; false measures it against E(t_K), the paper's rule"});
+  reg.add({"/trc/trend", T::Bool, false,
+           "temporal cache, interpolated mode with re-checks, under unchanged lights: a life is "
+           "drawn as a line to its successor, so its re-checks measure how far E bent from a line "
+           "and its distance from E(t_K) only up to 2 a_t, and every life whose first frame "
+           "changed it by less than a_t is re-checked at age 2; faster where light changes "
+           "steadily, less accurate where it bends between re-checks; false: the paper's rule"});
   reg.add({"/trc/change_z", T::Number, 0,
            "temporal cache: the part of an irradiance record's measured change of E that comes "
            "from gather cells where geometry moved counts only beyond this many standard errors "
@@ -431,6 +432,8 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     else
       reset_secondary(ctx, t_.delta_max > 1);
   }
+  // The trend rule only under the lights the lives were born under, last frame.
+  const bool lights_stayed = sequential && same_lights(prev_.lights, now_state.lights);
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
     // Where the record is now: a riding record sees its hits from its new place.
@@ -457,7 +460,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     // Under the trend rule a life of 2 is not decided yet: its re-check at
     // age 2 measures how far E bent from a line (a life of 1 changed by a_t
     // in one frame: that may be a jump, which no line draws).
-    if (trend_on() && l.lifespan == 2 && t_.delta_max > 2) l.lifespan = 3;
+    if (trend_on() && lights_stayed && l.lifespan == 2 && t_.delta_max > 2) l.lifespan = 3;
     l.estimated = true;
     // Paper eq. 15: the change of E from t_K to t_K + 1, per frame. In
     // interpolated mode this is the fallback of records no successor replaces.
@@ -721,11 +724,18 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
   // Since each birth frame, once: hits whose direct light cannot differ between then and now keep
   // it.
   std::map<int, FrameChange> since_birth;
+  // A light that moved changes every record's light along its path, which
+  // bends where the sparse re-checks do not look: on moving_light the trend
+  // rule raised the indirect RMSE by 2 % (5 % at 4 a_t). Under the lights of
+  // their birth the lives' changes are the movers': the trend rule there.
+  std::map<int, bool> by_trend;
   for (uint32_t id : due) {
     int born = life_[id].born;
     auto at = births_.find(born);
-    if (!since_birth.count(born) && at != births_.end())
+    if (!since_birth.count(born) && at != births_.end()) {
       since_birth[born] = frame_change(at->second, now, *ctx.scene, true);
+      by_trend[born] = trend_on() && same_lights(at->second.lights, now.lights);
+    }
   }
   std::vector<Color> E(due.size());
   parallel_for(due.size(), [&](size_t i) {
@@ -748,9 +758,9 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     // cube_in_a_box's 400 frames no such bound had a 0.45 % higher indirect
     // RMSE than delta_max 20, 4 a_t 0.12 %, 2 a_t 0.02 %); else the distance.
     float total = std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f);
-    float change =
-        trend_on() ? std::max(chord_deviation(l.check_E0, l.seen, age, E[i]), total / kTrendReach)
-                   : total;
+    float change = by_trend[l.born] ? std::max(chord_deviation(l.check_E0, l.seen, age, E[i]),
+                                               total / kTrendReach)
+                                    : total;
     Recheck rc = recheck_life(change, age, t_.a_t, t_.delta_max);
     ++frame_stats_.rechecks;
     l.lifespan = rc.lifespan;  // ended: step 2 replaces it now

@@ -41,6 +41,22 @@ std::string starting_light(const std::string& name, bool glossy_floor = false, i
   return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", fps}, {"resolution", {16, 12}}});
 }
 
+// The same floor and lamp, the lamp fixed; the lit ceiling plate rests for
+// the first second, then slides 1 m a second: the floor's light changes
+// through a mover, under unchanged lights.
+std::string sliding_ceiling(const std::string& name, int fps) {
+  std::string dir = temp_dir(name);
+  GltfBuilder b;
+  int grey = b.lambert(0.8f);
+  b.node({{"mesh", b.quad_y(1.f, 0.f, grey)}});
+  int plate = b.node({{"mesh", b.quad_y(2.f, 1.f, grey, true)}});
+  b.light({{"type", "point"}, {"intensity", 3000.0}}, {-1, 0.6f, 0});
+  b.camera({0, 0.9f, 0}, 0.8f, {-0.7071068f, 0, 0, 0.7071068f});
+  b.animate_translation(plate, {0, 1, 3}, {0, 0, 0, 0, 0, 0, 2, 0, 0});
+  b.write(dir);
+  return write_settings(dir, {{"scene", "scene.gltf"}, {"fps", fps}, {"resolution", {16, 12}}});
+}
+
 std::vector<std::pair<std::string, Json>> sets(bool recheck) {
   return {{"/integrator", "trc"},
           {"/spp", 1},
@@ -93,17 +109,22 @@ TEST(Lifespans, ReChecksEndALifeTheOneFrameEstimateWouldKeep) {
 }
 
 TEST(Lifespans, ASteadyChangeKeepsItsLifeWhereItsBendIsMeasured) {
-  // After one second the light slides at a steady speed: each record's E
-  // moves along a nearly straight line, which interpolated mode draws from a
-  // record to its successor. Re-checks that measure the bend from that line
-  // (/trc/trend) keep those lives longer than the paper's rule (the distance
-  // from E(t_K)), and the indirect light stays as close to per-frame
-  // records' (delta_max 1) as under the paper's rule.
+  // After one second the lit ceiling slides at a steady speed: each record's
+  // E moves along a nearly straight line, which interpolated mode draws from
+  // a record to its successor. Re-checks that measure the bend from that
+  // line (/trc/trend) keep those lives longer than the paper's rule (the
+  // distance from E(t_K)). The cost, why it is not the default: where the
+  // plate's edge passes, E bends between re-checks, and the indirect light
+  // is 20 % further from per-frame records' (delta_max 1) than under the
+  // paper's rule (bounded here at 50 %). Where the light itself slides the
+  // same way, the trend rule is not used: the same lives, the same light.
   const int fps = 40, first = fps, last = 2 * fps;  // 2.5 cm a frame from frame 40
-  std::string file = starting_light("lifespans_trend", false, fps);
+  std::string file = sliding_ceiling("lifespans_trend", fps);
   auto run = [&](std::vector<std::pair<std::string, Json>> extra, int* replaced) {
     auto s = sets(true);
     s.push_back({"/trc/gradients", "interpolated"});
+    s.push_back({"/trc/trend", true});
+    s.push_back({"/trc/cache_file", temp_dir("lifespans_trend_cache") + "/r.trccache"});
     s.push_back({"/frames/start", 0});
     s.push_back({"/frames/end", last});
     for (auto& e : extra) s.push_back(e);
@@ -138,8 +159,15 @@ TEST(Lifespans, ASteadyChangeKeepsItsLifeWhereItsBendIsMeasured) {
       "replacements: trend %d, paper %d; indirect RMSE against per-frame records: %.5f, %.5f\n",
       by_trend, by_distance, e_trend, e_paper);
   ASSERT_GT(by_distance, 20);
-  EXPECT_LT(by_trend, by_distance * 3 / 4);
-  EXPECT_LT(e_trend, 1.25 * e_paper);
+  EXPECT_LT(by_trend, by_distance * 4 / 5);
+  EXPECT_LT(e_trend, 1.5 * e_paper);
+
+  file = starting_light("lifespans_trend_light", false, fps);
+  int light_trend = 0, light_paper = 0;
+  auto a = run({}, &light_trend), b = run({{"/trc/trend", false}}, &light_paper);
+  EXPECT_GT(light_paper, 20);
+  EXPECT_EQ(light_trend, light_paper);
+  for (int f = 0; f <= last; ++f) EXPECT_EQ(a[size_t(f)].indirect, b[size_t(f)].indirect) << f;
 }
 
 TEST(Lifespans, AStaticSceneIsReCheckedOnlyAtDoublingAges) {
