@@ -289,11 +289,11 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     for (size_t i = 0; i < scene.instances.size(); ++i) animated += scene.instance_animated(i);
     return animated <= kPathMovers;
   }
-  // Whether replacing life `id` keeps the new gather's paths.
-  // Re-checks measure the change from the first frame's trend (TemporalParams::trend).
+  // Re-checks may measure the bend from a line (TemporalParams::trend).
   bool trend_on() const {
     return t_.trend && t_.recheck && t_.gradients == TemporalGradients::Interpolated;
   }
+  // Whether replacing life `id` keeps the new gather's paths.
   bool keeps_paths(uint32_t id) const { return life_[id].instance < 0 && paths_now_; }
   bool shading_from_versions_ = false;
   int range_first_ = 0, range_last_ = -1;

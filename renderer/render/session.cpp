@@ -205,19 +205,14 @@ int Session::run(Integrator& integrator, bool plain_progress) {
   // A frame's files are encoded and written on a thread of their own while
   // the next frame renders (zip compression is serial: at 80x60 it was a
   // twentieth of a 400-frame job's wall time). One at a time, in order; a
-  // failed write is thrown once the next frame is rendered, and the frame
-  // done line comes when its files are.
-  struct Pending {
-    std::future<void> done;
-    int frame = 0;
-    double seconds = 0;
-    uint64_t rays = 0;
-    std::string extra;
-  } pending;
+  // failed write is thrown once the next frame is rendered (that frame is
+  // then not published). The done line, and the ETA, count a frame once it
+  // is rendered. Should a render throw while a write is pending, the
+  // future's destructor waits for that write, so its files are whole.
+  std::future<void> pending;
   auto finish_pending = [&] {
-    if (!pending.done.valid()) return;
-    pending.done.get();
-    progress.frame_done(pending.frame, pending.seconds, pending.rays, pending.extra);
+    if (!pending.valid()) return;
+    pending.get();
     ++rendered;
   };
   for (int f : frames) {
@@ -241,17 +236,13 @@ int Session::run(Integrator& integrator, bool plain_progress) {
     finish_pending();
     if (!overlap_writes()) {
       publish(f, film, meta);
-      progress.frame_done(f, seconds, stats.rays, extra.str());
       ++rendered;
-      continue;
+    } else {
+      pending = std::async(
+          std::launch::async,
+          [this, f, film = std::move(film), meta = std::move(meta)] { publish(f, film, meta); });
     }
-    pending.done = std::async(
-        std::launch::async,
-        [this, f, film = std::move(film), meta = std::move(meta)] { publish(f, film, meta); });
-    pending.frame = f;
-    pending.seconds = seconds;
-    pending.rays = stats.rays;
-    pending.extra = extra.str();
+    progress.frame_done(f, seconds, stats.rays, extra.str());
   }
   finish_pending();
   progress.finish();
