@@ -6,7 +6,7 @@
 // (within float rounding) contain the point: the records' weight tests, not
 // the traversal, set the cost.
 //
-// Concurrency: query() and query_sphere() are const and may run on many
+// Concurrency: query(), any() and query_sphere() are const and may run on many
 // threads at once; insert/remove/update must not overlap them. Callers add
 // records in deterministic batches between query phases.
 #pragma once
@@ -37,8 +37,7 @@ class SphereOctree {
   // outside it (a relative slack of 1e-4: a superset, whatever the rounding).
   template <class F>
   void query(const V3f& p, F&& fn) const {
-    for (const Item& it : overflow_) fn(it.id);
-    query_node(0, p, 0.f, fn);
+    query_sphere(p, 0.f, fn);
   }
   // Whether pred(id) holds for some item whose sphere contains p (the same
   // superset as query's); stops at the first that does.
@@ -46,13 +45,17 @@ class SphereOctree {
   bool any(const V3f& p, F&& pred) const {
     for (const Item& it : overflow_)
       if (pred(it.id)) return true;
-    return any_node(0, p, pred);
+    return visit(0, p, 0.f, pred);
   }
   // fn(id) for every item whose sphere intersects the sphere (c, r), likewise.
   template <class F>
   void query_sphere(const V3f& c, float r, F&& fn) const {
     for (const Item& it : overflow_) fn(it.id);
-    query_node(0, c, r, fn);
+    auto never_stop = [&fn](uint32_t id) {
+      fn(id);
+      return false;
+    };
+    visit(0, c, r, never_stop);
   }
 
   size_t size() const { return count_; }
@@ -77,32 +80,21 @@ class SphereOctree {
     uint32_t index = 0;
   };
 
+  // The one traversal: pred(id) for every item whose sphere meets (p, r),
+  // until one returns true (then true).
   template <class F>
-  void query_node(int32_t ni, const V3f& p, float r, F& fn) const {
+  bool visit(int32_t ni, const V3f& p, float r, F& pred) const {
     const Node& n = nodes_[size_t(ni)];
     float reach = 2.f * n.half + r;  // loose bounds, grown by the query radius
     if (std::abs(p.x - n.center.x) > reach || std::abs(p.y - n.center.y) > reach ||
         std::abs(p.z - n.center.z) > reach)
-      return;
+      return false;
     for (const Item& it : n.items) {
       float d = it.reach + r;
-      if ((p - it.center).length2() <= d * d) fn(it.id);
+      if ((p - it.center).length2() <= d * d && pred(it.id)) return true;
     }
     for (int32_t c : n.child)
-      if (c != kNone) query_node(c, p, r, fn);
-  }
-
-  template <class F>
-  bool any_node(int32_t ni, const V3f& p, F& pred) const {
-    const Node& n = nodes_[size_t(ni)];
-    float reach = 2.f * n.half;
-    if (std::abs(p.x - n.center.x) > reach || std::abs(p.y - n.center.y) > reach ||
-        std::abs(p.z - n.center.z) > reach)
-      return false;
-    for (const Item& it : n.items)
-      if ((p - it.center).length2() <= it.reach * it.reach && pred(it.id)) return true;
-    for (int32_t c : n.child)
-      if (c != kNone && any_node(c, p, pred)) return true;
+      if (c != kNone && visit(c, p, r, pred)) return true;
     return false;
   }
 
