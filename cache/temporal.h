@@ -93,23 +93,33 @@ inline int lifespan(float tau, float a_t, int delta_max) {
 // A re-check at `age` that measured a relative change `total` since birth
 // (issue 16): the life ends now once it reaches a_t (w^t = 1 / total <= 1 / a_t
 // at this age; NaN ends it too); else its rate over the whole age, tau, predicts
-// the rest, and the next re-check comes at twice the age if the life gets there.
+// the rest, and the next re-check comes at twice the age if the life gets there
+// (`dense`: at 1.5 times the age, 2, 3, 4, 6, 9, 13, ..., for the trend rule,
+// whose lives are long and bend where sparse re-checks do not look).
+// `span` (0: the age): the last frames the change came in, where it began
+// later than the birth (lights that started to move): the rate is the change
+// over them, and the schedule doubles the span, not the age.
 struct Recheck {
   bool ended = true;
   float tau = NAN;
   int lifespan = 0;    // from birth; the age itself when ended
   int next_check = 0;  // 0: none
 };
-inline Recheck recheck_life(float total, int age, float a_t, int delta_max) {
+inline Recheck recheck_life(float total, int age, float a_t, int delta_max, bool dense = false,
+                            int span = 0) {
   Recheck r;
+  if (span <= 0 || span > age) span = age;
   if (!(total < a_t)) {
     r.lifespan = age;
     return r;
   }
   r.ended = false;
-  r.tau = 1.f + total / float(age);
-  r.lifespan = std::min(delta_max, std::max(age + 1, lifespan(r.tau, a_t, delta_max)));
-  r.next_check = 2 * age < r.lifespan ? 2 * age : 0;
+  r.tau = 1.f + total / float(span);
+  // At that rate from the span's start, the change reaches a_t lifespan(tau) frames in.
+  int from_rate = age - span + lifespan(r.tau, a_t, delta_max);
+  r.lifespan = std::min(delta_max, std::max(age + 1, from_rate));
+  int next = age + (dense ? std::max(1, span / 2) : span);
+  r.next_check = next < r.lifespan ? next : 0;
   return r;
 }
 

@@ -52,14 +52,15 @@ void add_trc_settings(SettingsRegistry& reg) {
        "temporal cache: a record (irradiance or radiance) whose predicted life is long is "
        "re-estimated by reprojection "
        "at ages 2, 4, 8, ... (on every other row and column of its grid) and its life ends when "
-       "the change measured since its birth reaches a_t; false trusts the one-frame estimate "
-       "up to delta_max"});
+       "the change measured since its birth reaches a_t (and at once where the lights start to "
+       "move after it was predicted at rest, the schedule restarting there); false trusts the "
+       "one-frame estimate up to delta_max"});
   reg.add({"/trc/trend", T::Bool, false,
            "temporal cache, interpolated mode with re-checks, under unchanged lights: a life is "
            "drawn as a line to its successor, so its re-checks measure how far E bent from a line "
            "and its distance from E(t_K) only up to 2 a_t, and every life whose first frame "
-           "changed it by less than a_t is re-checked at age 2; faster where light changes "
-           "steadily, less accurate where it bends between re-checks; false: the paper's rule"});
+           "changed it by less than a_t is re-checked at age 2, then at 3, 4, 6, 9, 13, ... (1.5 "
+           "times the age); faster where light changes steadily; false: the paper's rule"});
   reg.add({"/trc/change_z", T::Number, 0,
            "temporal cache: the part of an irradiance record's measured change of E that comes "
            "from gather cells where geometry moved counts only beyond this many standard errors "
@@ -434,6 +435,11 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   }
   // The trend rule only under the lights the lives were born under, last frame.
   const bool lights_stayed = sequential && same_lights(prev_.lights, now_state.lights);
+  lights_still_ = lights_stayed;
+  if (!lights_stayed) {
+    ++lights_epoch_;
+    lights_moved_at_ = ctx.frame;
+  }
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
     // Where the record is now: a riding record sees its hits from its new place.
@@ -481,6 +487,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       l.check_E0 = E0;
       if (trend_on()) l.seen = {{1, E1}};
       l.next_check = 2;
+      l.lights_epoch = lights_stayed ? lights_epoch_ : -1;
     } else {
       l.hits = HemisphereSamples();
       coarse[i] = HemisphereSamples();  // not held through this frame's gathers
@@ -718,8 +725,8 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
   auto t0 = std::chrono::steady_clock::now();
   std::vector<uint32_t> due;
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
-    if (store_->alive(id) && life_[id].next_check > 0 &&
-        ctx.frame - life_[id].born == life_[id].next_check)
+    if (store_->alive(id) &&
+        check_due(life_[id].born, life_[id].next_check, life_[id].lights_epoch, ctx.frame))
       due.push_back(id);
   // Since each birth frame, once: hits whose direct light cannot differ between then and now keep
   // it.
@@ -761,10 +768,13 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     float change = by_trend[l.born] ? std::max(chord_deviation(l.check_E0, l.seen, age, E[i]),
                                                total / kTrendReach)
                                     : total;
-    Recheck rc = recheck_life(change, age, t_.a_t, t_.delta_max);
+    int span = recheck_span(l.born, l.lights_epoch, l.change_began, ctx.frame);
+    Recheck rc = recheck_life(change, age, t_.a_t, t_.delta_max, by_trend[l.born], span);
     ++frame_stats_.rechecks;
     l.lifespan = rc.lifespan;  // ended: step 2 replaces it now
     l.next_check = rc.next_check;
+    // Predicted again from here: at rest if the lights are now.
+    l.lights_epoch = lights_still_ ? lights_epoch_ : -1;
     if (rc.ended) {
       ++frame_stats_.recheck_ended;
     } else {
@@ -774,7 +784,8 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
       // the coarse grid's relative change, per channel, applied to E(t_K).
       if (t_.gradients == TemporalGradients::Extrapolated)
         for (int c = 0; c < 3; ++c)
-          l.gE[c] = l.check_E0[c] > 0.f ? l.base.E[c] * (E[i][c] / l.check_E0[c] - 1.f) / float(age)
+          l.gE[c] = l.check_E0[c] > 0.f ? l.base.E[c] * (E[i][c] / l.check_E0[c] - 1.f) /
+                                              float(span > 0 ? span : age)
                                         : 0.f;
     }
     if (l.next_check == 0) {

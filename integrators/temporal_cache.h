@@ -97,6 +97,12 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // and E(t_K) on the coarse grid its hits are kept in until then.
     int next_check = 0;
     Color check_E0{0};
+    // The lights' epoch (lights_epoch_) its prediction was made in, where the
+    // lights were at rest then; -1 where they moved. A life predicted under
+    // still lights is re-checked at once when they start to move, and its
+    // rate is then the change since they did (the frame before: -1, since birth).
+    int64_t lights_epoch = -1;
+    int32_t change_began = -1;
     // TemporalParams::trend: E on that grid at the ages measured so far (1 and the re-checks').
     std::vector<std::pair<int, Color>> seen;
 
@@ -135,6 +141,8 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // the coefficients at t_K on the coarse grid its hits are kept in until then.
     int next_check = 0;
     std::vector<Color> check_lambda0;
+    int64_t lights_epoch = -1;  // as for irradiance lives
+    int32_t change_began = -1;
     HemisphereSamples hits;  // transient
   };
   const std::vector<RadianceLife>& radiance_lives() const { return rlife_; }
@@ -225,6 +233,23 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // Re-checks of the radiance lives whose age has come (step 1b of advance_radiance).
   void recheck_radiance(const FrameContext& ctx);
   FrameSnapshot prev_;  // the last frame advanced, for the reprojection's shortcut
+  // Counts the frames whose lights differ from the frame before's; with
+  // lights_still_, whether this frame's are last frame's.
+  int64_t lights_epoch_ = 0;
+  bool lights_still_ = false;
+  int lights_moved_at_ = 0;  // the frame the epoch began
+  // A re-check's span (recheck_life) for a life of this birth, epoch and
+  // change_began, which it updates: where the lights it was predicted under
+  // at rest moved since, the change began the frame before they did.
+  int recheck_span(int born, int64_t epoch, int32_t& change_began, int frame) const {
+    if (epoch >= 0 && epoch != lights_epoch_) change_began = std::max(born, lights_moved_at_ - 1);
+    return change_began >= 0 ? frame - change_began : 0;
+  }
+  // Whether a re-checking life is due now: its age has come, or the lights
+  // it was predicted under at rest moved since.
+  bool check_due(int born, int next_check, int64_t epoch, int frame) const {
+    return next_check > 0 && (frame - born == next_check || (epoch >= 0 && epoch != lights_epoch_));
+  }
   std::map<int, FrameSnapshot>
       births_;  // the frames re-checking (or path-keeping) lives were born at
   // Re-checks of the lives whose age has come (step 1b of advance()).

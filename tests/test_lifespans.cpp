@@ -6,6 +6,8 @@
 // alone the records would live to delta_max.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "gltf_builder.h"
 #include "integrators/temporal_cache.h"
 #include "test_job.h"
@@ -67,6 +69,46 @@ std::vector<std::pair<std::string, Json>> sets(bool recheck) {
           {"/trc/recheck", recheck}};
 }
 
+// Interpolated mode with re-checks over frames 0..last, its cache file in `dir`.
+std::vector<std::pair<std::string, Json>> interpolated_sets(int last, const std::string& dir) {
+  auto s = sets(true);
+  s.push_back({"/trc/gradients", "interpolated"});
+  s.push_back({"/trc/cache_file", temp_dir(dir) + "/r.trccache"});
+  s.push_back({"/frames/start", 0});
+  s.push_back({"/frames/end", last});
+  return s;
+}
+
+// Frames 0..last as one sequence (the record pass first), each frame's stats to `each`.
+std::vector<Film> run_frames(const std::string& file,
+                             const std::vector<std::pair<std::string, Json>>& s, int last,
+                             const std::function<void(int, const FrameStats&)>& each) {
+  Seq seq(file, s);
+  std::vector<int> frames;
+  for (int f = 0; f <= last; ++f) frames.push_back(f);
+  seq.integrator->begin_sequence(frames, [&](int f) { return seq.session->frame(f); });
+  std::vector<Film> out;
+  for (int f : frames) {
+    FrameStats st;
+    out.push_back(seq.frame(f, &st));
+    each(f, st);
+  }
+  return out;
+}
+
+// The indirect AOV's RMSE of `a` against `truth` over frames first..last.
+double indirect_rmse(const std::vector<Film>& a, const std::vector<Film>& truth, int first,
+                     int last) {
+  double se = 0, n = 0;
+  for (int f = first; f <= last; ++f)
+    for (size_t i = 0; i < a[size_t(f)].indirect.size(); ++i) {
+      Color d = a[size_t(f)].indirect[i] - truth[size_t(f)].indirect[i];
+      se += double(d.dot(d)) / 3.0;
+      n += 1;
+    }
+  return std::sqrt(se / n);
+}
+
 }  // namespace
 
 TEST(Lifespans, ReChecksEndALifeTheOneFrameEstimateWouldKeep) {
@@ -113,54 +155,35 @@ TEST(Lifespans, ASteadyChangeKeepsItsLifeWhereItsBendIsMeasured) {
   // E moves along a nearly straight line, which interpolated mode draws from
   // a record to its successor. Re-checks that measure the bend from that
   // line (/trc/trend) keep those lives longer than the paper's rule (the
-  // distance from E(t_K)). The cost, why it is not the default: where the
-  // plate's edge passes, E bends between re-checks, and the indirect light
-  // is 20 % further from per-frame records' (delta_max 1) than under the
-  // paper's rule (bounded here at 50 %). Where the light itself slides the
-  // same way, the trend rule is not used: the same lives, the same light.
+  // distance from E(t_K)): 122 replacements against 134. Where the plate's
+  // edge passes, E bends; re-checks at 2, 4, 8, ... did not look there, and
+  // the indirect light was 20 % further from per-frame records' (delta_max
+  // 1) than under the paper's rule. The trend rule's denser schedule (2, 3,
+  // 4, 6, 9, ...) sees it: 0.0359 against the paper's 0.0362 (bounded here
+  // at 5 % more). Where the light itself slides the same way, the trend
+  // rule is not used: the same lives, the same light.
   const int fps = 40, first = fps, last = 2 * fps;  // 2.5 cm a frame from frame 40
   std::string file = sliding_ceiling("lifespans_trend", fps);
   auto run = [&](std::vector<std::pair<std::string, Json>> extra, int* replaced) {
-    auto s = sets(true);
-    s.push_back({"/trc/gradients", "interpolated"});
+    auto s = interpolated_sets(last, "lifespans_trend_cache");
     s.push_back({"/trc/trend", true});
-    s.push_back({"/trc/cache_file", temp_dir("lifespans_trend_cache") + "/r.trccache"});
-    s.push_back({"/frames/start", 0});
-    s.push_back({"/frames/end", last});
     for (auto& e : extra) s.push_back(e);
-    Seq seq(file, s);
-    std::vector<int> frames;
-    for (int f = 0; f <= last; ++f) frames.push_back(f);
-    seq.integrator->begin_sequence(frames, [&](int f) { return seq.session->frame(f); });
-    std::vector<Film> out;
-    for (int f : frames) {
-      FrameStats st;
-      out.push_back(seq.frame(f, &st));
+    return run_frames(file, s, last, [&](int f, const FrameStats& st) {
       if (replaced && f >= first) *replaced += int(stat(st, "records_replaced"));
-    }
-    return out;
+    });
   };
   int by_trend = 0, by_distance = 0;
   auto trend = run({}, &by_trend);
   auto paper = run({{"/trc/trend", false}}, &by_distance);
   auto truth = run({{"/trc/delta_max", 1}}, nullptr);
-  auto rmse = [&](const std::vector<Film>& a) {
-    double se = 0, n = 0;
-    for (int f = first; f <= last; ++f)
-      for (size_t i = 0; i < a[size_t(f)].indirect.size(); ++i) {
-        Color d = a[size_t(f)].indirect[i] - truth[size_t(f)].indirect[i];
-        se += double(d.dot(d)) / 3.0;
-        n += 1;
-      }
-    return std::sqrt(se / n);
-  };
-  double e_trend = rmse(trend), e_paper = rmse(paper);
+  double e_trend = indirect_rmse(trend, truth, first, last);
+  double e_paper = indirect_rmse(paper, truth, first, last);
   std::printf(
       "replacements: trend %d, paper %d; indirect RMSE against per-frame records: %.5f, %.5f\n",
       by_trend, by_distance, e_trend, e_paper);
   ASSERT_GT(by_distance, 20);
-  EXPECT_LT(by_trend, by_distance * 4 / 5);
-  EXPECT_LT(e_trend, 1.5 * e_paper);
+  EXPECT_LT(by_trend, by_distance * 19 / 20);
+  EXPECT_LT(e_trend, 1.05 * e_paper);
 
   file = starting_light("lifespans_trend_light", false, fps);
   int light_trend = 0, light_paper = 0;
@@ -168,6 +191,35 @@ TEST(Lifespans, ASteadyChangeKeepsItsLifeWhereItsBendIsMeasured) {
   EXPECT_GT(light_paper, 20);
   EXPECT_EQ(light_trend, light_paper);
   for (int f = 0; f <= last; ++f) EXPECT_EQ(a[size_t(f)].indirect, b[size_t(f)].indirect) << f;
+}
+
+TEST(Lifespans, LightsThatStartToMoveReCheckTheLivesPredictedAtRest) {
+  // The lamp rests for a second (40 frames), then slides: the lives born at
+  // rest predicted no change. Re-checked only at ages 2, 4, 8, ..., a life
+  // born at frame 9 was next looked at in frame 41 by chance, one born at 1
+  // in frame 64; the indirect light over frames 40-80 was 0.107 from
+  // per-frame records'. Re-checked when the lights start to move, at their
+  // rate since then (the schedule restarting there): 0.0435.
+  const int fps = 40, first = fps, last = 2 * fps;
+  std::string file = starting_light("lifespans_light_start", false, fps);
+  auto run = [&](int delta_max, int* born_first, int* rechecked) {
+    auto s = interpolated_sets(last, "lifespans_light_start_cache");
+    s.push_back({"/trc/delta_max", delta_max});
+    return run_frames(file, s, last, [&](int f, const FrameStats& st) {
+      if (born_first && f == 0) *born_first = int(stat(st, "records_created"));
+      if (rechecked && f == first + 1) *rechecked = int(stat(st, "rechecks"));
+    });
+  };
+  // Frame 0's records, all predicted at rest to live to delta_max, are all
+  // re-checked in frame 41 (age 41, in no doubling schedule).
+  int born_first = 0, rechecked = 0;
+  auto cached = run(1000, &born_first, &rechecked);
+  double e = indirect_rmse(cached, run(1, nullptr, nullptr), first, last);
+  std::printf("%d records at frame 0, %d re-checks the frame the lamp moved; RMSE %.5f\n",
+              born_first, rechecked, e);
+  ASSERT_GT(born_first, 10);
+  EXPECT_GE(rechecked, born_first);
+  EXPECT_LT(e, 0.06);
 }
 
 TEST(Lifespans, AStaticSceneIsReCheckedOnlyAtDoublingAges) {

@@ -128,6 +128,22 @@ TEST(Temporal, RecheckByHand) {
   EXPECT_EQ(r.lifespan, 1000);
   EXPECT_EQ(r.next_check, 4);
   EXPECT_EQ(recheck_life(0.f, 16, 0.05f, 20).next_check, 0);
+  // The trend rule's denser schedule: 2, 3, 4, 6, 9, 13, 19, ...
+  std::vector<int> ages{2};
+  while (ages.size() < 7)
+    ages.push_back(recheck_life(0.f, ages.back(), 0.05f, 1000, true).next_check);
+  EXPECT_EQ(ages, (std::vector<int>{2, 3, 4, 6, 9, 13, 19}));
+  EXPECT_EQ(recheck_life(0.f, 13, 0.05f, 19, true).next_check, 0);
+  // A change over the last 2 frames of 10 (lights that started to move): the
+  // rate is 1/32 a frame from frame 8, a_t = 0.25 is reached 8 frames in,
+  // and the next check doubles the span (the dense one adds half of it).
+  r = recheck_life(0.0625f, 10, 0.25f, 1000, false, 2);
+  EXPECT_EQ(r.tau, 1.03125f);
+  EXPECT_EQ(r.lifespan, 16);
+  EXPECT_EQ(r.next_check, 12);
+  EXPECT_EQ(recheck_life(0.0625f, 10, 0.25f, 1000, true, 2).next_check, 11);
+  // A span of the whole age is the rule above.
+  EXPECT_EQ(recheck_life(0.0625f, 2, 0.25f, 1000, false, 2).lifespan, 8);
   // At least one frame more than its age, even where the rate says less.
   EXPECT_EQ(recheck_life(0.049f, 2, 0.05f, 1000).lifespan, 3);
   // a_t reached, or a NaN measurement: ends at this age.
