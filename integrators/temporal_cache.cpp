@@ -55,12 +55,12 @@ void add_trc_settings(SettingsRegistry& reg) {
        "the change measured since its birth reaches a_t (and at once where the lights start to "
        "move after it was predicted at rest, the schedule restarting there); false trusts the "
        "one-frame estimate up to delta_max"});
-  reg.add({"/trc/trend", T::Bool, false,
+  reg.add({"/trc/trend", T::Bool, true,
            "temporal cache, interpolated mode with re-checks, under unchanged lights: a life is "
            "drawn as a line to its successor, so its re-checks measure how far E bent from a line "
-           "and its distance from E(t_K) only up to 2 a_t, and every life whose first frame "
-           "changed it by less than a_t is re-checked at age 2, then at 3, 4, 6, 9, 13, ... (1.5 "
-           "times the age); faster where light changes steadily; false: the paper's rule"});
+           "and its distance from E(t_K) only up to 1.5 a_t, and every irradiance life is "
+           "re-checked at age 2, then at 3, 4, 6, 9, 13, ... (1.5 times the age); false: the "
+           "paper's rule (a life ends when E went a_t from E(t_K))"});
   reg.add({"/trc/change_z", T::Number, 0,
            "temporal cache: the part of an irradiance record's measured change of E that comes "
            "from gather cells where geometry moved counts only beyond this many standard errors "
@@ -463,10 +463,13 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
     const Color E1 = significant_change(E0, next[i], split[i], t_.change_z);
     l.tau = temporal_ratio(E0, E1);  // colour-aware: the largest channel change
     l.lifespan = lifespan(l.tau, t_.a_t, t_.delta_max);
-    // Under the trend rule a life of 2 is not decided yet: its re-check at
-    // age 2 measures how far E bent from a line (a life of 1 changed by a_t
-    // in one frame: that may be a jump, which no line draws).
-    if (trend_on() && lights_stayed && l.lifespan == 2 && t_.delta_max > 2) l.lifespan = 3;
+    // Under the trend rule a short life is not decided yet: its re-check at
+    // age 2 measures how far E bent from a line. A change of a_t or more in
+    // one frame may be a jump, which no line draws: then the bend ends the
+    // life at age 2, and frame 1 shows the line's middle. Most are not: on
+    // spheres (66 movers) re-checking these too cut the record pass by 30 %
+    // at a lower indirect RMSE (docs/benchmarks.md, session 47).
+    if (trend_on() && lights_stayed && l.lifespan <= 2 && t_.delta_max > 2) l.lifespan = 3;
     l.estimated = true;
     // Paper eq. 15: the change of E from t_K to t_K + 1, per frame. In
     // interpolated mode this is the fallback of records no successor replaces.
@@ -761,9 +764,9 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     int age = ctx.frame - l.born;
     // The change accumulated since birth, measured (cache/temporal.h): under
     // /trc/trend the bend from a line, and the distance from E(t_K) up to
-    // kTrendReach a_t (what bends between re-checks is not seen: over
-    // cube_in_a_box's 400 frames no such bound had a 0.45 % higher indirect
-    // RMSE than delta_max 20, 4 a_t 0.12 %, 2 a_t 0.02 %); else the distance.
+    // kTrendReach a_t (over cube_in_a_box's 400 frames, with re-checks at
+    // 1.5 times the age: 0.004888 at 1.5 a_t, 0.004891 at 2, against the
+    // paper rule's 0.004889); else the distance.
     float total = std::abs(temporal_ratio(l.check_E0, E[i]) - 1.f);
     float change = by_trend[l.born] ? std::max(chord_deviation(l.check_E0, l.seen, age, E[i]),
                                                total / kTrendReach)

@@ -55,14 +55,15 @@ struct TemporalParams {
       0.f;  // the movers' part of a record's change counts beyond z std errors (0: all)
   float mover_cover = 0.07f;  // a life ends when a mover's cover of it changed by more (0: off)
   bool reuse_paths = true;    // a replacement keeps the cells no mover came near (cache/path_reuse)
-  // Interpolated mode with re-checks, under the lights of its birth: a life
-  // whose first frame changed it by less than a_t is re-checked at age 2 and
-  // its re-checks measure how far E bent from a line (chord_deviation), not
-  // how far it went from E(t_K).
-  bool trend = false;
+  // Interpolated mode with re-checks, under the lights of its birth: every
+  // life is re-checked at age 2, then at 1.5 times its age, and its re-checks
+  // measure how far E bent from a line (chord_deviation), not how far it
+  // went from E(t_K).
+  bool trend = true;
 };
-// Under TemporalParams::trend a life still ends once E went this many a_t from E(t_K).
-constexpr float kTrendReach = 2.f;
+// Under TemporalParams::trend a life still ends once E went this many a_t
+// from E(t_K): what bends between re-checks is not seen.
+constexpr float kTrendReach = 1.5f;
 
 void add_trc_settings(SettingsRegistry& reg);
 TemporalParams trc_params(const Settings& s, const Job& job);

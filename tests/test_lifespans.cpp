@@ -155,11 +155,11 @@ TEST(Lifespans, ASteadyChangeKeepsItsLifeWhereItsBendIsMeasured) {
   // E moves along a nearly straight line, which interpolated mode draws from
   // a record to its successor. Re-checks that measure the bend from that
   // line (/trc/trend) keep those lives longer than the paper's rule (the
-  // distance from E(t_K)): 122 replacements against 134. Where the plate's
+  // distance from E(t_K)): 124 replacements against 134. Where the plate's
   // edge passes, E bends; re-checks at 2, 4, 8, ... did not look there, and
   // the indirect light was 20 % further from per-frame records' (delta_max
   // 1) than under the paper's rule. The trend rule's denser schedule (2, 3,
-  // 4, 6, 9, ...) sees it: 0.0359 against the paper's 0.0362 (bounded here
+  // 4, 6, 9, ...) sees it: 0.0357 against the paper's 0.0362 (bounded here
   // at 5 % more). Where the light itself slides the same way, the trend
   // rule is not used: the same lives, the same light.
   const int fps = 40, first = fps, last = 2 * fps;  // 2.5 cm a frame from frame 40
