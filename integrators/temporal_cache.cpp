@@ -436,10 +436,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
   // The trend rule only under the lights the lives were born under, last frame.
   const bool lights_stayed = sequential && same_lights(prev_.lights, now_state.lights);
   lights_still_ = lights_stayed;
-  if (!lights_stayed) {
-    ++lights_epoch_;
-    lights_moved_at_ = ctx.frame;
-  }
+  if (!lights_stayed) lights_since_ = ctx.frame;
   parallel_for(pending.size(), [&](size_t i) {
     const Life& l = life_[pending[i]];
     // Where the record is now: a riding record sees its hits from its new place.
@@ -490,7 +487,7 @@ void TemporalCacheIntegrator::advance(const FrameContext& ctx) {
       l.check_E0 = E0;
       if (trend_on()) l.seen = {{1, E1}};
       l.next_check = 2;
-      l.lights_epoch = lights_stayed ? lights_epoch_ : -1;
+      l.lights_since = lights_mark();
     } else {
       l.hits = HemisphereSamples();
       coarse[i] = HemisphereSamples();  // not held through this frame's gathers
@@ -729,7 +726,7 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
   std::vector<uint32_t> due;
   for (uint32_t id = 0; id < store_->id_bound(); ++id)
     if (store_->alive(id) &&
-        check_due(life_[id].born, life_[id].next_check, life_[id].lights_epoch, ctx.frame))
+        check_due(life_[id].born, life_[id].next_check, life_[id].lights_since, ctx.frame))
       due.push_back(id);
   // Since each birth frame, once: hits whose direct light cannot differ between then and now keep
   // it.
@@ -771,13 +768,13 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
     float change = by_trend[l.born] ? std::max(chord_deviation(l.check_E0, l.seen, age, E[i]),
                                                total / kTrendReach)
                                     : total;
-    int span = recheck_span(l.born, l.lights_epoch, l.change_began, ctx.frame);
+    int span = recheck_span(l.born, l.lights_since, l.change_began, ctx.frame);
     Recheck rc = recheck_life(change, age, t_.a_t, t_.delta_max, by_trend[l.born], span);
     ++frame_stats_.rechecks;
     l.lifespan = rc.lifespan;  // ended: step 2 replaces it now
     l.next_check = rc.next_check;
     // Predicted again from here: at rest if the lights are now.
-    l.lights_epoch = lights_still_ ? lights_epoch_ : -1;
+    l.lights_since = lights_mark();
     if (rc.ended) {
       ++frame_stats_.recheck_ended;
     } else {
@@ -787,9 +784,9 @@ void TemporalCacheIntegrator::recheck(const FrameContext& ctx, const FrameSnapsh
       // the coarse grid's relative change, per channel, applied to E(t_K).
       if (t_.gradients == TemporalGradients::Extrapolated)
         for (int c = 0; c < 3; ++c)
-          l.gE[c] = l.check_E0[c] > 0.f ? l.base.E[c] * (E[i][c] / l.check_E0[c] - 1.f) /
-                                              float(span > 0 ? span : age)
-                                        : 0.f;
+          l.gE[c] = l.check_E0[c] > 0.f
+                        ? l.base.E[c] * (E[i][c] / l.check_E0[c] - 1.f) / float(span)
+                        : 0.f;
     }
     if (l.next_check == 0) {
       l.hits = HemisphereSamples();

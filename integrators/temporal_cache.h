@@ -98,11 +98,11 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // and E(t_K) on the coarse grid its hits are kept in until then.
     int next_check = 0;
     Color check_E0{0};
-    // The lights' epoch (lights_epoch_) its prediction was made in, where the
-    // lights were at rest then; -1 where they moved. A life predicted under
-    // still lights is re-checked at once when they start to move, and its
-    // rate is then the change since they did (the frame before: -1, since birth).
-    int64_t lights_epoch = -1;
+    // Where its prediction was made under lights at rest, the frame since
+    // which they had held (lights_since_); -1 where they moved. Such a life is
+    // re-checked at once when they move, and its rate is then the change
+    // since they did (change_began: the frame before; -1: since birth).
+    int32_t lights_since = -1;
     int32_t change_began = -1;
     // TemporalParams::trend: E on that grid at the ages measured so far (1 and the re-checks').
     std::vector<std::pair<int, Color>> seen;
@@ -142,7 +142,7 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
     // the coefficients at t_K on the coarse grid its hits are kept in until then.
     int next_check = 0;
     std::vector<Color> check_lambda0;
-    int64_t lights_epoch = -1;  // as for irradiance lives
+    int32_t lights_since = -1;  // as for irradiance lives
     int32_t change_began = -1;
     HemisphereSamples hits;  // transient
   };
@@ -234,22 +234,26 @@ class TemporalCacheIntegrator : public IrradianceCacheIntegrator {
   // Re-checks of the radiance lives whose age has come (step 1b of advance_radiance).
   void recheck_radiance(const FrameContext& ctx);
   FrameSnapshot prev_;  // the last frame advanced, for the reprojection's shortcut
-  // Counts the frames whose lights differ from the frame before's; with
-  // lights_still_, whether this frame's are last frame's.
-  int64_t lights_epoch_ = 0;
+  // The frame since which this frame's lights have held (the first frame
+  // whose lights differ from the frame before's), and whether they are last
+  // frame's. Lives are cleared with a reset, so the frame names the epoch.
+  int lights_since_ = 0;
   bool lights_still_ = false;
-  int lights_moved_at_ = 0;  // the frame the epoch began
-  // A re-check's span (recheck_life) for a life of this birth, epoch and
-  // change_began, which it updates: where the lights it was predicted under
-  // at rest moved since, the change began the frame before they did.
-  int recheck_span(int born, int64_t epoch, int32_t& change_began, int frame) const {
-    if (epoch >= 0 && epoch != lights_epoch_) change_began = std::max(born, lights_moved_at_ - 1);
-    return change_began >= 0 ? frame - change_began : 0;
+  // A life's lights_since for a prediction made now.
+  int32_t lights_mark() const { return lights_still_ ? lights_since_ : -1; }
+  // Whether the lights a life was predicted under at rest moved since.
+  bool lights_moved(int32_t since) const { return since >= 0 && since != lights_since_; }
+  // A re-check's span (recheck_life) for a life of this birth, lights_since
+  // and change_began, which it updates: where the lights it was predicted
+  // under at rest moved since, the change began the frame before they did.
+  int recheck_span(int born, int32_t since, int32_t& change_began, int frame) const {
+    if (lights_moved(since)) change_began = std::max(born, lights_since_ - 1);
+    return frame - (change_began >= 0 ? change_began : born);
   }
   // Whether a re-checking life is due now: its age has come, or the lights
   // it was predicted under at rest moved since.
-  bool check_due(int born, int next_check, int64_t epoch, int frame) const {
-    return next_check > 0 && (frame - born == next_check || (epoch >= 0 && epoch != lights_epoch_));
+  bool check_due(int born, int next_check, int32_t since, int frame) const {
+    return next_check > 0 && (frame - born == next_check || lights_moved(since));
   }
   std::map<int, FrameSnapshot>
       births_;  // the frames re-checking (or path-keeping) lives were born at

@@ -45,7 +45,7 @@ void TemporalCacheIntegrator::recheck_radiance(const FrameContext& ctx) {
   std::vector<uint32_t> due;
   for (uint32_t id = 0; id < rstore_->id_bound(); ++id)
     if (rstore_->alive(id) &&
-        check_due(rlife_[id].born, rlife_[id].next_check, rlife_[id].lights_epoch, ctx.frame))
+        check_due(rlife_[id].born, rlife_[id].next_check, rlife_[id].lights_since, ctx.frame))
       due.push_back(id);
   // Every hit's direct light estimated again with its own samples (no
   // shortcut since birth: radiance records are few): unchanged light gives
@@ -62,13 +62,13 @@ void TemporalCacheIntegrator::recheck_radiance(const FrameContext& ctx) {
     RadianceLife& l = rlife_[due[i]];
     int age = ctx.frame - l.born;
     // As for irradiance lives (cache/temporal.h).
-    int span = recheck_span(l.born, l.lights_epoch, l.change_began, ctx.frame);
+    int span = recheck_span(l.born, l.lights_since, l.change_began, ctx.frame);
     Recheck rc = recheck_life(std::abs(radiance_temporal_ratio(l.check_lambda0, now[i]) - 1.f), age,
                               t_.a_t, t_.delta_max, false, span);
     ++rstats_.rechecks;
     l.lifespan = rc.lifespan;  // ended: step 2 replaces it now
     l.next_check = rc.next_check;
-    l.lights_epoch = lights_still_ ? lights_epoch_ : -1;
+    l.lights_since = lights_mark();
     if (rc.ended) {
       ++rstats_.recheck_ended;
     } else {
@@ -77,7 +77,7 @@ void TemporalCacheIntegrator::recheck_radiance(const FrameContext& ctx) {
       if (t_.gradients == TemporalGradients::Extrapolated) {
         l.g.resize(now[i].size());
         for (size_t k = 0; k < l.g.size(); ++k)
-          l.g[k] = (now[i][k] - l.check_lambda0[k]) / float(span > 0 ? span : age);
+          l.g[k] = (now[i][k] - l.check_lambda0[k]) / float(span);
       }
     }
     if (l.next_check == 0) l.hits = HemisphereSamples();
@@ -116,7 +116,7 @@ void TemporalCacheIntegrator::advance_radiance(const FrameContext& ctx, const Fr
       l.hits = coarse_grid(l.hits);
       l.check_lambda0 = project_hsh(l.hits, l.base.order).lambda;
       l.next_check = 2;
-      l.lights_epoch = lights_still_ ? lights_epoch_ : -1;
+      l.lights_since = lights_mark();
     } else {
       l.hits = HemisphereSamples();
     }

@@ -210,8 +210,9 @@ TEST(Lifespans, LightsThatStartToMoveReCheckTheLivesPredictedAtRest) {
       if (rechecked && f == first + 1) *rechecked = int(stat(st, "rechecks"));
     });
   };
-  // Frame 0's records, all predicted at rest to live to delta_max, are all
-  // re-checked in frame 41 (age 41, in no doubling schedule).
+  // Frame 0's records, all predicted at rest to live to delta_max, are due
+  // in frame 41 (age 41, in no doubling schedule): at least as many re-checks
+  // there (none before the fix).
   int born_first = 0, rechecked = 0;
   auto cached = run(1000, &born_first, &rechecked);
   double e = indirect_rmse(cached, run(1, nullptr, nullptr), first, last);
